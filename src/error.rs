@@ -1,0 +1,114 @@
+//! One error type for the library.
+//!
+//! Every variant carries enough context for a user to fix the problem: the file, the key or
+//! column, the offending value and what is allowed. [`Error::exit_code`] maps a user's mistake to
+//! exit code 2 (the CLI convention) and an internal failure to 1.
+
+use std::path::PathBuf;
+
+/// Result alias used throughout the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// All failures the library reports.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A value given by the user (CLI flag, scenario key, function argument) is out of range.
+    #[error("invalid {what} = {value}: {allowed}")]
+    InvalidInput {
+        /// Which input (flag, key or argument name), e.g. `--dx-m`.
+        what: String,
+        /// The offending value as the user wrote it.
+        value: String,
+        /// What is allowed, phrased as advice.
+        allowed: String,
+    },
+    /// A configuration or data file is malformed: names file, key and what is expected.
+    #[error("{}: {key}: {message}", path.display())]
+    BadFile {
+        /// The file.
+        path: PathBuf,
+        /// The key, column or line that is wrong (`"-"` for the whole file).
+        key: String,
+        /// What is wrong and what is expected.
+        message: String,
+    },
+    /// A named item (spectrum, column, channel, …) does not exist.
+    #[error("unknown {kind} '{name}'; available: {available}")]
+    Unknown {
+        /// What kind of item, e.g. `spectrum`, `column`.
+        kind: String,
+        /// The name asked for.
+        name: String,
+        /// The available names, comma-separated.
+        available: String,
+    },
+    /// An output file exists and `--force` was not given.
+    #[error("{} exists; pass --force to overwrite it", .0.display())]
+    OutputExists(PathBuf),
+    /// An I/O failure on a named path.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A Parquet/Arrow failure while reading or writing a named file.
+    #[error("{}: {message}", path.display())]
+    Parquet {
+        /// The file.
+        path: PathBuf,
+        /// What the Parquet or Arrow layer reported.
+        message: String,
+    },
+    /// A numerical failure (divergence, non-finite value) that is not the user's fault.
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+impl Error {
+    /// Exit code of the CLI for this error: 2 for a user's mistake, 1 for an internal failure.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Numerical(_) => 1,
+            Error::Io { .. } | Error::Parquet { .. } => 1,
+            _ => 2,
+        }
+    }
+
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(
+        what: impl Into<String>,
+        value: impl ToString,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Error::InvalidInput {
+            what: what.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// Shorthand for [`Error::BadFile`].
+    pub fn bad_file(
+        path: impl Into<PathBuf>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::BadFile {
+            path: path.into(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    /// Shorthand for [`Error::Io`].
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,20 @@
+//! # maglev-stochastic
+//!
+//! Stochastic dynamics of maglev vehicles on elevated guideways.
+//!
+//! The modules follow the data flow:
+//!
+//! `spectra` (catalogue of irregularity PSDs) → `excitation` (profile synthesis, white noise,
+//! moving-point sampling) → models → `analysis` (Welch PSD, statistics) → `output` (Parquet with
+//! metadata). `cli` is the thin command-line layer used by the `maglev` binary.
+//!
+//! Conventions (SI inside, z up, gap = rail − magnet, PSD conventions) are those of the
+//! specification `conventions.md`; every function documents the equation it implements.
+#![deny(clippy::float_cmp)]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod rng;
+pub mod units;
+
+pub use error::{Error, Result};
