@@ -18,3 +18,5 @@ pub mod rng;
 pub mod units;
 
 pub use error::{Error, Result};
+pub mod numerics;
+pub mod spectra;
