@@ -18,5 +18,7 @@ pub mod rng;
 pub mod units;
 
 pub use error::{Error, Result};
+pub mod analysis;
+pub mod excitation;
 pub mod numerics;
 pub mod spectra;

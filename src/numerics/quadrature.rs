@@ -1,11 +1,14 @@
 //! Quadrature rules.
 //!
+//! Node and weight tables are quoted to the digits of the standard tables.
+//!
 //! - [`gauss_legendre_8`]: fixed 8-point Gauss–Legendre on one interval (the cell rule of
 //!   spectra.md §5.2).
 //! - [`adaptive_gauss_kronrod`]: adaptive 7/15-point Gauss–Kronrod with interval bisection, used
 //!   as the independent reference for band variances and analytic spectral moments.
 
 /// 8-point Gauss–Legendre nodes on [−1, 1] (positive half; the rule is symmetric).
+#[allow(clippy::excessive_precision)]
 const GL8_NODES: [f64; 4] = [
     0.183_434_642_495_649_8,
     0.525_532_409_916_329_0,
@@ -13,6 +16,7 @@ const GL8_NODES: [f64; 4] = [
     0.960_289_856_497_536_3,
 ];
 /// Weights matching [`GL8_NODES`].
+#[allow(clippy::excessive_precision)]
 const GL8_WEIGHTS: [f64; 4] = [
     0.362_683_783_378_362_0,
     0.313_706_645_877_887_3,
@@ -32,6 +36,7 @@ pub fn gauss_legendre_8(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 }
 
 /// Kronrod 15-point nodes on [0, 1] (odd indices are the embedded 7-point Gauss nodes).
+#[allow(clippy::excessive_precision)]
 const K15_NODES: [f64; 8] = [
     0.991_455_371_120_812_6,
     0.949_107_912_342_758_5,
@@ -42,6 +47,7 @@ const K15_NODES: [f64; 8] = [
     0.207_784_955_007_898_5,
     0.0,
 ];
+#[allow(clippy::excessive_precision)]
 const K15_WEIGHTS: [f64; 8] = [
     0.022_935_322_010_529_2,
     0.063_092_092_629_979_0,
@@ -52,6 +58,7 @@ const K15_WEIGHTS: [f64; 8] = [
     0.204_432_940_075_298_9,
     0.209_482_141_084_727_8,
 ];
+#[allow(clippy::excessive_precision)]
 const G7_WEIGHTS: [f64; 4] = [
     0.129_484_966_168_869_7,
     0.279_705_391_489_276_7,

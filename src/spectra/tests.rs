@@ -1,3 +1,6 @@
+//! Exact comparisons below are intended (exact zeros, bit-identical reruns).
+#![allow(clippy::float_cmp)]
+
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::Path;

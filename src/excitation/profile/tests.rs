@@ -1,0 +1,293 @@
+//! Exact comparisons below are intended (exact zeros, bit-identical reruns).
+#![allow(clippy::float_cmp)]
+
+use std::collections::BTreeMap;
+
+use approx::assert_relative_eq;
+
+use super::*;
+use crate::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
+use crate::rng::realization_rng;
+use crate::spectra::Catalogue;
+
+fn spectrum(id: &str) -> Spectrum {
+    let p = BTreeMap::from([("a".to_string(), 1e-6)]);
+    let e = Catalogue::bundled().unwrap().entry(id).unwrap().clone();
+    let none = BTreeMap::new();
+    e.instantiate(if e.scenario_params.is_empty() {
+        &none
+    } else {
+        &p
+    })
+    .unwrap()
+}
+
+fn synth(id: &str, band: (f64, f64), length: f64, dx: f64, amp: Amplitudes) -> ProfileSynthesizer {
+    let s = spectrum(id);
+    let band = WavelengthBand::new(band.0, band.1).unwrap();
+    ProfileSynthesizer::new(
+        &s,
+        &band,
+        ProfileGrid::new(length, dx, 0.0).unwrap(),
+        amp,
+        false,
+    )
+    .unwrap()
+}
+
+/// G9: the inverse real FFT equals the direct sum of §5.1 (values and slopes), N ≤ 64.
+#[test]
+fn fft_matches_direct_summation_g9() {
+    for (len, dx) in [(60.0, 1.0), (45.0, 1.0), (64.0, 1.0)] {
+        let mut syn = synth(
+            "german_low_vertical",
+            (2.5, 40.0),
+            len,
+            dx,
+            Amplitudes::Random,
+        );
+        let n = syn.grid().n;
+        let mut rng = realization_rng(1, 2).unwrap();
+        let p = syn.generate(&mut rng);
+        let dw = syn.grid().d_omega_rad_m();
+        let scale = p.values().iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let sscale = p.slopes().iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for j in 0..n {
+            let xi = j as f64 * dx;
+            let (mut r, mut dr) = (0.0, 0.0);
+            for k in 1..n.div_ceil(2) {
+                let (a, b) = (2.0 * syn.coef[k].re, -2.0 * syn.coef[k].im);
+                let om = k as f64 * dw;
+                r += a * (om * xi).cos() + b * (om * xi).sin();
+                dr += om * (b * (om * xi).cos() - a * (om * xi).sin());
+            }
+            assert!((p.values()[j] - r).abs() <= 1e-12 * scale, "j={j}");
+            assert!((p.slopes()[j] - dr).abs() <= 1e-12 * sscale, "j={j}");
+        }
+    }
+}
+
+/// G1: Σσ_k² equals the band variance (adaptive quadrature) for every entry over its valid band,
+/// and over 1–80 m and 3–150 m for the German entries.
+#[test]
+fn weights_sum_to_band_variance_g1() {
+    for e in Catalogue::bundled().unwrap().entries() {
+        let mut bands = vec![(e.lambda_min_m, e.lambda_max_m)];
+        if e.family == "german_high_speed" {
+            bands.extend([(1.0, 80.0), (3.0, 150.0)]);
+        }
+        for band in bands {
+            let syn = synth(&e.id, band, 8.0 * band.1, band.0 / 4.0, Amplitudes::Random);
+            let target =
+                spectrum(&e.id).band_variance(&WavelengthBand::new(band.0, band.1).unwrap());
+            assert_relative_eq!(syn.variance(), target, max_relative = 1e-8);
+            assert_eq!(syn.weights()[0], 0.0);
+        }
+    }
+}
+
+/// G2 and G3: deterministic amplitudes give exactly the target variance over one period, and
+/// the full-period boxcar periodogram equals σ_k²/Δn at every bin.
+#[test]
+fn deterministic_amplitudes_are_exact_g2_g3() {
+    for id in [
+        "german_low_vertical",
+        "tbt3352_vertical",
+        "fra_class6_vertical",
+    ] {
+        let mut syn = synth(id, (2.0, 100.0), 900.0, 0.25, Amplitudes::Deterministic);
+        let p = syn.generate(&mut realization_rng(4, 0).unwrap());
+        let n = p.values().len();
+        let var = p.values().iter().map(|v| v * v).sum::<f64>() / n as f64;
+        assert_relative_eq!(var, syn.variance(), max_relative = 1e-10);
+        let cfg = WelchConfig::new(
+            n,
+            n,
+            0.0,
+            None,
+            Window::Boxcar,
+            Detrend::None,
+            Average::Mean,
+        )
+        .unwrap();
+        let est = WelchPlan::new(cfg)
+            .estimate(p.values(), 1.0 / 0.25)
+            .unwrap();
+        let dn = 1.0 / syn.grid().length_m();
+        let peak = syn.weights().iter().cloned().fold(0.0, f64::max) / dn;
+        for (k, &s2) in syn.weights().iter().enumerate() {
+            let target = s2 / dn;
+            assert!(
+                (est.psd[k] - target).abs() <= 1e-9 * target.max(1e-6 * peak),
+                "{id} bin {k}: {} vs {target}",
+                est.psd[k]
+            );
+        }
+    }
+}
+
+/// Kolmogorov–Smirnov p-value of a sample against Exp(1) (asymptotic Kolmogorov distribution
+/// with Stephens' small-sample correction).
+fn ks_exp1_p_value(mut x: Vec<f64>) -> f64 {
+    x.sort_by(f64::total_cmp);
+    let n = x.len() as f64;
+    let d = x
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let f = 1.0 - (-v).exp();
+            (f - i as f64 / n).abs().max(((i + 1) as f64 / n - f).abs())
+        })
+        .fold(0.0, f64::max);
+    let lam = (n.sqrt() + 0.12 + 0.11 / n.sqrt()) * d;
+    (1..200)
+        .map(|k| 2.0 * (-1f64).powi(k - 1) * (-2.0 * (k * k) as f64 * lam * lam).exp())
+        .sum::<f64>()
+        .clamp(0.0, 1.0)
+}
+
+/// G4: random amplitudes. Over R = 200 realisations the mean sample variance is within 3 s.e.
+/// of the band variance, and the normalised periodogram ordinates P_k/(σ_k²/Δn) are Exp(1)
+/// (χ²₂/2): mean 1, variance 1, KS p > 0.01.
+#[test]
+fn random_amplitudes_have_gaussian_scatter_g4() {
+    let mut syn = synth(
+        "german_low_vertical",
+        (1.0, 80.0),
+        640.0,
+        0.125,
+        Amplitudes::Random,
+    );
+    let n = syn.grid().n;
+    let dn = 1.0 / syn.grid().length_m();
+    let cfg = WelchConfig::new(
+        n,
+        n,
+        0.0,
+        None,
+        Window::Boxcar,
+        Detrend::None,
+        Average::Mean,
+    )
+    .unwrap();
+    let mut plan = WelchPlan::new(cfg);
+    let mut values = vec![0.0; n];
+    let mut variances = Vec::new();
+    let mut ratios = Vec::new();
+    for i in 0..200 {
+        syn.generate_into(&mut realization_rng(77, i).unwrap(), &mut values, None);
+        variances.push(values.iter().map(|v| v * v).sum::<f64>() / n as f64);
+        let est = plan.estimate(&values, 8.0).unwrap();
+        // every 7th interior cell of the band (cells far apart; all are independent anyway)
+        for (k, &s2) in syn.weights().iter().enumerate().step_by(7) {
+            if s2 > 0.0 {
+                ratios.push(est.psd[k] / (s2 / dn));
+            }
+        }
+    }
+    let r = variances.len() as f64;
+    let mean_var = variances.iter().sum::<f64>() / r;
+    let sd = (variances
+        .iter()
+        .map(|v| (v - mean_var).powi(2))
+        .sum::<f64>()
+        / (r - 1.0))
+        .sqrt();
+    assert!(
+        (mean_var - syn.variance()).abs() < 3.0 * sd / r.sqrt(),
+        "{mean_var} vs {}",
+        syn.variance()
+    );
+    let m = ratios.len() as f64;
+    let mean = ratios.iter().sum::<f64>() / m;
+    let var = ratios.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (m - 1.0);
+    // s.e. of the mean of Exp(1) is 1/√m; of the variance √(μ4 − σ⁴)/√m = √8/√m
+    assert!((mean - 1.0).abs() < 3.0 / m.sqrt(), "mean {mean}");
+    assert!(
+        (var - 1.0).abs() < 3.0 * 8f64.sqrt() / m.sqrt(),
+        "variance {var}"
+    );
+    let p = ks_exp1_p_value(ratios);
+    assert!(p > 0.01, "KS p = {p}");
+}
+
+/// Hermite interpolation reproduces a band-limited profile between nodes (Δx = λ_min/8) to
+/// < 0.1 % of its amplitude (spectra.md §5.6), checked against the direct sum at mid-cell points.
+#[test]
+fn hermite_interpolation_accuracy() {
+    let mut syn = synth(
+        "german_low_vertical",
+        (2.0, 40.0),
+        320.0,
+        0.25,
+        Amplitudes::Random,
+    );
+    let p = syn.generate(&mut realization_rng(8, 0).unwrap());
+    let dw = syn.grid().d_omega_rad_m();
+    let n = syn.grid().n;
+    let amp = p.values().iter().map(|v| v.abs()).fold(0.0, f64::max);
+    for j in (0..n - 1).step_by(37) {
+        let x = (j as f64 + 0.5) * 0.25;
+        let mut r = 0.0;
+        for k in 1..n.div_ceil(2) {
+            let (a, b) = (2.0 * syn.coef[k].re, -2.0 * syn.coef[k].im);
+            r += a * (k as f64 * dw * x).cos() + b * (k as f64 * dw * x).sin();
+        }
+        let (v, _) = p.value_and_slope(x).unwrap();
+        assert!((v - r).abs() < 1e-3 * amp, "x={x}: {v} vs {r}");
+    }
+}
+
+/// G12: no wrap-around; grid errors name the largest allowed Δx and the shortest length.
+#[test]
+fn grid_and_domain_errors() {
+    let s = spectrum("german_low_vertical");
+    let band = WavelengthBand::new(1.0, 80.0).unwrap();
+    let grid = ProfileGrid::new(1000.0, 0.5, 0.0).unwrap();
+    let e = ProfileSynthesizer::new(&s, &band, grid, Amplitudes::Random, false)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("largest allowed dx_m is 0.4997"), "{e}");
+    let grid = ProfileGrid::new(30.0, 0.1, 0.0).unwrap();
+    let e = ProfileSynthesizer::new(&s, &band, grid, Amplitudes::Random, false)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("at least λ_max/2 = 40 m"), "{e}");
+    assert!(ProfileGrid::new(-1.0, 0.1, 0.0).is_err());
+    assert!(ProfileGrid::new(10.0, 0.0, 0.0).is_err());
+    let mut syn = ProfileSynthesizer::new(
+        &s,
+        &band,
+        ProfileGrid::new(200.0, 0.125, 10.0).unwrap(),
+        Amplitudes::Random,
+        false,
+    )
+    .unwrap();
+    let p = syn.generate(&mut realization_rng(0, 0).unwrap());
+    assert_eq!(p.domain_m(), (10.0, 10.0 + p.grid().length_m()));
+    assert!(p.value_and_slope(9.999).is_err());
+    assert!(p.value_and_slope(10.0 + p.grid().length_m()).is_err());
+    assert!(p.value_and_slope(10.0 + p.grid().length_m() - 1e-6).is_ok());
+}
+
+#[test]
+fn taper_ramps_from_zero() {
+    let mut syn = synth(
+        "german_low_vertical",
+        (1.0, 80.0),
+        800.0,
+        0.125,
+        Amplitudes::Random,
+    );
+    let mut p = syn.generate(&mut realization_rng(0, 3).unwrap());
+    let untapered = p.clone();
+    p.apply_lead_in_taper(160.0).unwrap();
+    assert_eq!(p.values()[0], 0.0);
+    let j = (200.0 / 0.125) as usize;
+    assert_eq!(p.values()[j], untapered.values()[j]);
+    assert!(
+        p.values()[100].abs() < untapered.values()[100].abs() || untapered.values()[100] == 0.0
+    );
+}
