@@ -22,3 +22,4 @@ pub mod analysis;
 pub mod excitation;
 pub mod numerics;
 pub mod spectra;
+pub mod output;

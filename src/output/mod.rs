@@ -1,0 +1,11 @@
+//! Output: Parquet tables with the metadata every file carries (conventions.md §8), written
+//! atomically, and readers for the records the analysis commands take (Parquet, CSV).
+
+pub mod metadata;
+pub mod parquet;
+pub mod read;
+pub mod scenario_hash;
+
+pub use metadata::{Metadata, RunInfo, validate_metadata};
+pub use parquet::{ColumnData, ColumnSpec, TableWriter};
+pub use read::{Record, read_record};
