@@ -19,7 +19,9 @@ pub mod units;
 
 pub use error::{Error, Result};
 pub mod analysis;
+pub mod cli;
 pub mod excitation;
 pub mod numerics;
-pub mod spectra;
 pub mod output;
+pub mod spectra;
+pub mod tasks;

@@ -164,6 +164,8 @@ pub fn cell_weights(spectrum: &Spectrum, band: &WavelengthBand, grid: &ProfileGr
 }
 
 /// Synthesises profiles of one spectrum, band and grid; reuses its FFT plan and buffers.
+/// Cloning shares the plan and copies the buffers (one clone per worker thread).
+#[derive(Clone)]
 pub struct ProfileSynthesizer {
     grid: ProfileGrid,
     amplitudes: Amplitudes,

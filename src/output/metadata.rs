@@ -57,7 +57,15 @@ pub const PSD_KEYS: &[&str] = &[
 ];
 
 /// File kinds whose files are PSD-bearing.
-pub const PSD_BEARING_KINDS: &[&str] = &["psd", "csd", "frf", "coherence", "target_psd", "fdd", "moments"];
+pub const PSD_BEARING_KINDS: &[&str] = &[
+    "psd",
+    "csd",
+    "frf",
+    "coherence",
+    "target_psd",
+    "fdd",
+    "moments",
+];
 
 /// Value of a key that does not apply.
 pub const NONE: &str = "none";
@@ -80,7 +88,12 @@ pub struct RunInfo {
 
 impl RunInfo {
     /// A run from a serialisable resolved set-up.
-    pub fn new<T: serde::Serialize>(scenario_name: &str, resolved: &T, seed: Option<u64>, n_realizations: u64) -> Self {
+    pub fn new<T: serde::Serialize>(
+        scenario_name: &str,
+        resolved: &T,
+        seed: Option<u64>,
+        n_realizations: u64,
+    ) -> Self {
         Self {
             scenario_name: scenario_name.to_string(),
             scenario_json: super::scenario_hash::canonical_json(resolved),
@@ -109,7 +122,10 @@ impl Metadata {
         m.set("file_kind", file_kind);
         m.set("units_system", "SI");
         m.set("scenario_name", &run.scenario_name);
-        m.set("scenario_hash", super::scenario_hash::scenario_hash(&run.scenario_json));
+        m.set(
+            "scenario_hash",
+            super::scenario_hash::scenario_hash(&run.scenario_json),
+        );
         m.set("scenario_json", &run.scenario_json);
         m.set("seed", run.seed.map_or(NONE.to_string(), |s| s.to_string()));
         m.set("seed_derivation", crate::rng::SEED_DERIVATION);
@@ -138,7 +154,9 @@ impl Metadata {
     /// Fills every PSD key not yet set with `"none"` (they are required in PSD-bearing files).
     pub fn fill_missing_psd_keys(&mut self) -> &mut Self {
         for k in PSD_KEYS {
-            self.0.entry(k.to_string()).or_insert_with(|| NONE.to_string());
+            self.0
+                .entry(k.to_string())
+                .or_insert_with(|| NONE.to_string());
         }
         self
     }
@@ -161,17 +179,30 @@ fn bad(key: &str, msg: String) -> Error {
 /// Checks the required keys and the consistency rules of conventions.md §8.3 on a schema.
 pub fn validate_metadata(schema: &Schema) -> Result<()> {
     let md = schema.metadata();
-    let get = |k: &str| md.get(k).map(String::as_str).ok_or_else(|| bad(k, "required key missing".into()));
+    let get = |k: &str| {
+        md.get(k)
+            .map(String::as_str)
+            .ok_or_else(|| bad(k, "required key missing".into()))
+    };
     for k in REQUIRED_KEYS {
         get(k)?;
     }
     let hash = get("scenario_hash")?;
-    if !(hash.len() == 71 && hash.starts_with("sha256:") && hash[7..].chars().all(|c| c.is_ascii_hexdigit())) {
-        return Err(bad("scenario_hash", format!("'{hash}' is not sha256:<64 hex>")));
+    if !(hash.len() == 71
+        && hash.starts_with("sha256:")
+        && hash[7..].chars().all(|c| c.is_ascii_hexdigit()))
+    {
+        return Err(bad(
+            "scenario_hash",
+            format!("'{hash}' is not sha256:<64 hex>"),
+        ));
     }
     for f in schema.fields() {
         if f.data_type() == &DataType::Float64 && !f.metadata().contains_key("unit") {
-            return Err(bad(f.name(), "a numeric column needs field metadata 'unit'".into()));
+            return Err(bad(
+                f.name(),
+                "a numeric column needs field metadata 'unit'".into(),
+            ));
         }
     }
     if !PSD_BEARING_KINDS.contains(&get("file_kind")?) {
@@ -187,21 +218,36 @@ pub fn validate_metadata(schema: &Schema) -> Result<()> {
         "one-sided, per rad/s" | "two-sided, per rad/s" => "rad/s",
         "one-sided, per cycle/m" => "cycle/m",
         "one-sided, per rad/m" | "two-sided, per rad/m" => "rad/m",
-        other => return Err(bad("psd_convention", format!("'{other}' is not an allowed convention"))),
+        other => {
+            return Err(bad(
+                "psd_convention",
+                format!("'{other}' is not an allowed convention"),
+            ));
+        }
     };
     if funit != expected_funit {
-        return Err(bad("frequency_unit", format!("'{funit}' does not match psd_convention '{conv}'")));
+        return Err(bad(
+            "frequency_unit",
+            format!("'{funit}' does not match psd_convention '{conv}'"),
+        ));
     }
     let qunit = get("quantity_unit")?;
     let punit = get("psd_unit")?;
     if qunit != "per_row" && punit != "per_row" && punit != crate::units::psd_unit(qunit, funit) {
-        return Err(bad("psd_unit", format!("'{punit}' is not quantity_unit²/frequency_unit")));
+        return Err(bad(
+            "psd_unit",
+            format!("'{punit}' is not quantity_unit²/frequency_unit"),
+        ));
     }
     let num = |k: &str| get(k).map(|v| v.parse::<f64>().ok());
-    if let (Some(nov), Some(nper), Some(frac)) = (num("noverlap")?, num("nperseg")?, num("overlap_fraction")?)
+    if let (Some(nov), Some(nper), Some(frac)) =
+        (num("noverlap")?, num("nperseg")?, num("overlap_fraction")?)
         && (frac - nov / nper).abs() > 1e-12
     {
-        return Err(bad("overlap_fraction", format!("{frac} ≠ noverlap/nperseg = {}", nov / nper)));
+        return Err(bad(
+            "overlap_fraction",
+            format!("{frac} ≠ noverlap/nperseg = {}", nov / nper),
+        ));
     }
     if let (Some(nfft), Some(nper)) = (num("nfft")?, num("nperseg")?)
         && nfft < nper
@@ -210,12 +256,20 @@ pub fn validate_metadata(schema: &Schema) -> Result<()> {
     }
     let no_edof = get("average")? == "median" || matches!(get("estimator")?, "analytic" | "target");
     if no_edof != (get("edof")? == NONE) {
-        return Err(bad("edof", "must be 'none' exactly for median averaging or analytic/target estimators".into()));
+        return Err(bad(
+            "edof",
+            "must be 'none' exactly for median averaging or analytic/target estimators".into(),
+        ));
     }
     let fcol = get("frequency_column")?;
-    let field = schema.field_with_name(fcol).map_err(|_| bad("frequency_column", format!("column '{fcol}' is missing")))?;
+    let field = schema
+        .field_with_name(fcol)
+        .map_err(|_| bad("frequency_column", format!("column '{fcol}' is missing")))?;
     if field.metadata().get("unit").map(String::as_str) != Some(funit) {
-        return Err(bad("frequency_column", format!("column '{fcol}' must have unit '{funit}'")));
+        return Err(bad(
+            "frequency_column",
+            format!("column '{fcol}' must have unit '{funit}'"),
+        ));
     }
     Ok(())
 }

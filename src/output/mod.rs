@@ -8,4 +8,4 @@ pub mod scenario_hash;
 
 pub use metadata::{Metadata, RunInfo, validate_metadata};
 pub use parquet::{ColumnData, ColumnSpec, TableWriter};
-pub use read::{Record, read_record};
+pub use read::{Record, column_names, read_record};

@@ -37,31 +37,58 @@ pub struct ColumnSpec {
 impl ColumnSpec {
     /// A float column with its unit.
     pub fn f64(name: &str, unit: &str) -> Self {
-        Self { name: name.into(), data_type: DataType::Float64, unit: Some(unit.into()), nullable: false }
+        Self {
+            name: name.into(),
+            data_type: DataType::Float64,
+            unit: Some(unit.into()),
+            nullable: false,
+        }
     }
 
     /// A nullable float column with its unit.
     pub fn f64_nullable(name: &str, unit: &str) -> Self {
-        Self { nullable: true, ..Self::f64(name, unit) }
+        Self {
+            nullable: true,
+            ..Self::f64(name, unit)
+        }
     }
 
     /// An integer column (counts, indices; unit optional).
     pub fn i64(name: &str) -> Self {
-        Self { name: name.into(), data_type: DataType::Int64, unit: None, nullable: false }
+        Self {
+            name: name.into(),
+            data_type: DataType::Int64,
+            unit: None,
+            nullable: false,
+        }
     }
 
     /// A text column.
     pub fn utf8(name: &str) -> Self {
-        Self { name: name.into(), data_type: DataType::Utf8, unit: None, nullable: false }
+        Self {
+            name: name.into(),
+            data_type: DataType::Utf8,
+            unit: None,
+            nullable: false,
+        }
     }
 
     /// A boolean column.
     pub fn bool(name: &str) -> Self {
-        Self { name: name.into(), data_type: DataType::Boolean, unit: None, nullable: false }
+        Self {
+            name: name.into(),
+            data_type: DataType::Boolean,
+            unit: None,
+            nullable: false,
+        }
     }
 
     fn field(&self) -> Field {
-        let md: HashMap<String, String> = self.unit.iter().map(|u| ("unit".to_string(), u.clone())).collect();
+        let md: HashMap<String, String> = self
+            .unit
+            .iter()
+            .map(|u| ("unit".to_string(), u.clone()))
+            .collect();
         Field::new(&self.name, self.data_type.clone(), self.nullable).with_metadata(md)
     }
 }
@@ -105,7 +132,10 @@ impl ColumnData {
     fn first_non_finite(&self) -> Option<(usize, f64)> {
         match self {
             ColumnData::F64(v) => v.iter().position(|x| !x.is_finite()).map(|i| (i, v[i])),
-            ColumnData::F64Opt(v) => v.iter().position(|x| x.is_some_and(|x| !x.is_finite())).map(|i| (i, v[i].unwrap_or(0.0))),
+            ColumnData::F64Opt(v) => v
+                .iter()
+                .position(|x| x.is_some_and(|x| !x.is_finite()))
+                .map(|i| (i, v[i].unwrap_or(0.0))),
             _ => None,
         }
     }
@@ -119,7 +149,11 @@ pub fn check_output_path(path: &Path, force: bool) -> Result<()> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty())
         && !parent.is_dir()
     {
-        return Err(Error::invalid("output path", path.display(), format!("the folder {} does not exist", parent.display())));
+        return Err(Error::invalid(
+            "output path",
+            path.display(),
+            format!("the folder {} does not exist", parent.display()),
+        ));
     }
     Ok(())
 }
@@ -134,31 +168,58 @@ pub struct TableWriter {
 
 impl TableWriter {
     /// Starts `path` with the given columns and metadata (validated now and before closing).
-    pub fn create(path: &Path, columns: &[ColumnSpec], metadata: &Metadata, force: bool) -> Result<Self> {
+    pub fn create(
+        path: &Path,
+        columns: &[ColumnSpec],
+        metadata: &Metadata,
+        force: bool,
+    ) -> Result<Self> {
         check_output_path(path, force)?;
         let md: HashMap<String, String> = metadata.as_map().clone().into_iter().collect();
-        let schema = Arc::new(Schema::new_with_metadata(columns.iter().map(ColumnSpec::field).collect::<Vec<_>>(), md));
+        let schema = Arc::new(Schema::new_with_metadata(
+            columns.iter().map(ColumnSpec::field).collect::<Vec<_>>(),
+            md,
+        ));
         validate_metadata(&schema)?;
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".into());
         let tmp_path = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
         let file = File::create(&tmp_path).map_err(|e| Error::io(&tmp_path, e))?;
-        let kv = metadata.as_map().iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
+        let kv = metadata
+            .as_map()
+            .iter()
+            .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+            .collect();
         let props = WriterProperties::builder()
             .set_compression(Compression::ZSTD(ZstdLevel::default()))
             .set_key_value_metadata(Some(kv))
             .build();
-        let writer = ArrowWriter::try_new(file, schema.clone(), Some(props)).map_err(|e| Error::Parquet {
-            path: path.to_path_buf(),
-            message: e.to_string(),
+        let writer = ArrowWriter::try_new(file, schema.clone(), Some(props)).map_err(|e| {
+            Error::Parquet {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            }
         })?;
-        Ok(Self { path: path.to_path_buf(), tmp_path, schema, writer: Some(writer) })
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp_path,
+            schema,
+            writer: Some(writer),
+        })
     }
 
     /// Appends one batch; `columns` in schema order, equal lengths, finite floats.
     pub fn write(&mut self, columns: Vec<ColumnData>) -> Result<()> {
         let fields = self.schema.fields();
         if columns.len() != fields.len() {
-            return Err(Error::Numerical(format!("{}: batch has {} columns, schema {}", self.path.display(), columns.len(), fields.len())));
+            return Err(Error::Numerical(format!(
+                "{}: batch has {} columns, schema {}",
+                self.path.display(),
+                columns.len(),
+                fields.len()
+            )));
         }
         for (c, f) in columns.iter().zip(fields.iter()) {
             if let Some((i, v)) = c.first_non_finite() {
@@ -171,15 +232,26 @@ impl TableWriter {
         }
         let n = columns.first().map_or(0, ColumnData::len);
         if columns.iter().any(|c| c.len() != n) {
-            return Err(Error::Numerical(format!("{}: columns of unequal length in one batch", self.path.display())));
+            return Err(Error::Numerical(format!(
+                "{}: columns of unequal length in one batch",
+                self.path.display()
+            )));
         }
         let arrays: Vec<ArrayRef> = columns.into_iter().map(ColumnData::into_array).collect();
-        let batch = RecordBatch::try_new(self.schema.clone(), arrays).map_err(|e| self.parquet_err(e))?;
-        self.writer.as_mut().expect("open until finish").write(&batch).map_err(|e| self.parquet_err(e))
+        let batch =
+            RecordBatch::try_new(self.schema.clone(), arrays).map_err(|e| self.parquet_err(e))?;
+        self.writer
+            .as_mut()
+            .expect("open until finish")
+            .write(&batch)
+            .map_err(|e| self.parquet_err(e))
     }
 
     fn parquet_err(&self, e: impl std::fmt::Display) -> Error {
-        Error::Parquet { path: self.path.clone(), message: e.to_string() }
+        Error::Parquet {
+            path: self.path.clone(),
+            message: e.to_string(),
+        }
     }
 
     /// Closes the file and renames it into place.
@@ -200,7 +272,13 @@ impl Drop for TableWriter {
 }
 
 /// Writes a whole table in one batch.
-pub fn write_table(path: &Path, columns: &[ColumnSpec], data: Vec<ColumnData>, metadata: &Metadata, force: bool) -> Result<()> {
+pub fn write_table(
+    path: &Path,
+    columns: &[ColumnSpec],
+    data: Vec<ColumnData>,
+    metadata: &Metadata,
+    force: bool,
+) -> Result<()> {
     let mut w = TableWriter::create(path, columns, metadata, force)?;
     w.write(data)?;
     w.finish()
@@ -212,7 +290,10 @@ mod tests {
     use crate::output::metadata::RunInfo;
 
     fn md() -> Metadata {
-        Metadata::for_run("summary", &RunInfo::new("t", &serde_json::json!({"a": 1}), Some(3), 1))
+        Metadata::for_run(
+            "summary",
+            &RunInfo::new("t", &serde_json::json!({"a": 1}), Some(3), 1),
+        )
     }
 
     #[test]
@@ -220,15 +301,42 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("t.parquet");
         let cols = [ColumnSpec::f64("x_m", "m"), ColumnSpec::utf8("channel")];
-        write_table(&p, &cols, vec![ColumnData::F64(vec![1.0, 2.0]), ColumnData::Utf8(vec!["a".into(), "b".into()])], &md(), false)
-            .unwrap();
+        write_table(
+            &p,
+            &cols,
+            vec![
+                ColumnData::F64(vec![1.0, 2.0]),
+                ColumnData::Utf8(vec!["a".into(), "b".into()]),
+            ],
+            &md(),
+            false,
+        )
+        .unwrap();
         let before = std::fs::read(&p).unwrap();
-        let e = write_table(&p, &cols, vec![ColumnData::F64(vec![1.0]), ColumnData::Utf8(vec!["a".into()])], &md(), false)
-            .unwrap_err();
+        let e = write_table(
+            &p,
+            &cols,
+            vec![
+                ColumnData::F64(vec![1.0]),
+                ColumnData::Utf8(vec!["a".into()]),
+            ],
+            &md(),
+            false,
+        )
+        .unwrap_err();
         assert!(matches!(e, Error::OutputExists(_)));
         // a failing write with --force leaves the earlier file intact and no temporary file
-        let e = write_table(&p, &cols, vec![ColumnData::F64(vec![f64::NAN]), ColumnData::Utf8(vec!["a".into()])], &md(), true)
-            .unwrap_err();
+        let e = write_table(
+            &p,
+            &cols,
+            vec![
+                ColumnData::F64(vec![f64::NAN]),
+                ColumnData::Utf8(vec!["a".into()]),
+            ],
+            &md(),
+            true,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("non-finite"), "{e}");
         assert_eq!(std::fs::read(&p).unwrap(), before);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
@@ -237,7 +345,10 @@ mod tests {
     #[test]
     fn float_columns_need_units() {
         let dir = tempfile::tempdir().unwrap();
-        let spec = ColumnSpec { unit: None, ..ColumnSpec::f64("x", "m") };
+        let spec = ColumnSpec {
+            unit: None,
+            ..ColumnSpec::f64("x", "m")
+        };
         assert!(TableWriter::create(&dir.path().join("a.parquet"), &[spec], &md(), false).is_err());
     }
 }

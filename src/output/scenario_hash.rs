@@ -29,10 +29,16 @@ mod tests {
             zeta: f64,
             alpha: u32,
         }
-        let j = canonical_json(&S { zeta: 0.1, alpha: 3 });
+        let j = canonical_json(&S {
+            zeta: 0.1,
+            alpha: 3,
+        });
         assert_eq!(j, r#"{"alpha":3,"zeta":0.1}"#);
         let h = scenario_hash(&j);
         assert!(h.starts_with("sha256:") && h.len() == 71);
-        assert_eq!(scenario_hash("abc"), "sha256:ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+        assert_eq!(
+            scenario_hash("abc"),
+            "sha256:ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
     }
 }

@@ -1,0 +1,331 @@
+//! The `maglev` command line: clap definitions that parse flags into the library's task requests.
+//! No capability lives here; every command calls one `tasks::…::run`.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::analysis::{Average, Detrend, Window};
+use crate::error::{Error, Result};
+use crate::excitation::Amplitudes;
+use crate::spectra::{Catalogue, WavelengthBand};
+use crate::tasks::{self, Progress};
+
+/// Stochastic dynamics of maglev vehicles on elevated guideways.
+#[derive(Debug, Parser)]
+#[command(name = "maglev", version, about, long_about = None)]
+pub struct Cli {
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    /// Folder with extra or replacement spectrum files (default: $MAGLEV_SPECTRA_DIR, else ./spectra if present).
+    #[arg(long, global = true)]
+    pub spectra_dir: Option<PathBuf>,
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Amplitude method of the synthesis.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum MethodArg {
+    /// Complex Gaussian coefficients (exact Gaussian; default).
+    RandomAmplitude,
+    /// Deterministic amplitudes, random phases (exact variance per period).
+    RandomPhase,
+}
+
+/// Welch window.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum WindowArg {
+    /// Periodic Hann.
+    Hann,
+    /// Periodic Hamming.
+    Hamming,
+    /// Rectangular.
+    Boxcar,
+}
+
+/// Per-segment detrending.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum DetrendArg {
+    /// Subtract the mean.
+    Constant,
+    /// Subtract the least-squares line.
+    Linear,
+    /// Nothing.
+    None,
+}
+
+/// Segment averaging.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum AverageArg {
+    /// Mean (with confidence intervals).
+    Mean,
+    /// Bias-corrected median (no intervals).
+    Median,
+}
+
+/// Commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the irregularity spectrum catalogue.
+    Spectra,
+    /// Generate irregularity profiles from a catalogue spectrum.
+    #[command(allow_negative_numbers = true)]
+    Irregularity {
+        /// Catalogue id, or a spectrum file (FILE.toml or FILE.toml#ID).
+        #[arg(long)]
+        spectrum: String,
+        /// Scenario parameter of the spectrum, NAME=VALUE (e.g. a=1e-6 for snyder_wormley).
+        #[arg(long = "param", value_parser = parse_param)]
+        params: Vec<(String, f64)>,
+        /// Requested profile length, m (the file holds one period N·dx ≥ this, N 5-smooth).
+        #[arg(long)]
+        length_m: f64,
+        /// Sample spacing, m.
+        #[arg(long)]
+        dx_m: f64,
+        /// Shortest wavelength of the band, m.
+        #[arg(long)]
+        wavelength_min_m: f64,
+        /// Longest wavelength of the band, m.
+        #[arg(long)]
+        wavelength_max_m: f64,
+        /// Amplitude method.
+        #[arg(long, value_enum, default_value = "random-amplitude")]
+        method: MethodArg,
+        /// Number of realisations.
+        #[arg(long, default_value_t = 1)]
+        realizations: u64,
+        /// First realisation index.
+        #[arg(long, default_value_t = 0)]
+        first_realization: u64,
+        /// Seed of the realisation family.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Allow a band outside the entry's valid band.
+        #[arg(long)]
+        allow_extrapolation: bool,
+        /// Output Parquet file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Overwrite an existing output.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Welch PSD of a column of a record (Parquet or CSV).
+    #[command(allow_negative_numbers = true)]
+    Psd {
+        /// Input record.
+        file: PathBuf,
+        /// Column to analyse.
+        #[arg(long)]
+        column: String,
+        /// Sampling rate, Hz.
+        #[arg(long, group = "sampling")]
+        fs: Option<f64>,
+        /// Uniform time column, s.
+        #[arg(long, group = "sampling")]
+        time_column: Option<String>,
+        /// Uniform station column, m (spatial PSD per cycle/m).
+        #[arg(long, group = "sampling")]
+        x_column: Option<String>,
+        /// Segment length (default: largest power of 2 ≤ 2N/9).
+        #[arg(long)]
+        nperseg: Option<usize>,
+        /// Overlap fraction 0 ≤ F < 1.
+        #[arg(long, default_value_t = 0.5)]
+        overlap: f64,
+        /// FFT length ≥ nperseg (zero padding).
+        #[arg(long)]
+        nfft: Option<usize>,
+        /// Window.
+        #[arg(long, value_enum, default_value = "hann")]
+        window: WindowArg,
+        /// Detrending.
+        #[arg(long, value_enum, default_value = "constant")]
+        detrend: DetrendArg,
+        /// Averaging.
+        #[arg(long, value_enum, default_value = "mean")]
+        average: AverageArg,
+        /// Confidence level of the interval columns.
+        #[arg(long, default_value_t = 0.95)]
+        confidence: f64,
+        /// Unit of the column, when the file does not record it.
+        #[arg(long)]
+        unit: Option<String>,
+        /// Output Parquet file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Overwrite an existing output.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}' is not NAME=VALUE"))?;
+    let v: f64 = v.parse().map_err(|_| format!("'{v}' is not a number"))?;
+    Ok((k.trim().to_string(), v))
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    fn new(what: &str) -> Self {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&format!(
+                "{what} [{{bar:40}}] {{pos}}/{{len}} ({{per_sec}}, ETA {{eta}})"
+            ))
+            .expect("valid template"),
+        );
+        Self(bar)
+    }
+}
+
+impl Progress for Bar {
+    fn start(&self, total: u64) {
+        self.0.set_length(total);
+    }
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
+    fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// Runs the parsed command line; returns the text to print.
+pub fn run(cli: Cli) -> Result<String> {
+    if let Some(t) = cli.threads {
+        if t == 0 {
+            return Err(Error::invalid("--threads", 0, "must be at least 1"));
+        }
+        // A second call in the same process (tests) keeps the first pool; results do not depend on it.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global();
+    }
+    let catalogue = || Catalogue::discover(cli.spectra_dir.as_deref());
+    match cli.command {
+        Command::Spectra => Ok(tasks::spectra_list::render(&tasks::spectra_list::rows(
+            &catalogue()?,
+        ))),
+        Command::Irregularity {
+            spectrum,
+            params,
+            length_m,
+            dx_m,
+            wavelength_min_m,
+            wavelength_max_m,
+            method,
+            realizations,
+            first_realization,
+            seed,
+            allow_extrapolation,
+            out,
+            force,
+        } => {
+            let band =
+                WavelengthBand::new(wavelength_min_m, wavelength_max_m).map_err(|e| match e {
+                    Error::InvalidInput {
+                        what,
+                        value,
+                        allowed,
+                    } => Error::InvalidInput {
+                        what: format!(
+                            "--{}",
+                            what.replace("lambda", "wavelength").replace('_', "-")
+                        ),
+                        value,
+                        allowed,
+                    },
+                    other => other,
+                })?;
+            let request = tasks::irregularity::IrregularityRequest {
+                spectrum,
+                spectrum_params: params.into_iter().collect::<BTreeMap<_, _>>(),
+                length_m,
+                dx_m,
+                band,
+                amplitudes: match method {
+                    MethodArg::RandomAmplitude => Amplitudes::Random,
+                    MethodArg::RandomPhase => Amplitudes::Deterministic,
+                },
+                allow_extrapolation,
+                seed,
+                first_realization,
+                realizations,
+                out,
+                force,
+            };
+            Ok(request
+                .run(&catalogue()?, &Bar::new("realizations"))?
+                .render())
+        }
+        Command::Psd {
+            file,
+            column,
+            fs,
+            time_column,
+            x_column,
+            nperseg,
+            overlap,
+            nfft,
+            window,
+            detrend,
+            average,
+            confidence,
+            unit,
+            out,
+            force,
+        } => {
+            use tasks::psd::Sampling;
+            let sampling = match (fs, time_column, x_column) {
+                (Some(f), None, None) => Sampling::RateHz(f),
+                (None, Some(t), None) => Sampling::TimeColumn(t),
+                (None, None, Some(x)) => Sampling::StationColumn(x),
+                _ => {
+                    return Err(Error::invalid(
+                        "sampling",
+                        "none given",
+                        "give one of --fs, --time-column, --x-column",
+                    ));
+                }
+            };
+            let request = tasks::psd::PsdRequest {
+                input: file,
+                column,
+                sampling,
+                nperseg,
+                overlap,
+                nfft,
+                window: match window {
+                    WindowArg::Hann => Window::HannPeriodic,
+                    WindowArg::Hamming => Window::HammingPeriodic,
+                    WindowArg::Boxcar => Window::Boxcar,
+                },
+                detrend: match detrend {
+                    DetrendArg::Constant => Detrend::Constant,
+                    DetrendArg::Linear => Detrend::Linear,
+                    DetrendArg::None => Detrend::None,
+                },
+                average: match average {
+                    AverageArg::Mean => Average::Mean,
+                    AverageArg::Median => Average::Median,
+                },
+                confidence_level: confidence,
+                quantity_unit: unit,
+                out,
+                force,
+            };
+            Ok(request.run()?.render())
+        }
+    }
+}

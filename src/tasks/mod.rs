@@ -1,0 +1,25 @@
+//! The library side of each command: a request struct with the resolved inputs and a `run`
+//! that produces files and a printable report. The CLI only parses flags into these requests.
+
+pub mod irregularity;
+pub mod psd;
+pub mod spectra_list;
+
+/// Receives progress of long tasks (the CLI shows a progress bar; tests pass [`NoProgress`]).
+pub trait Progress: Sync {
+    /// Total number of units of work.
+    fn start(&self, total: u64);
+    /// `n` more units are done.
+    fn advance(&self, n: u64);
+    /// All done.
+    fn finish(&self);
+}
+
+/// A progress sink that shows nothing.
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn start(&self, _total: u64) {}
+    fn advance(&self, _n: u64) {}
+    fn finish(&self) {}
+}

@@ -1,0 +1,330 @@
+//! `maglev psd`: Welch PSD of one column of a record, with χ² confidence intervals.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use crate::analysis::record::uniform_rate;
+use crate::analysis::{Average, Detrend, PsdEstimate, WelchConfig, WelchPlan, Window};
+use crate::error::{Error, Result};
+use crate::output::metadata::format_f64;
+use crate::output::parquet::{ColumnData, ColumnSpec, check_output_path, write_table};
+use crate::output::{Metadata, RunInfo, column_names, read_record};
+use crate::units::{psd_unit, unit};
+
+/// Where the sampling rate comes from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    /// A given rate, Hz.
+    RateHz(f64),
+    /// A uniform time column, s.
+    TimeColumn(String),
+    /// A uniform station column, m (the PSD is then spatial, per cycle/m).
+    StationColumn(String),
+}
+
+/// A resolved PSD request.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PsdRequest {
+    /// Input record (.parquet or .csv).
+    pub input: PathBuf,
+    /// Column to analyse.
+    pub column: String,
+    /// Sampling.
+    pub sampling: Sampling,
+    /// Segment length (default: largest power of 2 ≤ 2N/9).
+    pub nperseg: Option<usize>,
+    /// Overlap fraction.
+    pub overlap: f64,
+    /// FFT length (default nperseg).
+    pub nfft: Option<usize>,
+    /// Window.
+    #[serde(serialize_with = "ser_window")]
+    pub window: Window,
+    /// Detrending.
+    #[serde(serialize_with = "ser_detrend")]
+    pub detrend: Detrend,
+    /// Averaging.
+    #[serde(serialize_with = "ser_average")]
+    pub average: Average,
+    /// Confidence level of the interval columns.
+    pub confidence_level: f64,
+    /// Unit of the column when the file does not say.
+    pub quantity_unit: Option<String>,
+    /// Output file (not hashed).
+    #[serde(skip)]
+    pub out: PathBuf,
+    /// Overwrite an existing output.
+    #[serde(skip)]
+    pub force: bool,
+}
+
+fn ser_window<S: serde::Serializer>(w: &Window, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(w.as_str())
+}
+fn ser_detrend<S: serde::Serializer>(d: &Detrend, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(d.as_str())
+}
+fn ser_average<S: serde::Serializer>(a: &Average, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(a.as_str())
+}
+
+/// Result summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PsdReport {
+    /// The estimate.
+    pub estimate: PsdEstimate,
+    /// Whether the record is spatial.
+    pub spatial: bool,
+    /// Variance of the column (sum of PSD × bin spacing).
+    pub variance: f64,
+}
+
+impl PsdReport {
+    /// A short human summary.
+    pub fn render(&self) -> String {
+        let e = &self.estimate;
+        let (fu, what) = if self.spatial {
+            ("cycle/m", "samples/m")
+        } else {
+            ("Hz", "Hz")
+        };
+        format!(
+            "Welch PSD: fs = {} {what}, nperseg = {}, noverlap = {}, K = {} segments, resolution {} {fu}, edof = {}; \
+             ∫PSD = {:.6e}\n",
+            format_f64(e.fs),
+            e.config.nperseg,
+            e.config.noverlap,
+            e.n_segments,
+            format_f64(e.resolution()),
+            e.edof.map_or("none".to_string(), |v| format!("{v:.2}")),
+            self.variance
+        )
+    }
+}
+
+impl PsdRequest {
+    /// Reads the record, estimates and writes the PSD.
+    pub fn run(&self) -> Result<PsdReport> {
+        check_output_path(&self.out, self.force)?;
+        if !(self.confidence_level > 0.0 && self.confidence_level < 1.0) {
+            return Err(Error::invalid(
+                "--confidence",
+                self.confidence_level,
+                "must lie strictly between 0 and 1",
+            ));
+        }
+        let mut names = vec![self.column.as_str()];
+        match &self.sampling {
+            Sampling::TimeColumn(c) | Sampling::StationColumn(c) => names.push(c),
+            Sampling::RateHz(_) => {}
+        }
+        // A file of several realisations (a `realization` column) is analysed per realisation
+        // and the estimates are averaged (ν adds up).
+        let stacked = column_names(&self.input)?
+            .iter()
+            .any(|c| c == "realization");
+        if stacked {
+            names.push("realization");
+        }
+        let record = read_record(&self.input, &names)?;
+        let groups = realization_groups(
+            record.columns[0].len(),
+            stacked.then(|| &record.columns[names.len() - 1]),
+        );
+        let first = groups[0].clone();
+        let (fs, spatial) = match &self.sampling {
+            Sampling::RateHz(fs) if fs.is_finite() && *fs > 0.0 => (*fs, false),
+            Sampling::RateHz(fs) => {
+                return Err(Error::invalid(
+                    "--fs",
+                    fs,
+                    "the sampling rate must be positive (Hz)",
+                ));
+            }
+            Sampling::TimeColumn(c) => (uniform_rate(&record.columns[1][first.clone()], c)?, false),
+            Sampling::StationColumn(c) => {
+                (uniform_rate(&record.columns[1][first.clone()], c)?, true)
+            }
+        };
+        let x = &record.columns[0][first];
+        let cfg = match self.nperseg {
+            None => WelchConfig::default_for(x.len())
+                .map(|d| WelchConfig {
+                    window: self.window,
+                    detrend: self.detrend,
+                    average: self.average,
+                    ..d
+                })
+                .and_then(|d| {
+                    WelchConfig::new(
+                        x.len(),
+                        d.nperseg,
+                        self.overlap,
+                        self.nfft,
+                        d.window,
+                        d.detrend,
+                        d.average,
+                    )
+                })?,
+            Some(m) => WelchConfig::new(
+                x.len(),
+                m,
+                self.overlap,
+                self.nfft,
+                self.window,
+                self.detrend,
+                self.average,
+            )?,
+        };
+        let mut plan = WelchPlan::new(cfg);
+        let mut est = plan.estimate(x, fs)?;
+        for g in &groups[1..] {
+            if g.len() != x.len() {
+                return Err(Error::invalid(
+                    "realization groups",
+                    format!(
+                        "{} samples in one realisation, {} in the first",
+                        g.len(),
+                        x.len()
+                    ),
+                    "every realisation of a stacked file must have the same length",
+                ));
+            }
+            let other = plan.estimate(&record.columns[0][g.clone()], fs)?;
+            est.psd
+                .iter_mut()
+                .zip(&other.psd)
+                .for_each(|(a, b)| *a += b);
+        }
+        let r = groups.len();
+        est.psd.iter_mut().for_each(|p| *p /= r as f64);
+        est.n_records = r;
+        est.edof = est.edof.map(|nu| nu * r as f64);
+        if est.n_segments < 8 {
+            eprintln!(
+                "warning: only {} Welch segments (8 or more recommended)",
+                est.n_segments
+            );
+        }
+        let quantity_unit = match (&self.quantity_unit, &record.units[0]) {
+            (Some(u), _) => u.clone(),
+            (None, Some(u)) => u.clone(),
+            (None, None) => {
+                eprintln!(
+                    "warning: the unit of column '{}' is not recorded in the file; pass --unit",
+                    self.column
+                );
+                "unknown".to_string()
+            }
+        };
+        let (fcol, funit, conv) = if spatial {
+            ("n_cyc_m", unit::CYCLE_PER_M, "one-sided, per cycle/m")
+        } else {
+            ("frequency_hz", unit::HZ, "one-sided, per Hz")
+        };
+        let punit = psd_unit(&quantity_unit, funit);
+        let run = RunInfo::new(&format!("psd:{}", self.column), self, None, r as u64);
+        let mut md = Metadata::for_run("psd", &run);
+        md.fill_missing_psd_keys()
+            .set("psd_convention", conv)
+            .set("frequency_unit", funit)
+            .set("frequency_column", fcol)
+            .set(
+                "quantity",
+                format!("column '{}' of {}", self.column, self.input.display()),
+            )
+            .set("quantity_unit", quantity_unit.clone())
+            .set("psd_unit", punit.clone())
+            .set("estimator", "welch")
+            .set("scaling", "density")
+            .set_usize("n_samples", Some(x.len()))
+            .set("window", cfg.window.as_str())
+            .set_usize("nperseg", Some(cfg.nperseg))
+            .set_usize("noverlap", Some(cfg.noverlap))
+            .set_f64(
+                "overlap_fraction",
+                Some(cfg.noverlap as f64 / cfg.nperseg as f64),
+            )
+            .set_usize("nfft", Some(cfg.nfft))
+            .set("detrend", cfg.detrend.as_str())
+            .set("average", cfg.average.as_str())
+            .set_usize("n_segments", Some(est.n_segments))
+            .set_f64("frequency_resolution", Some(est.resolution()))
+            .set_f64("bin_spacing", Some(est.bin_spacing()))
+            .set_f64("enbw", Some(est.enbw()))
+            .set_f64("edof", est.edof)
+            .set(
+                "edof_method",
+                if est.edof.is_some() {
+                    "welch1967_overlap_corrected"
+                } else {
+                    "none"
+                },
+            )
+            .set_f64("confidence_level", est.edof.map(|_| self.confidence_level))
+            .set("mean_handling", "none")
+            .set("n_realizations_averaged", r.to_string());
+        if spatial {
+            md.set_f64("dx_m", Some(1.0 / fs));
+            md.set_f64("analysis_x_start_m", record.columns[1].first().copied());
+            md.set_f64("analysis_x_end_m", record.columns[1].last().copied());
+        } else {
+            md.set_f64("fs_hz", Some(fs));
+            let t = if let Sampling::TimeColumn(_) = self.sampling {
+                Some(&record.columns[1])
+            } else {
+                None
+            };
+            md.set_f64("analysis_t_start_s", Some(t.map_or(0.0, |t| t[0])));
+            md.set_f64(
+                "analysis_t_end_s",
+                Some(t.map_or((x.len() - 1) as f64 / fs, |t| t[t.len() - 1])),
+            );
+        }
+        let mut cols = vec![ColumnSpec::f64(fcol, funit), ColumnSpec::f64("psd", &punit)];
+        let mut data = vec![
+            ColumnData::F64(est.frequency.clone()),
+            ColumnData::F64(est.psd.clone()),
+        ];
+        if let Some((lo, hi)) = est.confidence_intervals(self.confidence_level) {
+            cols.extend([
+                ColumnSpec::f64("ci_lower", &punit),
+                ColumnSpec::f64("ci_upper", &punit),
+                ColumnSpec::f64("edof_bin", unit::ONE),
+            ]);
+            let edof_bin = (0..est.psd.len())
+                .map(|k| est.edof_bin(k).expect("mean averaging"))
+                .collect();
+            data.extend([
+                ColumnData::F64(lo),
+                ColumnData::F64(hi),
+                ColumnData::F64(edof_bin),
+            ]);
+        }
+        write_table(&self.out, &cols, data, &md, self.force)?;
+        let variance = est.psd.iter().sum::<f64>() * est.bin_spacing();
+        Ok(PsdReport {
+            estimate: est,
+            spatial,
+            variance,
+        })
+    }
+}
+
+/// Index ranges of consecutive equal values of a `realization` column (one range if none).
+fn realization_groups(n: usize, realization: Option<&Vec<f64>>) -> Vec<std::ops::Range<usize>> {
+    let Some(r) = realization.filter(|r| !r.is_empty()) else {
+        return vec![0..n];
+    };
+    let mut groups = Vec::new();
+    let mut start = 0;
+    for i in 1..=r.len() {
+        if i == r.len() || r[i].to_bits() != r[start].to_bits() {
+            groups.push(start..i);
+            start = i;
+        }
+    }
+    groups
+}
