@@ -316,7 +316,7 @@ impl PsdRequest {
 /// Index ranges of consecutive equal values of a `realization` column (one range if none).
 fn realization_groups(n: usize, realization: Option<&Vec<f64>>) -> Vec<std::ops::Range<usize>> {
     let Some(r) = realization.filter(|r| !r.is_empty()) else {
-        return vec![0..n];
+        return std::iter::once(0..n).collect();
     };
     let mut groups = Vec::new();
     let mut start = 0;
