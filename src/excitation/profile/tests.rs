@@ -8,6 +8,7 @@ use approx::assert_relative_eq;
 use super::*;
 use crate::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
 use crate::rng::realization_rng;
+use crate::numerics::next_5_smooth;
 use crate::spectra::Catalogue;
 
 fn spectrum(id: &str) -> Spectrum {
@@ -290,4 +291,80 @@ fn taper_ramps_from_zero() {
     assert!(
         p.values()[100].abs() < untapered.values()[100].abs() || untapered.values()[100] == 0.0
     );
+}
+
+/// Fraction of bins whose target lies inside the estimate's χ² interval, and the median ratio
+/// estimate/target, over bins from `lo` to `hi` (both exclusive of 2 resolution widths).
+fn chi2_band_check(est: &crate::analysis::PsdEstimate, target: impl Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, f64, usize) {
+    let (cl, ch) = est.confidence_intervals(0.95).unwrap();
+    let guard = 2.0 * est.resolution();
+    let mut inside = 0;
+    let mut ratios = Vec::new();
+    for (k, &f) in est.frequency.iter().enumerate() {
+        if f < lo + guard || f > hi - guard {
+            continue;
+        }
+        let t = target(f);
+        inside += usize::from(cl[k] <= t && t <= ch[k]);
+        ratios.push(est.psd[k] / t);
+    }
+    ratios.sort_by(f64::total_cmp);
+    let n = ratios.len();
+    (inside as f64 / n as f64, ratios[n / 2], n)
+}
+
+/// G5: the Welch estimate of a generated sample (one realisation, random amplitudes) lies within
+/// its overlap-corrected 95 % χ² interval of the target S(n) in ≥ 93 % of the bins inside the band
+/// (2 resolution widths excluded at each edge), and the median ratio is within ±5 %. One entry of
+/// every catalogue file. With n ≥ 250 bins the fraction has s.d. ≈ √(0.05·0.95/n) ≤ 0.014, so a
+/// correct generator fails the 0.93 bound with probability ≈ 8 % at worst, less for more bins
+/// (neighbouring Hann bins are correlated, which widens this a little); the seed is fixed.
+#[test]
+fn welch_of_generated_sample_matches_target_g5() {
+    for (id, band) in [
+        ("german_low_vertical", (1.0, 150.0)),
+        ("fra_class6_vertical", (1.524, 304.8)),
+        ("fryba_fra_class6_vertical", (1.524, 304.8)),
+        ("tbt3352_vertical", (2.0, 120.0)),
+        ("china_trunk_left_vertical", (2.0, 50.0)),
+        ("iso8608_c", (1.0 / 2.83, 1.0 / 0.011)),
+        ("snyder_wormley", (1.0, 300.0)),
+    ] {
+        let dx: f64 = band.0 / 4.0;
+        // segments of ≥ 2 λ_max and ≥ 300 bins across the band
+        let bins_300: f64 = 300.0 / ((1.0 / band.0 - 1.0 / band.1) * dx);
+        let nperseg = next_5_smooth((2.0 * band.1 / dx).max(bins_300) as usize);
+        let mut syn = synth(id, band, 30.0 * nperseg as f64 * dx, dx, Amplitudes::Random);
+        let p = syn.generate(&mut realization_rng(2024, 0).unwrap());
+        let cfg = WelchConfig::new(p.values().len(), nperseg, 0.5, None, Window::HannPeriodic, Detrend::Constant, Average::Mean)
+            .unwrap();
+        let est = WelchPlan::new(cfg).estimate(p.values(), 1.0 / dx).unwrap();
+        let s = spectrum(id);
+        let (frac, median, n) = chi2_band_check(&est, |n| s.s_n(n), 1.0 / band.1, 1.0 / band.0);
+        assert!(n >= 250, "{id}: only {n} bins");
+        assert!(frac >= 0.93, "{id}: {frac} of {n} bins inside the 95 % interval");
+        assert!((median - 1.0).abs() <= 0.05, "{id}: median ratio {median}");
+    }
+}
+
+/// G6: the time series seen by a point moving at v, sampled at Δt (not a multiple of Δx/v, so
+/// the Hermite interpolation is exercised), has the Welch PSD W(f) = S(f/v)/v.
+#[test]
+fn moving_point_series_has_time_domain_target_g6() {
+    use crate::excitation::MovingPointSampler;
+    let band = (1.0, 80.0);
+    let mut syn = synth("german_low_vertical", band, 60_000.0, 0.125, Amplitudes::Random);
+    let p = syn.generate(&mut realization_rng(5, 1).unwrap());
+    let v = 100.0 / 3.6;
+    let dt = 0.003;
+    let n_steps = ((p.grid().length_m() - 1.0) / v / dt) as usize;
+    let series = MovingPointSampler::new(&p, &[0.0], v, 0.0).unwrap().sample(dt, n_steps).unwrap();
+    let nperseg = 8192; // resolution 0.041 Hz against a band of 0.35–27.8 Hz
+    let cfg = WelchConfig::new(n_steps, nperseg, 0.5, None, Window::HannPeriodic, Detrend::Constant, Average::Mean).unwrap();
+    let est = WelchPlan::new(cfg).estimate(&series.values[0], 1.0 / dt).unwrap();
+    let s = spectrum("german_low_vertical");
+    let (frac, median, n) = chi2_band_check(&est, |f| s.w_f(f, v), v / band.1, v / band.0);
+    assert!(n >= 20);
+    assert!(frac >= 0.93, "{frac} of {n} bins");
+    assert!((median - 1.0).abs() <= 0.05, "median ratio {median}");
 }
