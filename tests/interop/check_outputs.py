@@ -1,0 +1,135 @@
+"""Interoperability checks: every kind of output read by pyarrow, and `maglev psd` against
+scipy.signal.welch itself (analysis.md §2.3: max |P - P_scipy| <= 1e-10 * max P_scipy).
+
+Run by tests/interop.rs as: python3 check_outputs.py MAGLEV_BINARY WORK_DIR
+"""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+from scipy import signal
+
+maglev, work = sys.argv[1], Path(sys.argv[2])
+REQUIRED = ["crate_name", "crate_version", "git_commit", "file_kind", "units_system", "scenario_name",
+            "scenario_hash", "scenario_json", "seed", "seed_derivation", "rng", "n_realizations",
+            "sign_convention"]
+failures = []
+
+
+def check(cond, msg):
+    if not cond:
+        failures.append(msg)
+
+
+def run(*args):
+    p = subprocess.run([maglev, *args], cwd=work, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"maglev {' '.join(args)} failed: {p.stderr}")
+    return p.stdout
+
+
+def read(path):
+    t = pq.read_table(work / path)
+    footer = {k.decode(): v.decode() for k, v in pq.read_metadata(work / path).metadata.items() if k != b"ARROW:schema"}
+    schema_md = {k.decode(): v.decode() for k, v in (t.schema.metadata or {}).items() if k != b"ARROW:schema"}
+    check(footer == schema_md, f"{path}: footer and schema metadata differ")
+    for k in REQUIRED:
+        check(k in footer, f"{path}: required key {k} missing")
+    check(footer["scenario_hash"].startswith("sha256:") and len(footer["scenario_hash"]) == 71, f"{path}: hash format")
+    json.loads(footer["scenario_json"])
+    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in t.schema}
+    return t, footer, units
+
+
+# --- irregularity (one and several realisations) ---
+run("irregularity", "--spectrum", "german_low_vertical", "--length-m", "1000", "--dx-m", "0.125",
+    "--wavelength-min-m", "1", "--wavelength-max-m", "80", "--seed", "7", "--out", "irr1.parquet")
+t, md, units = read("irr1.parquet")
+check(t.column_names == ["x_m", "irregularity_m"], f"irr1 columns {t.column_names}")
+check(units == {"x_m": "m", "irregularity_m": "m"}, f"irr1 units {units}")
+check(md["file_kind"] == "irregularity" and md["seed"] == "7" and md["srm_amplitudes"] == "random", "irr1 metadata")
+check(md["spectrum_id"] == "german_low_vertical" and md["band_lambda_min_m"] == "1.0", "irr1 band metadata")
+x = t.column("x_m").to_numpy()
+r = t.column("irregularity_m").to_numpy()
+check(abs(x[1] - 0.125) < 1e-15 and len(x) == 8000, "irr1 grid")
+var_target = float(md["band_variance_m2"])
+check(0.5 * var_target < r.var() < 1.5 * var_target, f"irr1 variance {r.var()} vs {var_target}")
+
+run("irregularity", "--spectrum", "iso8608_c", "--length-m", "400", "--dx-m", "0.05",
+    "--wavelength-min-m", "0.5", "--wavelength-max-m", "40", "--realizations", "4", "--method", "random-phase",
+    "--out", "irr4.parquet")
+t, md, units = read("irr4.parquet")
+check(t.column_names == ["realization", "x_m", "irregularity_m"], f"irr4 columns {t.column_names}")
+rz = t.column("realization").to_numpy()
+check(list(np.unique(rz)) == [0, 1, 2, 3] and md["n_realizations"] == "4", "irr4 realisations")
+for i in range(4):
+    ri = t.column("irregularity_m").to_numpy()[rz == i]
+    # deterministic amplitudes: the variance over one period equals the target exactly
+    check(abs(ri.var() / float(md["band_variance_m2"]) - 1) < 1e-9, f"irr4 realisation {i} variance")
+
+# --- psd against scipy.signal.welch ---
+rng = np.random.default_rng(12345)
+cases = [
+    dict(n=20000, fs=100.0, nperseg=256, overlap=0.5, window="hann", detrend="constant", nfft=None),
+    dict(n=20001, fs=37.5, nperseg=1000, overlap=0.75, window="hamming", detrend="linear", nfft=None),
+    dict(n=9999, fs=1.0, nperseg=333, overlap=0.0, window="boxcar", detrend="none", nfft=None),
+    dict(n=12000, fs=200.0, nperseg=512, overlap=0.5, window="hann", detrend="linear", nfft=777),
+    dict(n=5000, fs=10.0, nperseg=300, overlap=0.5, window="hann", detrend="constant", nfft=600),
+]
+for i, c in enumerate(cases):
+    sig = np.cumsum(rng.standard_normal(c["n"])) * 0.01 + rng.standard_normal(c["n"])
+    t_s = np.arange(c["n"]) / c["fs"]
+    np.savetxt(work / f"rec{i}.csv", np.column_stack([t_s, sig]), delimiter=",", header="t_s,accel_m_s2",
+               comments="", fmt="%.17g")
+    args = ["psd", f"rec{i}.csv", "--column", "accel_m_s2", "--nperseg", str(c["nperseg"]),
+            "--overlap", str(c["overlap"]), "--window", c["window"], "--detrend", c["detrend"], "--unit", "m/s^2",
+            "--out", f"psd{i}.parquet"]
+    args += ["--time-column", "t_s"] if i % 2 == 0 else ["--fs", str(c["fs"])]
+    if c["nfft"]:
+        args += ["--nfft", str(c["nfft"])]
+    run(*args)
+    t, md, units = read(f"psd{i}.parquet")
+    noverlap = int(np.floor(c["overlap"] * c["nperseg"]))
+    fs = 1.0 / np.mean(np.diff(t_s)) if i % 2 == 0 else c["fs"]
+    f_ref, p_ref = signal.welch(sig, fs=fs, window=c["window"], nperseg=c["nperseg"], noverlap=noverlap,
+                                nfft=c["nfft"], detrend=c["detrend"] if c["detrend"] != "none" else False,
+                                scaling="density")
+    p = t.column("psd").to_numpy()
+    f = t.column("frequency_hz").to_numpy()
+    check(len(p) == len(p_ref), f"case {i}: {len(p)} bins vs scipy {len(p_ref)}")
+    if len(p) == len(p_ref):
+        err = np.max(np.abs(p - p_ref)) / np.max(p_ref)
+        check(err <= 1e-10, f"case {i}: max relative deviation from scipy {err:.3e}")
+        check(np.max(np.abs(f - f_ref)) <= 1e-12 * f_ref[-1], f"case {i}: frequencies")
+    check(t.column_names == ["frequency_hz", "psd", "ci_lower", "ci_upper", "edof_bin"], f"psd columns {t.column_names}")
+    check(units["psd"] == "(m/s^2)^2/Hz" and units["frequency_hz"] == "Hz", f"psd units {units}")
+    check(md["psd_convention"] == "one-sided, per Hz" and md["nperseg"] == str(c["nperseg"]), "psd metadata")
+    check(md["noverlap"] == str(noverlap) and md["window"] != "none", "psd overlap metadata")
+    lo, hi = t.column("ci_lower").to_numpy(), t.column("ci_upper").to_numpy()
+    check(np.all(lo <= p) and np.all(p <= hi), f"case {i}: interval brackets estimate")
+
+# median averaging equals scipy's too
+sig = rng.standard_normal(10000)
+np.savetxt(work / "med.csv", sig[:, None], delimiter=",", header="v", comments="", fmt="%.17g")
+run("psd", "med.csv", "--column", "v", "--fs", "50", "--nperseg", "256", "--average", "median", "--unit", "m",
+    "--out", "med.parquet")
+t, md, _ = read("med.parquet")
+_, p_ref = signal.welch(sig, fs=50, nperseg=256, average="median")
+err = np.max(np.abs(t.column("psd").to_numpy() - p_ref)) / np.max(p_ref)
+check(err <= 1e-10, f"median: deviation {err:.3e}")
+check(md["edof"] == "none" and "ci_lower" not in t.column_names, "median has no intervals")
+
+# spatial PSD of a stacked irregularity file
+run("psd", "irr4.parquet", "--column", "irregularity_m", "--x-column", "x_m", "--nperseg", "1024",
+    "--out", "psd_sp.parquet")
+t, md, units = read("psd_sp.parquet")
+check(t.column_names[0] == "n_cyc_m" and units["psd"] == "m^2/(cycle/m)", f"spatial psd {t.column_names} {units}")
+check(md["psd_convention"] == "one-sided, per cycle/m" and md["dx_m"] == "0.05", "spatial metadata")
+
+if failures:
+    print("\n".join(failures))
+    raise SystemExit(1)
+print("interop: all checks passed")
