@@ -269,15 +269,15 @@ impl PsdEstimate {
     }
 
     /// Confidence interval of every bin at `confidence_level` (None for median averaging).
+    /// The χ² quantiles are computed once for the interior ν and once for the edge bins' ν/2.
     pub fn confidence_intervals(&self, confidence_level: f64) -> Option<(Vec<f64>, Vec<f64>)> {
-        self.edof?;
+        let nu = self.edof?;
+        let interior = chi2_interval(1.0, nu, confidence_level);
+        let edge = chi2_interval(1.0, 0.5 * nu, confidence_level);
         let (lo, hi) = (0..self.psd.len())
             .map(|k| {
-                chi2_interval(
-                    self.psd[k],
-                    self.edof_bin(k).expect("mean averaging"),
-                    confidence_level,
-                )
+                let (l, h) = if self.config.is_edge_bin(k) { edge } else { interior };
+                (l * self.psd[k], h * self.psd[k])
             })
             .unzip();
         Some((lo, hi))
