@@ -11,8 +11,7 @@ import sys, numpy as np, pyarrow as pa, pyarrow.parquet as pq
 x = np.random.default_rng(1).standard_normal(10_000_000)
 pq.write_table(pa.table({"accel_m_s2": x}), sys.argv[1])
 PY
-for m in "${@:-256 1024 4096 16384 65536}"; do
-  for m1 in $m; do
+for m1 in ${@:-256 1024 4096 16384 65536}; do
     t0=$(date +%s.%N)
     ./target/release/maglev psd "$work/rec.parquet" --column accel_m_s2 --fs 100 --nperseg "$m1" --unit m/s^2 \
       --out "$work/p$m1.parquet" --force > /dev/null
@@ -27,7 +26,6 @@ signal.welch(x, fs=100, nperseg=int(sys.argv[2]))
 print(time.perf_counter() - t0)
 PY
 )
-    awk -v m="$m1" -v r="$(echo "$t1 - $t0" | bc)" -v p="$py" \
-      'BEGIN { printf "nperseg %6d: maglev psd %.3f s, scipy %.3f s, speed-up %.1fx\n", m, r, p, p / r }'
-  done
+    awk -v m="$m1" -v a="$t0" -v b="$t1" -v p="$py" \
+      'BEGIN { r = b - a; printf "nperseg %6d: maglev psd %.3f s, scipy %.3f s, speed-up %.1fx\n", m, r, p, p / r }'
 done
