@@ -69,11 +69,11 @@ pub enum Error {
 }
 
 impl Error {
-    /// Exit code of the CLI for this error: 2 for a user's mistake, 1 for an internal failure.
+    /// Exit code of the CLI for this error: 2 for a user's mistake (including a file that cannot be
+    /// read or written where the user pointed), 1 for an internal failure.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Numerical(_) => 1,
-            Error::Io { .. } | Error::Parquet { .. } => 1,
+            Error::Numerical(_) | Error::Parquet { .. } => 1,
             _ => 2,
         }
     }

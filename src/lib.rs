@@ -23,5 +23,6 @@ pub mod cli;
 pub mod excitation;
 pub mod numerics;
 pub mod output;
+pub mod plot;
 pub mod spectra;
 pub mod tasks;

@@ -115,6 +115,8 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Plot any output of the tool (PNG or SVG), by its kind.
+    Plot(PlotArgs),
     /// Welch PSD of a column of a record (Parquet or CSV).
     #[command(allow_negative_numbers = true)]
     Psd {
@@ -163,6 +165,16 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+}
+
+/// Plot arguments.
+#[derive(Debug, clap::Args)]
+pub struct PlotArgs {
+    /// A Parquet file written by this tool.
+    pub file: PathBuf,
+    /// Output image (.png or .svg; default: the input with .png).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
@@ -268,6 +280,11 @@ pub fn run(cli: Cli) -> Result<String> {
             Ok(request
                 .run(&catalogue()?, &Bar::new("realizations"))?
                 .render())
+        }
+        Command::Plot(PlotArgs { file, out }) => {
+            let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
+            crate::plot::plot_file(&file, &out)?;
+            Ok(format!("wrote {}\n", out.display()))
         }
         Command::Psd {
             file,

@@ -1,0 +1,254 @@
+//! Plots of the tool's outputs (PNG or SVG), chosen by the file's `file_kind`.
+//!
+//! Text is rendered with the embedded DejaVu Sans (ab_glyph), so images are identical on every
+//! machine. Each kind gets the view an engineer reads first: PSDs log–log with their confidence
+//! band, profiles and time series against their abscissa, anything else as its first numeric
+//! column against the other numeric columns.
+
+mod draw;
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float64Type, Int64Type};
+use arrow_array::{Array, RecordBatch};
+use arrow_schema::DataType;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+pub use draw::{Figure, Scale, Series};
+
+use crate::error::{Error, Result};
+
+/// A table read back for plotting: numeric and text columns, units, and file metadata.
+struct Table {
+    metadata: BTreeMap<String, String>,
+    numeric: BTreeMap<String, Vec<f64>>,
+    text: BTreeMap<String, Vec<String>>,
+    order: Vec<String>,
+    units: BTreeMap<String, String>,
+    rows: usize,
+}
+
+fn read_table(path: &Path) -> Result<Table> {
+    let perr = |e: &dyn std::fmt::Display| Error::Parquet {
+        path: path.into(),
+        message: e.to_string(),
+    };
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| Error::bad_file(path, "-", format!("not a readable Parquet file: {e}")))?;
+    let schema = builder.schema().clone();
+    let metadata = schema
+        .metadata()
+        .iter()
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    let reader = builder.build().map_err(|e| perr(&e))?;
+    let mut t = Table {
+        metadata,
+        numeric: BTreeMap::new(),
+        text: BTreeMap::new(),
+        order: Vec::new(),
+        units: BTreeMap::new(),
+        rows: 0,
+    };
+    for f in schema.fields() {
+        t.order.push(f.name().clone());
+        if let Some(u) = f.metadata().get("unit") {
+            t.units.insert(f.name().clone(), u.clone());
+        }
+    }
+    for batch in reader {
+        let batch: RecordBatch = batch.map_err(|e| perr(&e))?;
+        t.rows += batch.num_rows();
+        for (f, a) in schema.fields().iter().zip(batch.columns()) {
+            match a.data_type() {
+                DataType::Float64 => {
+                    let p = a.as_primitive::<Float64Type>();
+                    let col = t.numeric.entry(f.name().clone()).or_default();
+                    col.extend(
+                        (0..p.len()).map(|i| if p.is_null(i) { f64::NAN } else { p.value(i) }),
+                    );
+                }
+                DataType::Int64 => {
+                    let col = t.numeric.entry(f.name().clone()).or_default();
+                    col.extend(
+                        a.as_primitive::<Int64Type>()
+                            .values()
+                            .iter()
+                            .map(|&v| v as f64),
+                    );
+                }
+                DataType::Utf8 => {
+                    let s = a.as_string::<i32>();
+                    t.text
+                        .entry(f.name().clone())
+                        .or_default()
+                        .extend((0..s.len()).map(|i| s.value(i).to_string()));
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(t)
+}
+
+/// Row indices grouped by the values of the label columns present (e.g. `channel`, `speed_km_h`,
+/// `realization`), in order of first appearance.
+fn groups(t: &Table, labels: &[&str]) -> Vec<(String, Vec<usize>)> {
+    let mut out: Vec<(String, Vec<usize>)> = Vec::new();
+    for i in 0..t.rows {
+        let key: Vec<String> = labels
+            .iter()
+            .filter_map(|l| {
+                t.text
+                    .get(*l)
+                    .map(|v| v[i].clone())
+                    .or_else(|| t.numeric.get(*l).map(|v| format!("{l} {}", v[i])))
+            })
+            .collect();
+        let key = key.join(", ");
+        match out.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, rows)) => rows.push(i),
+            None => out.push((key, vec![i])),
+        }
+    }
+    out
+}
+
+fn label(t: &Table, column: &str) -> String {
+    match t.units.get(column).map(String::as_str) {
+        Some("1") | None => column.to_string(),
+        Some(u) => format!("{column} [{u}]"),
+    }
+}
+
+fn pick(v: &[f64], rows: &[usize]) -> Vec<f64> {
+    rows.iter().map(|&i| v[i]).collect()
+}
+
+/// The default output path: the input with the extension `png`.
+pub fn default_output(input: &Path) -> PathBuf {
+    input.with_extension("png")
+}
+
+/// Plots `input` (a Parquet file written by this tool) to `out` (`.png` or `.svg`).
+pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
+    let t = read_table(input)?;
+    let kind = t.metadata.get("file_kind").cloned().unwrap_or_default();
+    let title = format!(
+        "{} — {}",
+        t.metadata.get("scenario_name").cloned().unwrap_or_default(),
+        kind
+    );
+    let fig = match kind.as_str() {
+        "psd" | "target_psd" => psd_figure(&t, title)?,
+        "irregularity" => xy_figure(&t, title, "x_m", &["irregularity_m"], &["realization"], 2)?,
+        _ => {
+            let x = t
+                .order
+                .iter()
+                .find(|c| t.numeric.contains_key(*c))
+                .cloned()
+                .ok_or_else(|| {
+                    Error::invalid(
+                        "plot input",
+                        input.display(),
+                        "the file has no numeric column to plot",
+                    )
+                })?;
+            let ys: Vec<&str> = t
+                .order
+                .iter()
+                .filter(|c| **c != x && t.numeric.contains_key(*c))
+                .map(String::as_str)
+                .take(6)
+                .collect();
+            xy_figure(&t, title, &x, &ys, &["channel"], 6)?
+        }
+    };
+    fig.render(out)
+}
+
+fn psd_figure(t: &Table, title: String) -> Result<Figure> {
+    let fcol = t
+        .metadata
+        .get("frequency_column")
+        .cloned()
+        .unwrap_or_else(|| "frequency_hz".into());
+    let f = t.numeric.get(&fcol).ok_or_else(|| {
+        Error::invalid("plot input", &fcol, "the PSD file has no frequency column")
+    })?;
+    let psd = t
+        .numeric
+        .get("psd")
+        .ok_or_else(|| Error::invalid("plot input", "psd", "the PSD file has no psd column"))?;
+    let mut fig = Figure::new(
+        title,
+        label(t, &fcol),
+        label(t, "psd"),
+        Scale::Log,
+        Scale::Log,
+    );
+    for (name, rows) in groups(t, &["speed_km_h", "channel", "realization"]) {
+        let rows: Vec<usize> = rows
+            .into_iter()
+            .filter(|&i| f[i] > 0.0 && psd[i] > 0.0)
+            .collect();
+        let band = match (t.numeric.get("ci_lower"), t.numeric.get("ci_upper")) {
+            (Some(lo), Some(hi)) => Some((pick(lo, &rows), pick(hi, &rows))),
+            _ => None,
+        };
+        let name = if name.is_empty() {
+            "PSD (shaded: confidence interval)".into()
+        } else {
+            name
+        };
+        fig.add(Series {
+            name,
+            x: pick(f, &rows),
+            y: pick(psd, &rows),
+            band,
+        });
+    }
+    Ok(fig)
+}
+
+fn xy_figure(
+    t: &Table,
+    title: String,
+    x: &str,
+    ys: &[&str],
+    group_by: &[&str],
+    max_series: usize,
+) -> Result<Figure> {
+    let xv = t
+        .numeric
+        .get(x)
+        .ok_or_else(|| Error::invalid("plot input", x, "column missing"))?;
+    let ylabel = if ys.len() == 1 {
+        label(t, ys[0])
+    } else {
+        "value".into()
+    };
+    let mut fig = Figure::new(title, label(t, x), ylabel, Scale::Linear, Scale::Linear);
+    for (name, rows) in groups(t, group_by).into_iter().take(max_series) {
+        for y in ys {
+            let yv = &t.numeric[*y];
+            let series_name = match (name.is_empty(), ys.len()) {
+                (true, _) => label(t, y),
+                (false, 1) => name.clone(),
+                (false, _) => format!("{name}: {y}"),
+            };
+            fig.add(Series {
+                name: series_name,
+                x: pick(xv, &rows),
+                y: pick(yv, &rows),
+                band: None,
+            });
+        }
+    }
+    Ok(fig)
+}
