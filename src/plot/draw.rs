@@ -83,9 +83,9 @@ const PALETTE: [RGBColor; 6] = [
 /// Tick label: plain decimals on linear axes and in 1e-3…1e4 on log axes, else `1e-7` style.
 fn tick(v: f64, scale: Scale) -> String {
     let a = v.abs();
-    if scale == Scale::Log && (a < 1e-3 || a >= 1e4) {
+    if scale == Scale::Log && !(1e-3..1e4).contains(&a) {
         format!("{v:.0e}")
-    } else if scale == Scale::Linear && a != 0.0 && (a < 1e-3 || a >= 1e6) {
+    } else if scale == Scale::Linear && a > 0.0 && !(1e-3..1e6).contains(&a) {
         format!("{v:.2e}")
     } else {
         let s = format!("{v:.6}");
