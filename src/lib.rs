@@ -13,6 +13,7 @@
 #![deny(clippy::float_cmp)]
 #![warn(missing_docs)]
 
+pub mod curved;
 pub mod error;
 pub mod rng;
 pub mod units;

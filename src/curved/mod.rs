@@ -1,0 +1,6 @@
+#![doc = include_str!("README.md")]
+
+pub mod loads;
+pub mod magnet;
+pub mod params;
+pub mod state_matrix;
