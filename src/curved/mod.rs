@@ -1,5 +1,6 @@
 #![doc = include_str!("README.md")]
 
+pub mod critical;
 pub mod loads;
 pub mod magnet;
 pub mod params;
