@@ -5,3 +5,4 @@ pub mod loads;
 pub mod magnet;
 pub mod params;
 pub mod state_matrix;
+pub mod stochastic;

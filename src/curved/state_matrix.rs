@@ -8,7 +8,7 @@
 //! The full quasi-static state matrix of the paper, blockdiag(lateral, vertical), is the direct
 //! sum of these blocks; nothing couples them.
 
-use nalgebra::{Complex, DMatrix, Matrix2, Matrix3, Matrix4};
+use nalgebra::{Complex, DMatrix, Dim, Matrix, Matrix2, Matrix3, Matrix4, StorageMut};
 
 use super::loads::LoadQuadratic;
 use super::magnet::MagnetPoint;
@@ -226,25 +226,34 @@ impl AxisBlock {
     /// blocks, whose entries span four decades (back-EMF gain ≈ 1.8e3 s⁻¹ against O(1) terms);
     /// without it the eigenvalues lose about 6 digits.
     pub fn eigenvalues(&self) -> Spectrum {
-        match self {
-            Self::Two(a) => Spectrum::sorted(balance(*a).complex_eigenvalues().as_slice()),
-            Self::Three(a) => Spectrum::sorted(balance(*a).complex_eigenvalues().as_slice()),
-            Self::Four(a) => Spectrum::sorted(balance(*a).complex_eigenvalues().as_slice()),
+        fn balanced<D: Dim, S: StorageMut<f64, D, D>>(
+            a: &mut Matrix<f64, D, D, S>,
+        ) -> &Matrix<f64, D, D, S> {
+            balance(a);
+            a
+        }
+        match *self {
+            Self::Two(mut a) => Spectrum::sorted(balanced(&mut a).complex_eigenvalues().as_slice()),
+            Self::Three(mut a) => {
+                Spectrum::sorted(balanced(&mut a).complex_eigenvalues().as_slice())
+            }
+            Self::Four(mut a) => {
+                Spectrum::sorted(balanced(&mut a).complex_eigenvalues().as_slice())
+            }
         }
     }
 }
 
 /// Parlett–Reinsch balancing D⁻¹AD with D a diagonal of powers of 2 (exact in floating point):
 /// equalises the off-diagonal row and column 1-norms, leaving the eigenvalues unchanged.
-pub fn balance<const N: usize>(
-    mut a: nalgebra::SMatrix<f64, N, N>,
-) -> nalgebra::SMatrix<f64, N, N> {
+pub fn balance<D: Dim, S: StorageMut<f64, D, D>>(a: &mut Matrix<f64, D, D, S>) {
     const RADIX: f64 = 2.0;
+    let n = a.nrows();
     loop {
         let mut converged = true;
-        for i in 0..N {
+        for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
-            for j in 0..N {
+            for j in 0..n {
                 if j != i {
                     c += a[(j, i)].abs();
                     r += a[(i, j)].abs();
@@ -268,14 +277,14 @@ pub fn balance<const N: usize>(
             }
             if (c_s + r_s) < 0.95 * s {
                 converged = false;
-                for j in 0..N {
+                for j in 0..n {
                     a[(i, j)] /= f;
                     a[(j, i)] *= f;
                 }
             }
         }
         if converged {
-            return a;
+            return;
         }
     }
 }
