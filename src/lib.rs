@@ -19,3 +19,10 @@ pub mod rng;
 pub mod units;
 
 pub use error::{Error, Result};
+pub mod analysis;
+pub mod cli;
+pub mod excitation;
+pub mod numerics;
+pub mod output;
+pub mod spectra;
+pub mod tasks;
