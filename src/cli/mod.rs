@@ -115,6 +115,38 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
+    Stability {
+        /// Scenario file (TOML, see `curved::scenario`).
+        scenario: PathBuf,
+        /// Output folder for eigenvalues.parquet and critical_speeds.parquet.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Curved-track model: Lyapunov vs Monte Carlo covariance and response PSDs at one speed.
+    #[command(allow_negative_numbers = true)]
+    CurveResponse {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Vehicle speed, km/h.
+        #[arg(long)]
+        speed_km_h: f64,
+        /// Monte Carlo paths (default: the scenario's simulation.paths).
+        #[arg(long)]
+        paths: Option<u64>,
+        /// Base seed (default: the scenario's simulation.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output folder for covariance.parquet, psd.parquet and target_psd.parquet.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
     /// Welch PSD of a column of a record (Parquet or CSV).
     #[command(allow_negative_numbers = true)]
     Psd {
@@ -269,6 +301,26 @@ pub fn run(cli: Cli) -> Result<String> {
                 .run(&catalogue()?, &Bar::new("realizations"))?
                 .render())
         }
+        Command::Stability {
+            scenario,
+            out,
+            force,
+        } => crate::curved::commands::run_stability(&scenario, out.as_deref(), force),
+        Command::CurveResponse {
+            scenario,
+            speed_km_h,
+            paths,
+            seed,
+            out,
+            force,
+        } => crate::curved::commands::run_curve_response(
+            &scenario,
+            speed_km_h,
+            paths,
+            seed,
+            out.as_deref(),
+            force,
+        ),
         Command::Psd {
             file,
             column,

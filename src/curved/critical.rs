@@ -33,7 +33,7 @@ const RESCAN_SUBCELLS: usize = 1000;
 const BOUNDARY_HALVINGS: i32 = 24;
 
 /// Uniform speed grid 0, Δv, 2Δv, …, V_max (the last cell may be shorter).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct SpeedGrid {
     v_max_m_s: f64,
     dv_m_s: f64,

@@ -9,7 +9,8 @@ use crate::error::{Error, Result};
 pub const MU0_N_A2: f64 = 4.0e-7 * std::f64::consts::PI;
 
 /// The two independent gap axes (model-curved.md §1, §4.5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Axis {
     /// Guidance gap δ_y; a positive load pushes outward (e_y).
     Lateral,
@@ -31,7 +32,8 @@ impl Axis {
 }
 
 /// Model mode (model-curved.md §5.4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Current-controlled magnet, coil inductance neglected: the paper's model, corrected (§4).
     QuasiStatic,
@@ -50,7 +52,7 @@ impl Mode {
 }
 
 /// Electromagnet data (model-curved.md §2, paper Table 1).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct MagnetParams {
     /// Number of turns N.
     pub turns: f64,
@@ -90,7 +92,7 @@ impl MagnetParams {
 }
 
 /// PD gains of one axis' voltage law u = R i₀ + k_p(δ − δ₀) + k_d δ̇ (§4.3).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Gains {
     /// Proportional gain k_p [V/m].
     pub kp_v_m: f64,
@@ -99,7 +101,7 @@ pub struct Gains {
 }
 
 /// Vehicle and air data (§2).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct VehicleParams {
     /// Vehicle mass m (both axes) [kg].
     pub mass_kg: f64,
@@ -127,7 +129,7 @@ impl VehicleParams {
 }
 
 /// Track geometry as curvatures, so that straight track is exact (§1).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Track {
     /// Horizontal curvature 1/R_H [1/m] (≥ 0; 0 = straight).
     pub horizontal_curvature_1_m: f64,
@@ -140,7 +142,7 @@ pub struct Track {
 }
 
 /// Steady aerodynamic coefficients in the spec's signs (§1).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct AeroCoefficients {
     /// Side-force coefficient c_y: > 0 outward (centrifugal), < 0 centripetal.
     pub c_y: f64,
@@ -149,7 +151,8 @@ pub struct AeroCoefficients {
 }
 
 /// How the lateral axis is carried (§7).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum LateralMagnets {
     /// One guidance magnet pulling inward: the paper's model (no equilibrium for P_y ≤ 0).
     Single,
@@ -161,7 +164,7 @@ pub enum LateralMagnets {
 }
 
 /// The complete deterministic model (§2–§7).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CurvedModel {
     /// Electromagnet data (same for every magnet).
     pub magnet: MagnetParams,

@@ -26,7 +26,7 @@ use crate::rng::realization_rng;
 pub const MAX_STATES: usize = 4;
 
 /// Noise intensities of one axis (§8.1), as the products that enter the SDE.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct AxisNoise {
     /// w_a = k_δ² q_a [N²·s], additive force noise (q_a = 2πS or 2D).
     pub additive_n2_s: f64,
@@ -267,7 +267,8 @@ pub fn closed_form_covariance(k: f64, c: f64, a2_qa: f64, s2_qp: f64) -> Option<
 }
 
 /// Time-stepping scheme of the Monte Carlo (`white_noise_discretisation` metadata).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Scheme {
     /// Exact Van Loan discretisation (additive noise only), `van_loan`.
     VanLoan,

@@ -1,0 +1,623 @@
+//! TOML scenarios of the curved-track model. Boundary units (`*_km_h`, `*_mm`, `*_deg`) are
+//! converted once here (conventions.md §1.2); unknown keys are rejected.
+//!
+//! Every key (defaults in brackets; "Table 1" = paper 003 Table 1):
+//!
+//! ```text
+//! name = "…"                         scenario name (required)
+//! mode = "quasi_static" | "coil"     model mode (required), model-curved.md §5.4
+//! [vehicle]  mass_kg [21000], air_density_kg_m3 [1.225], aero_area_m2 [10],
+//!            wind_speed_m_s [10.7] (head wind U), gravity_m_s2 [9.81]
+//! [magnet]   turns [320], resistance_ohm [10], pole_area_m2 [2], nominal_gap_mm [10]
+//! [control.lateral], [control.vertical]   kp_v_m (required), kd_v_s_m [500]
+//! [lateral]  magnets = "single" | "opposed_pair" ["single"], bias_force_n (pair only, > 0)
+//! [track]    horizontal_radius_m [straight] (> 0), vertical_radius_m [straight]
+//!            (> 0 crest, < 0 sag), bank_deg [0] (outside high > 0), slope_deg [0]
+//! [aero]     c_y [0] (> 0 outward/centrifugal, < 0 centripetal), c_z [0] (> 0 lift, < 0 downforce)
+//! [scan]     v_max_km_h [1500], dv_km_h [1]
+//! [sweep]    parameter = one of SWEEP_PARAMETERS, values = [..] (in that key's unit)
+//! [noise.lateral], [noise.vertical]   the force noise k_δ ξ and stiffness noise k_mc ξ, each as
+//!            exactly one of s0_two_sided / d_intensity, a unit-tagged value:
+//!            additive   = { s0_two_sided = { value = …, unit = "N^2/(rad/s)" } }
+//!                       | { d_intensity  = { value = …, unit = "N^2*s" } }
+//!            parametric = { s0_two_sided = { value = …, unit = "(N/m)^2/(rad/s)" } }
+//!                       | { d_intensity  = { value = …, unit = "(N/m)^2*s" } }
+//!            (q = 2πS0 or 2D, conventions.md §4.3), parametric_absolute_gap [false] (§8.2)
+//! [simulation] dt_s [1e-3], record_s [10] (window after the burn-in of 10 slowest time
+//!            constants), paths [1000], seed [0],
+//!            scheme = "auto" | "van_loan" | "euler_maruyama" ["auto": Van Loan unless parametric]
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::critical::SpeedGrid;
+use super::params::{
+    AeroCoefficients, Axis, CurvedModel, Gains, LateralMagnets, MagnetParams, Mode, Track,
+    VehicleParams,
+};
+use super::stochastic::{AxisNoise, Scheme};
+use crate::error::{Error, Result};
+use crate::units::{deg_to_rad, km_h_to_m_s, mm_to_m};
+
+/// The parameters a scenario may sweep, as their scenario keys.
+pub const SWEEP_PARAMETERS: &[&str] = &[
+    "c_y",
+    "c_z",
+    "bank_deg",
+    "slope_deg",
+    "kp_v_m",
+    "horizontal_radius_m",
+    "vertical_radius_m",
+];
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: String,
+    mode: Mode,
+    #[serde(default)]
+    vehicle: RawVehicle,
+    #[serde(default)]
+    magnet: RawMagnet,
+    control: RawControl,
+    #[serde(default)]
+    lateral: RawLateral,
+    #[serde(default)]
+    track: RawTrack,
+    #[serde(default)]
+    aero: RawAero,
+    #[serde(default)]
+    scan: RawScan,
+    sweep: Option<RawSweep>,
+    #[serde(default)]
+    noise: RawNoise,
+    #[serde(default)]
+    simulation: RawSimulation,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawVehicle {
+    mass_kg: f64,
+    air_density_kg_m3: f64,
+    aero_area_m2: f64,
+    wind_speed_m_s: f64,
+    gravity_m_s2: f64,
+}
+
+impl Default for RawVehicle {
+    fn default() -> Self {
+        let v = VehicleParams::paper_table1();
+        RawVehicle {
+            mass_kg: v.mass_kg,
+            air_density_kg_m3: v.air_density_kg_m3,
+            aero_area_m2: v.aero_area_m2,
+            wind_speed_m_s: v.wind_speed_m_s,
+            gravity_m_s2: v.gravity_m_s2,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawMagnet {
+    turns: f64,
+    resistance_ohm: f64,
+    pole_area_m2: f64,
+    nominal_gap_mm: f64,
+}
+
+impl Default for RawMagnet {
+    fn default() -> Self {
+        let m = MagnetParams::paper_table1();
+        RawMagnet {
+            turns: m.turns,
+            resistance_ohm: m.resistance_ohm,
+            pole_area_m2: m.pole_area_m2,
+            nominal_gap_mm: m.nominal_gap_m * 1e3,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawControl {
+    lateral: RawGains,
+    vertical: RawGains,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGains {
+    kp_v_m: f64,
+    #[serde(default = "default_kd")]
+    kd_v_s_m: f64,
+}
+
+fn default_kd() -> f64 {
+    500.0
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLateral {
+    #[serde(default)]
+    magnets: LateralKind,
+    bias_force_n: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+enum LateralKind {
+    #[default]
+    Single,
+    OpposedPair,
+}
+
+#[derive(Debug, Default, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct RawTrack {
+    horizontal_radius_m: Option<f64>,
+    vertical_radius_m: Option<f64>,
+    #[serde(default)]
+    bank_deg: f64,
+    #[serde(default)]
+    slope_deg: f64,
+}
+
+#[derive(Debug, Default, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct RawAero {
+    #[serde(default)]
+    c_y: f64,
+    #[serde(default)]
+    c_z: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawScan {
+    v_max_km_h: f64,
+    dv_km_h: f64,
+}
+
+impl Default for RawScan {
+    fn default() -> Self {
+        RawScan {
+            v_max_km_h: 1500.0,
+            dv_km_h: 1.0,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSweep {
+    parameter: String,
+    values: Vec<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNoise {
+    lateral: Option<RawAxisNoise>,
+    vertical: Option<RawAxisNoise>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAxisNoise {
+    additive: Option<RawLevel>,
+    parametric: Option<RawLevel>,
+    #[serde(default)]
+    parametric_absolute_gap: bool,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLevel {
+    s0_two_sided: Option<TaggedValue>,
+    d_intensity: Option<TaggedValue>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TaggedValue {
+    value: f64,
+    unit: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawSimulation {
+    dt_s: f64,
+    record_s: f64,
+    paths: u64,
+    seed: u64,
+    scheme: SchemeChoice,
+}
+
+impl Default for RawSimulation {
+    fn default() -> Self {
+        RawSimulation {
+            dt_s: 1e-3,
+            record_s: 10.0,
+            paths: 1000,
+            seed: 0,
+            scheme: SchemeChoice::Auto,
+        }
+    }
+}
+
+/// Time-stepping choice of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SchemeChoice {
+    /// Van Loan when the axis has no parametric noise, else Euler–Maruyama.
+    Auto,
+    /// Always Van Loan (an error with parametric noise).
+    VanLoan,
+    /// Always Euler–Maruyama.
+    EulerMaruyama,
+}
+
+impl SchemeChoice {
+    /// The scheme for an axis with (or without) parametric noise.
+    pub fn resolve(self, parametric: bool) -> Scheme {
+        match self {
+            SchemeChoice::Auto if parametric => Scheme::EulerMaruyama,
+            SchemeChoice::Auto | SchemeChoice::VanLoan => Scheme::VanLoan,
+            SchemeChoice::EulerMaruyama => Scheme::EulerMaruyama,
+        }
+    }
+}
+
+/// A parameter sweep: one scenario key over a list of values (in that key's unit).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sweep {
+    /// The scenario key, one of [`SWEEP_PARAMETERS`].
+    pub parameter: String,
+    /// The values, as written in the scenario.
+    pub values: Vec<f64>,
+}
+
+/// Monte Carlo settings (SI).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimulationSettings {
+    /// Time step [s].
+    pub dt_s: f64,
+    /// Recorded window after the burn-in [s].
+    pub record_s: f64,
+    /// Number of paths (not hashed).
+    #[serde(skip)]
+    pub paths: u64,
+    /// Base seed (not hashed).
+    #[serde(skip)]
+    pub seed: u64,
+    /// Scheme choice.
+    pub scheme: SchemeChoice,
+}
+
+/// A fully resolved scenario (SI); its canonical JSON is the scenario hash input.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurvedScenario {
+    /// Scenario name.
+    pub name: String,
+    /// The model at the base values (before any sweep).
+    pub model: CurvedModel,
+    /// The speed grid of the critical-speed scan.
+    pub grid: SpeedGrid,
+    /// Optional sweep.
+    pub sweep: Option<Sweep>,
+    /// Noise of the lateral and vertical axes.
+    pub noise_lateral: AxisNoise,
+    /// Noise of the vertical axis.
+    pub noise_vertical: AxisNoise,
+    /// Monte Carlo settings.
+    pub simulation: SimulationSettings,
+    /// Source file (not hashed).
+    #[serde(skip)]
+    pub path: PathBuf,
+}
+
+fn curvature(path: &Path, key: &str, radius: Option<f64>, allow_negative: bool) -> Result<f64> {
+    match radius {
+        None => Ok(0.0),
+        Some(r) if r.is_finite() && (r > 0.0 || (allow_negative && r < 0.0)) => Ok(1.0 / r),
+        Some(r) => Err(Error::bad_file(
+            path,
+            key,
+            format!(
+                "radius {r} m is not allowed: give a finite radius {} or omit the key for straight track",
+                if allow_negative {
+                    "!= 0 (> 0 crest, < 0 sag)"
+                } else {
+                    "> 0"
+                }
+            ),
+        )),
+    }
+}
+
+/// Sets swept parameter `parameter` (a scenario key) to `value` in `model`.
+pub fn apply_sweep_value(
+    path: &Path,
+    model: &mut CurvedModel,
+    parameter: &str,
+    value: f64,
+) -> Result<()> {
+    let key = format!("sweep.values ({parameter})");
+    match parameter {
+        "c_y" => model.aero.c_y = value,
+        "c_z" => model.aero.c_z = value,
+        "bank_deg" => model.track.bank_rad = deg_to_rad(value),
+        "slope_deg" => model.track.slope_rad = deg_to_rad(value),
+        "kp_v_m" => {
+            model.lateral_gains.kp_v_m = value;
+            model.vertical_gains.kp_v_m = value;
+        }
+        "horizontal_radius_m" => {
+            model.track.horizontal_curvature_1_m = curvature(path, &key, Some(value), false)?
+        }
+        "vertical_radius_m" => {
+            model.track.vertical_curvature_1_m = curvature(path, &key, Some(value), true)?
+        }
+        other => {
+            return Err(Error::bad_file(
+                path,
+                "sweep.parameter",
+                format!(
+                    "unknown sweep parameter '{other}'; allowed: {}",
+                    SWEEP_PARAMETERS.join(", ")
+                ),
+            ));
+        }
+    }
+    model
+        .validate()
+        .map_err(|e| Error::bad_file(path, key, e.to_string()))
+}
+
+/// q = 2πS0 or 2D of one noise, checking the unit tag (conventions.md §4.3).
+fn intensity(path: &Path, key: &str, level: &Option<RawLevel>, unit: &str) -> Result<f64> {
+    let Some(level) = level else { return Ok(0.0) };
+    let (value, given, expected, factor) = match (&level.s0_two_sided, &level.d_intensity) {
+        (Some(v), None) => (
+            v.value,
+            &v.unit,
+            format!("{unit}^2/(rad/s)"),
+            2.0 * std::f64::consts::PI,
+        ),
+        (None, Some(v)) => (v.value, &v.unit, format!("{unit}^2*s"), 2.0),
+        _ => {
+            return Err(Error::bad_file(
+                path,
+                key,
+                "give exactly one of s0_two_sided or d_intensity",
+            ));
+        }
+    };
+    if *given != expected {
+        return Err(Error::bad_file(
+            path,
+            format!("{key}.unit"),
+            format!("unit '{given}' is not allowed here; expected '{expected}'"),
+        ));
+    }
+    if !(value.is_finite() && value >= 0.0) {
+        return Err(Error::bad_file(
+            path,
+            format!("{key}.value"),
+            format!("{value} is not allowed: a noise level must be finite and >= 0"),
+        ));
+    }
+    Ok(factor * value)
+}
+
+fn axis_noise(path: &Path, axis: Axis, raw: &Option<RawAxisNoise>) -> Result<AxisNoise> {
+    let Some(raw) = raw else {
+        return Ok(AxisNoise::default());
+    };
+    let base = format!("noise.{}", axis.name());
+    Ok(AxisNoise {
+        additive_n2_s: intensity(path, &format!("{base}.additive"), &raw.additive, "N")?,
+        parametric_n2_s_m2: intensity(
+            path,
+            &format!("{base}.parametric"),
+            &raw.parametric,
+            "(N/m)",
+        )?,
+        parametric_absolute_gap: raw.parametric_absolute_gap,
+    })
+}
+
+impl CurvedScenario {
+    /// Reads and resolves a scenario file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::parse(path, &text)
+    }
+
+    /// Resolves scenario text (`path` is used in messages).
+    pub fn parse(path: &Path, text: &str) -> Result<Self> {
+        let raw: RawScenario = toml::from_str(text)
+            .map_err(|e| Error::bad_file(path, "-", e.to_string().trim_end().to_string()))?;
+        let lateral_magnets = match (raw.lateral.magnets, raw.lateral.bias_force_n) {
+            (LateralKind::Single, None) => LateralMagnets::Single,
+            (LateralKind::OpposedPair, Some(bias_force_n)) => {
+                LateralMagnets::OpposedPair { bias_force_n }
+            }
+            (LateralKind::Single, Some(_)) => {
+                return Err(Error::bad_file(
+                    path,
+                    "lateral.bias_force_n",
+                    "only allowed with magnets = \"opposed_pair\"",
+                ));
+            }
+            (LateralKind::OpposedPair, None) => {
+                return Err(Error::bad_file(
+                    path,
+                    "lateral.bias_force_n",
+                    "required with magnets = \"opposed_pair\" (a bias force > 0 in N)",
+                ));
+            }
+        };
+        let model = CurvedModel {
+            magnet: MagnetParams {
+                turns: raw.magnet.turns,
+                resistance_ohm: raw.magnet.resistance_ohm,
+                pole_area_m2: raw.magnet.pole_area_m2,
+                nominal_gap_m: mm_to_m(raw.magnet.nominal_gap_mm),
+            },
+            vehicle: VehicleParams {
+                mass_kg: raw.vehicle.mass_kg,
+                air_density_kg_m3: raw.vehicle.air_density_kg_m3,
+                aero_area_m2: raw.vehicle.aero_area_m2,
+                wind_speed_m_s: raw.vehicle.wind_speed_m_s,
+                gravity_m_s2: raw.vehicle.gravity_m_s2,
+            },
+            track: Track {
+                horizontal_curvature_1_m: curvature(
+                    path,
+                    "track.horizontal_radius_m",
+                    raw.track.horizontal_radius_m,
+                    false,
+                )?,
+                vertical_curvature_1_m: curvature(
+                    path,
+                    "track.vertical_radius_m",
+                    raw.track.vertical_radius_m,
+                    true,
+                )?,
+                bank_rad: deg_to_rad(raw.track.bank_deg),
+                slope_rad: deg_to_rad(raw.track.slope_deg),
+            },
+            aero: AeroCoefficients {
+                c_y: raw.aero.c_y,
+                c_z: raw.aero.c_z,
+            },
+            lateral_gains: Gains {
+                kp_v_m: raw.control.lateral.kp_v_m,
+                kd_v_s_m: raw.control.lateral.kd_v_s_m,
+            },
+            vertical_gains: Gains {
+                kp_v_m: raw.control.vertical.kp_v_m,
+                kd_v_s_m: raw.control.vertical.kd_v_s_m,
+            },
+            lateral_magnets,
+            mode: raw.mode,
+        };
+        model.validate().map_err(|e| match e {
+            Error::InvalidInput {
+                what,
+                value,
+                allowed,
+            } => Error::bad_file(
+                path,
+                scenario_key(&what),
+                format!("{value} (SI value) is not allowed: {allowed}"),
+            ),
+            other => other,
+        })?;
+        let grid = SpeedGrid::new(
+            km_h_to_m_s(raw.scan.v_max_km_h),
+            km_h_to_m_s(raw.scan.dv_km_h),
+        )
+        .map_err(|e| Error::bad_file(path, "scan", e.to_string()))?;
+        let sweep = match raw.sweep {
+            None => None,
+            Some(s) => {
+                if s.values.is_empty() {
+                    return Err(Error::bad_file(
+                        path,
+                        "sweep.values",
+                        "give at least one value",
+                    ));
+                }
+                for &v in &s.values {
+                    apply_sweep_value(path, &mut model.clone(), &s.parameter, v)?;
+                }
+                Some(Sweep {
+                    parameter: s.parameter,
+                    values: s.values,
+                })
+            }
+        };
+        let sim = raw.simulation;
+        if !(sim.dt_s.is_finite() && sim.dt_s > 0.0) {
+            return Err(Error::bad_file(
+                path,
+                "simulation.dt_s",
+                format!("{} is not allowed: must be > 0", sim.dt_s),
+            ));
+        }
+        if !(sim.record_s.is_finite() && sim.record_s >= sim.dt_s) {
+            return Err(Error::bad_file(
+                path,
+                "simulation.record_s",
+                format!("{} is not allowed: must be >= dt_s", sim.record_s),
+            ));
+        }
+        if sim.paths < 2 {
+            return Err(Error::bad_file(
+                path,
+                "simulation.paths",
+                "at least 2 paths (a standard error needs two)",
+            ));
+        }
+        Ok(CurvedScenario {
+            name: raw.name,
+            model,
+            grid,
+            sweep,
+            noise_lateral: axis_noise(path, Axis::Lateral, &raw.noise.lateral)?,
+            noise_vertical: axis_noise(path, Axis::Vertical, &raw.noise.vertical)?,
+            simulation: SimulationSettings {
+                dt_s: sim.dt_s,
+                record_s: sim.record_s,
+                paths: sim.paths,
+                seed: sim.seed,
+                scheme: sim.scheme,
+            },
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Noise of `axis`.
+    pub fn noise(&self, axis: Axis) -> AxisNoise {
+        match axis {
+            Axis::Lateral => self.noise_lateral,
+            Axis::Vertical => self.noise_vertical,
+        }
+    }
+
+    /// The models of the run: one per sweep value (with the value), or the base model.
+    pub fn models(&self) -> Result<Vec<(Option<f64>, CurvedModel)>> {
+        match &self.sweep {
+            None => Ok(vec![(None, self.model)]),
+            Some(s) => s
+                .values
+                .iter()
+                .map(|&v| {
+                    let mut m = self.model;
+                    apply_sweep_value(&self.path, &mut m, &s.parameter, v)?;
+                    Ok((Some(v), m))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Scenario key of a [`CurvedModel::validate`] field name (SI field → boundary key).
+fn scenario_key(field: &str) -> String {
+    match field {
+        "magnet.nominal_gap_m" => "magnet.nominal_gap_mm".into(),
+        "track.bank_rad" => "track.bank_deg".into(),
+        "track.slope_rad" => "track.slope_deg".into(),
+        "track.horizontal_curvature_1_m" => "track.horizontal_radius_m".into(),
+        "track.vertical_curvature_1_m" => "track.vertical_radius_m".into(),
+        other => other.into(),
+    }
+}
