@@ -797,3 +797,85 @@ pub fn run_curve_response(
     }
     Ok(result.render())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::column_names;
+
+    fn scenario(name: &str) -> CurvedScenario {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name);
+        CurvedScenario::load(&path).unwrap()
+    }
+
+    #[test]
+    fn stability_writes_both_tables_with_the_sweep_column() {
+        let s = scenario("curved_vertical_downforce_sweep.toml");
+        let result = stability(&s).unwrap();
+        // 5 sweep values × 2 axes; the lateral single magnet has no equilibrium (no eigen rows).
+        assert_eq!(result.reports.len(), 10);
+        assert_eq!(result.eigenvalues.len(), 5 * s.grid.len() * 2);
+        assert!(
+            result
+                .render(&s)
+                .contains("static stable->unstable 283.540")
+        );
+        let dir = tempfile::tempdir().unwrap();
+        write_stability(&result, &s, dir.path(), false).unwrap();
+        let cols = column_names(&dir.path().join("critical_speeds.parquet")).unwrap();
+        for c in [
+            "axis",
+            "kind",
+            "direction",
+            "speed_km_h",
+            "speed_m_s",
+            "omega_rad_s",
+            "closed_form_speed_km_h",
+            "status_at_v0",
+            "c_z",
+        ] {
+            assert!(cols.iter().any(|x| x == c), "{c} missing from {cols:?}");
+        }
+        let cols = column_names(&dir.path().join("eigenvalues.parquet")).unwrap();
+        assert_eq!(
+            cols,
+            ["speed_km_h", "axis", "mode", "eig_index", "re", "im", "c_z"]
+        );
+        // Existing outputs need --force.
+        assert!(write_stability(&result, &s, dir.path(), false).is_err());
+    }
+
+    #[test]
+    fn curve_response_writes_covariance_and_psds_independent_of_threads() {
+        let mut s = scenario("curved_lateral_bank_quasi_static.toml");
+        s.simulation.record_s = 1.0;
+        let speed = crate::units::km_h_to_m_s(250.0);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| curve_response(&s, speed, 70, 5).unwrap())
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one, two);
+        assert_eq!(one.axes.len(), 2);
+        assert_eq!(one.axes[0].scheme, Scheme::EulerMaruyama); // lateral has parametric noise
+        assert_eq!(one.axes[1].scheme, Scheme::VanLoan);
+        let dir = tempfile::tempdir().unwrap();
+        write_curve_response(&one, &s, dir.path(), false).unwrap();
+        for f in ["covariance.parquet", "psd.parquet", "target_psd.parquet"] {
+            assert!(dir.path().join(f).exists());
+        }
+        // Below the existence boundary the lateral axis is skipped with the reason.
+        let low = curve_response(&s, crate::units::km_h_to_m_s(100.0), 4, 5).unwrap();
+        assert_eq!(low.axes.len(), 1);
+        assert!(
+            low.skipped[0].1.contains("no equilibrium"),
+            "{:?}",
+            low.skipped
+        );
+    }
+}

@@ -621,3 +621,139 @@ fn scenario_key(field: &str) -> String {
         other => other.into(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"
+name = "t"
+mode = "quasi_static"
+[control.lateral]
+kp_v_m = 5000.0
+[control.vertical]
+kp_v_m = 18000.0
+[scan]
+v_max_km_h = 700.0
+dv_km_h = 1.0
+"#;
+
+    fn parse(extra: &str) -> Result<CurvedScenario> {
+        CurvedScenario::parse(Path::new("s.toml"), &format!("{BASE}{extra}"))
+    }
+
+    /// The user error: exit code 2, message naming the file and `key`.
+    fn assert_user_error(extra: &str, key: &str) -> String {
+        let err = parse(extra).unwrap_err();
+        let msg = err.to_string();
+        assert_eq!(err.exit_code(), 2, "{msg}");
+        assert!(msg.contains("s.toml") && msg.contains(key), "{msg}");
+        msg
+    }
+
+    #[test]
+    fn defaults_are_paper_table1_and_units_convert_once() {
+        let s = parse("[track]\nbank_deg = 5.0\nvertical_radius_m = -4000.0\n[magnet]\nnominal_gap_mm = 8.0\n")
+            .unwrap();
+        assert_eq!(s.model.vehicle, VehicleParams::paper_table1());
+        assert!((s.model.track.bank_rad - 5f64.to_radians()).abs() < 1e-15);
+        assert!((s.model.track.vertical_curvature_1_m + 1.0 / 4000.0).abs() < 1e-18);
+        assert!((s.model.magnet.nominal_gap_m - 0.008).abs() < 1e-15);
+        assert!((s.grid.dv_m_s() - 1.0 / 3.6).abs() < 1e-15);
+        assert!((s.model.vertical_gains.kd_v_s_m - 500.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn zero_mass_is_rejected() {
+        assert_user_error("[vehicle]\nmass_kg = 0.0\n", "vehicle.mass_kg");
+    }
+
+    #[test]
+    fn negative_gap_is_rejected() {
+        assert_user_error(
+            "[magnet]\nnominal_gap_mm = -10.0\n",
+            "magnet.nominal_gap_mm",
+        );
+    }
+
+    #[test]
+    fn unknown_sweep_parameter_lists_the_allowed_ones() {
+        let msg = assert_user_error(
+            "[sweep]\nparameter = \"wind\"\nvalues = [1.0]\n",
+            "sweep.parameter",
+        );
+        assert!(msg.contains("bank_deg") && msg.contains("c_z"), "{msg}");
+    }
+
+    #[test]
+    fn speed_grid_that_cannot_bracket_is_rejected() {
+        let text = BASE.replace("dv_km_h = 1.0", "dv_km_h = 800.0");
+        let err = CurvedScenario::parse(Path::new("s.toml"), &text).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("scan.dv_km_h"), "{err}");
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_noise_are_rejected() {
+        assert_user_error("[track]\nbank = 5.0\n", "unknown field");
+        assert_user_error(
+            "[track]\nvertical_radius_m = 0.0\n",
+            "track.vertical_radius_m",
+        );
+        assert_user_error(
+            "[lateral]\nmagnets = \"opposed_pair\"\n",
+            "lateral.bias_force_n",
+        );
+        assert_user_error(
+            "[noise.vertical]\nadditive = { s0_two_sided = { value = 1.0, unit = \"N^2/Hz\" } }\n",
+            "noise.vertical.additive.unit",
+        );
+        assert_user_error(
+            "[noise.vertical]\nadditive = { s0_two_sided = { value = 1.0, unit = \"N^2/(rad/s)\" }, d_intensity = { value = 1.0, unit = \"N^2*s\" } }\n",
+            "noise.vertical.additive",
+        );
+        assert_user_error(
+            "[sweep]\nparameter = \"bank_deg\"\nvalues = [95.0]\n",
+            "sweep.values",
+        );
+    }
+
+    /// q = 2πS0 and q = 2D (conventions.md §4.1).
+    #[test]
+    fn noise_levels_convert_to_intensities() {
+        let s = parse(
+            "[noise.vertical]\nadditive = { s0_two_sided = { value = 3.0, unit = \"N^2/(rad/s)\" } }\nparametric = { d_intensity = { value = 5.0, unit = \"(N/m)^2*s\" } }\n",
+        )
+        .unwrap();
+        let n = s.noise(Axis::Vertical);
+        assert!((n.additive_n2_s - 6.0 * std::f64::consts::PI).abs() < 1e-12);
+        assert!((n.parametric_n2_s_m2 - 10.0).abs() < 1e-12);
+        assert_eq!(s.noise(Axis::Lateral), AxisNoise::default());
+    }
+
+    #[test]
+    fn sweep_applies_each_value() {
+        let s = parse("[sweep]\nparameter = \"kp_v_m\"\nvalues = [17000.0, 19000.0]\n").unwrap();
+        let models = s.models().unwrap();
+        assert_eq!(models.len(), 2);
+        assert_eq!(models[1].0, Some(19000.0));
+        assert!((models[1].1.vertical_gains.kp_v_m - 19000.0).abs() < 1e-9);
+        assert!((models[1].1.lateral_gains.kp_v_m - 19000.0).abs() < 1e-9);
+    }
+
+    /// Every shipped curved scenario parses.
+    #[test]
+    fn shipped_scenarios_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let mut n = 0;
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            if name.starts_with("curved_") && name.ends_with(".toml") {
+                CurvedScenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                n += 1;
+            }
+        }
+        assert!(n >= 6);
+    }
+}
