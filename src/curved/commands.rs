@@ -24,15 +24,15 @@ use crate::units::{m_s_to_km_h, psd_unit, unit};
 pub struct EigenRow {
     /// Swept parameter value, if the scenario sweeps.
     pub sweep_value: Option<f64>,
-    /// Grid speed label [km/h].
+    /// Grid speed label \[km/h\].
     pub speed_km_h: f64,
     /// Axis.
     pub axis: Axis,
     /// 1-based, by descending Re λ then descending Im λ.
     pub eig_index: i64,
-    /// Re λ [1/s].
+    /// Re λ \[1/s\].
     pub re: f64,
-    /// Im λ [1/s].
+    /// Im λ \[1/s\].
     pub im: f64,
 }
 
@@ -304,9 +304,9 @@ pub struct AxisCovariance {
     pub em_chain: Option<DMatrixF>,
     /// Monte Carlo estimate from the final states.
     pub monte_carlo: CovarianceEstimate,
-    /// Welch frequencies [Hz].
+    /// Welch frequencies \[Hz\].
     pub frequency_hz: Vec<f64>,
-    /// Welch PSD W(f) of each [`PSD_STATES`] channel, averaged over paths.
+    /// Welch PSD W(f) of the gap deviation and the gap rate, averaged over paths.
     pub psd_welch: Vec<Vec<f64>>,
     /// Analytic W(f) = 2[H Q Hᴴ]_ii at the same frequencies.
     pub psd_analytic: Vec<Vec<f64>>,
@@ -321,7 +321,7 @@ type DMatrixF = nalgebra::DMatrix<f64>;
 /// Result of `maglev curve-response`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResponseResult {
-    /// Speed [m/s].
+    /// Speed \[m/s\].
     pub speed_m_s: f64,
     /// Paths.
     pub n_paths: u64,

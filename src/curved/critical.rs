@@ -16,15 +16,18 @@ use super::state_matrix::{AxisBlock, AxisEquilibrium, Spectrum, existence_margin
 use crate::error::{Error, Result};
 use crate::units::m_s_to_km_h;
 
-/// Brent tolerance on the speed [m/s] (§9 step 4).
+/// Brent tolerance on the speed \[m/s\] (§9 step 4).
 pub const SPEED_XTOL_M_S: f64 = 1e-10;
 
-/// |Im λ| above which a crossing is a Hopf crossing [rad/s] (§9 step 5).
+/// |Im λ| above which a crossing is a Hopf crossing \[rad/s\] (§9 step 5).
 pub const HOPF_IM_THRESHOLD_RAD_S: f64 = 1e-6;
 
-/// Events and closed-form roots closer than this are the same crossing [m/s] (1e-4 km/h: §9 says
-/// larger differences mean a bug).
-const MATCH_TOL_M_S: f64 = 1e-4 / 3.6;
+/// Events and closed-form roots closer than this are the same crossing \[km/h\] (§9: larger
+/// differences mean a bug).
+const MATCH_TOL_KM_H: f64 = 1e-4;
+
+/// Required agreement between a scanned event and its closed form \[km/h\] (§9 step 6).
+pub const CLOSED_FORM_TOL_KM_H: f64 = 1e-6;
 
 /// Sub-cells of a cell rescanned because a closed-form root there has no event.
 const RESCAN_SUBCELLS: usize = 1000;
@@ -76,12 +79,12 @@ impl SpeedGrid {
         })
     }
 
-    /// Maximum speed [m/s].
+    /// Maximum speed \[m/s\].
     pub fn v_max_m_s(&self) -> f64 {
         self.v_max_m_s
     }
 
-    /// Grid step [m/s].
+    /// Grid step \[m/s\].
     pub fn dv_m_s(&self) -> f64 {
         self.dv_m_s
     }
@@ -96,7 +99,7 @@ impl SpeedGrid {
         false
     }
 
-    /// Grid point k [m/s].
+    /// Grid point k \[m/s\].
     pub fn point(&self, k: usize) -> f64 {
         if k >= self.n_cells {
             self.v_max_m_s
@@ -188,11 +191,11 @@ pub struct CriticalEvent {
     pub kind: EventKind,
     /// As the speed rises.
     pub direction: Direction,
-    /// Refined speed [m/s].
+    /// Refined speed \[m/s\].
     pub speed_m_s: f64,
-    /// Hopf frequency |Im λ| at the crossing [rad/s]; `None` otherwise.
+    /// Hopf frequency |Im λ| at the crossing \[rad/s\]; `None` otherwise.
     pub omega_rad_s: Option<f64>,
-    /// The closed-form (or 1-D root) value the event was checked against [m/s].
+    /// The closed-form (or 1-D root) value the event was checked against \[m/s\].
     pub closed_form_speed_m_s: Option<f64>,
 }
 
@@ -213,7 +216,7 @@ pub struct AxisReport {
 }
 
 impl AxisReport {
-    /// Lowest stable→unstable event (static or Hopf) [m/s], if any.
+    /// Lowest stable→unstable event (static or Hopf) \[m/s\], if any.
     pub fn first_critical_speed_m_s(&self) -> Option<f64> {
         self.events
             .iter()
@@ -484,9 +487,9 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
 
     let expected = expected_roots(model, axis, grid.v_max_m_s());
     let matches = |events: &[CriticalEvent], r: &ExpectedRoot| {
-        events
-            .iter()
-            .any(|e| e.kind == r.kind && (e.speed_m_s - r.speed_m_s).abs() <= MATCH_TOL_M_S)
+        events.iter().any(|e| {
+            e.kind == r.kind && m_s_to_km_h((e.speed_m_s - r.speed_m_s).abs()) <= MATCH_TOL_KM_H
+        })
     };
     let mut notes = Vec::new();
     for r in &expected {
@@ -507,9 +510,9 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
         let cell = ((r.speed_m_s / grid.dv_m_s()).floor() as usize).min(grid.len() - 2);
         let (lo, hi) = (grid.point(cell), grid.point(cell + 1));
         for e in scan_range(model, axis, lo, hi, RESCAN_SUBCELLS) {
-            let duplicate = events
-                .iter()
-                .any(|x| x.kind == e.kind && (x.speed_m_s - e.speed_m_s).abs() <= MATCH_TOL_M_S);
+            let duplicate = events.iter().any(|x| {
+                x.kind == e.kind && m_s_to_km_h((x.speed_m_s - e.speed_m_s).abs()) <= MATCH_TOL_KM_H
+            });
             if !duplicate {
                 events.push(e);
             }
@@ -541,12 +544,14 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
         };
         let checked = !(pair && e.kind == EventKind::Hopf);
         match e.closed_form_speed_m_s {
-            Some(c) if (c - e.speed_m_s).abs() > 1e-6 / 3.6 => notes.push(format!(
-                "{} event at {:.6} km/h differs from its closed form {:.6} km/h",
-                e.kind.name(),
-                m_s_to_km_h(e.speed_m_s),
-                m_s_to_km_h(c)
-            )),
+            Some(c) if m_s_to_km_h((c - e.speed_m_s).abs()) > CLOSED_FORM_TOL_KM_H => {
+                notes.push(format!(
+                    "{} event at {:.6} km/h differs from its closed form {:.6} km/h",
+                    e.kind.name(),
+                    m_s_to_km_h(e.speed_m_s),
+                    m_s_to_km_h(c)
+                ))
+            }
             None if checked => notes.push(format!(
                 "{} event at {:.6} km/h has no closed-form root",
                 e.kind.name(),

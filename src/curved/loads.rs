@@ -1,6 +1,6 @@
 //! Quasi-static magnet loads on a curve (model-curved.md §3).
 //!
-//! Both loads are exact quadratics in the speed V [m/s]: P(V) = c₂V² + c₁V + c₀, with the
+//! Both loads are exact quadratics in the speed V \[m/s\]: P(V) = c₂V² + c₁V + c₀, with the
 //! dynamic pressure q(V) = ½ρA_v(U + V)² of the head wind U:
 //!
 //! ```text
@@ -12,21 +12,21 @@
 
 use super::params::{Axis, CurvedModel};
 
-/// P(V) = c₂V² + c₁V + c₀ [N], V in m/s.
+/// P(V) = c₂V² + c₁V + c₀ \[N\], V in m/s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadQuadratic {
-    /// c₂ [N·s²/m²].
+    /// c₂ \[N·s²/m²\].
     pub c2_n_s2_m2: f64,
-    /// c₁ [N·s/m].
+    /// c₁ \[N·s/m\].
     pub c1_n_s_m: f64,
-    /// c₀ [N].
+    /// c₀ \[N\].
     pub c0_n: f64,
 }
 
 /// A real root of P(V) = level.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadRoot {
-    /// The speed [m/s].
+    /// The speed \[m/s\].
     pub speed_m_s: f64,
     /// True for a double root (P touches the level without crossing it).
     pub double: bool,
@@ -63,12 +63,12 @@ impl LoadQuadratic {
         }
     }
 
-    /// P(V) [N].
+    /// P(V) \[N\].
     pub fn load_n(&self, speed_m_s: f64) -> f64 {
         (self.c2_n_s2_m2 * speed_m_s + self.c1_n_s_m) * speed_m_s + self.c0_n
     }
 
-    /// dP/dV [N·s/m].
+    /// dP/dV \[N·s/m\].
     pub fn slope_n_s_m(&self, speed_m_s: f64) -> f64 {
         2.0 * self.c2_n_s2_m2 * speed_m_s + self.c1_n_s_m
     }

@@ -5,13 +5,13 @@ use super::params::{Gains, MagnetParams};
 /// One magnet linearised at its equilibrium (δ₀, i₀) under load P > 0 (§4.2, §4.4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MagnetPoint {
-    /// The load the magnet carries, P = F(i₀, δ₀) > 0 [N].
+    /// The load the magnet carries, P = F(i₀, δ₀) > 0 \[N\].
     pub load_n: f64,
-    /// Equilibrium current i₀ = δ₀√(P/k_m) [A].
+    /// Equilibrium current i₀ = δ₀√(P/k_m) \[A\].
     pub current_a: f64,
-    /// Linearised stiffness k_ep = (2k_m i₀/δ₀²)(k_p/R − i₀/δ₀) [N/m].
+    /// Linearised stiffness k_ep = (2k_m i₀/δ₀²)(k_p/R − i₀/δ₀) \[N/m\].
     pub stiffness_n_m: f64,
-    /// Linearised damping k_ed = 2k_m i₀ k_d/(R δ₀²) [N·s/m].
+    /// Linearised damping k_ed = 2k_m i₀ k_d/(R δ₀²) \[N·s/m\].
     pub damping_n_s_m: f64,
 }
 
@@ -36,13 +36,13 @@ impl MagnetPoint {
     }
 }
 
-/// Static threshold K(k_p) = k_m k_p²/R² [N]: k_ep = 0 when P = K (§6).
+/// Static threshold K(k_p) = k_m k_p²/R² \[N\]: k_ep = 0 when P = K (§6).
 pub fn static_threshold_n(magnet: &MagnetParams, gains: Gains) -> f64 {
     let r = magnet.resistance_ohm;
     magnet.force_constant_n_m2_a2() * gains.kp_v_m * gains.kp_v_m / (r * r)
 }
 
-/// Hopf threshold K_H = k_m·max(0, k_p − k_d/τ)²/R² [N]: k_ep = k_ed/τ when P = K_H (§5.3).
+/// Hopf threshold K_H = k_m·max(0, k_p − k_d/τ)²/R² \[N\]: k_ep = k_ed/τ when P = K_H (§5.3).
 pub fn hopf_threshold_n(magnet: &MagnetParams, gains: Gains) -> f64 {
     let r = magnet.resistance_ohm;
     let excess = (gains.kp_v_m - gains.kd_v_s_m / magnet.time_constant_s()).max(0.0);

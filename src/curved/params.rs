@@ -56,11 +56,11 @@ impl Mode {
 pub struct MagnetParams {
     /// Number of turns N.
     pub turns: f64,
-    /// Coil resistance R [Ω].
+    /// Coil resistance R \[Ω\].
     pub resistance_ohm: f64,
-    /// Pole area A_m [m²].
+    /// Pole area A_m \[m²\].
     pub pole_area_m2: f64,
-    /// Nominal gap δ₀ = y₀ = z₀ [m].
+    /// Nominal gap δ₀ = y₀ = z₀ \[m\].
     pub nominal_gap_m: f64,
 }
 
@@ -75,17 +75,17 @@ impl MagnetParams {
         }
     }
 
-    /// Force constant k_m = μ₀N²A_m/4 [N·m²/A²], so that F = k_m i²/δ² (§4.1).
+    /// Force constant k_m = μ₀N²A_m/4 \[N·m²/A²\], so that F = k_m i²/δ² (§4.1).
     pub fn force_constant_n_m2_a2(&self) -> f64 {
         MU0_N_A2 * self.turns * self.turns * self.pole_area_m2 / 4.0
     }
 
-    /// Coil inductance at the nominal gap L₀ = μ₀N²A_m/(2δ₀) [H] (§2).
+    /// Coil inductance at the nominal gap L₀ = μ₀N²A_m/(2δ₀) \[H\] (§2).
     pub fn inductance_h(&self) -> f64 {
         MU0_N_A2 * self.turns * self.turns * self.pole_area_m2 / (2.0 * self.nominal_gap_m)
     }
 
-    /// Coil time constant τ = L₀/R [s] (§2).
+    /// Coil time constant τ = L₀/R \[s\] (§2).
     pub fn time_constant_s(&self) -> f64 {
         self.inductance_h() / self.resistance_ohm
     }
@@ -94,24 +94,24 @@ impl MagnetParams {
 /// PD gains of one axis' voltage law u = R i₀ + k_p(δ − δ₀) + k_d δ̇ (§4.3).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Gains {
-    /// Proportional gain k_p [V/m].
+    /// Proportional gain k_p \[V/m\].
     pub kp_v_m: f64,
-    /// Derivative gain k_d [V·s/m].
+    /// Derivative gain k_d \[V·s/m\].
     pub kd_v_s_m: f64,
 }
 
 /// Vehicle and air data (§2).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct VehicleParams {
-    /// Vehicle mass m (both axes) [kg].
+    /// Vehicle mass m (both axes) \[kg\].
     pub mass_kg: f64,
-    /// Air density ρ [kg/m³].
+    /// Air density ρ \[kg/m³\].
     pub air_density_kg_m3: f64,
-    /// Aerodynamic reference area A_v [m²].
+    /// Aerodynamic reference area A_v \[m²\].
     pub aero_area_m2: f64,
-    /// Head-wind speed U, added to V in the dynamic pressure [m/s].
+    /// Head-wind speed U, added to V in the dynamic pressure \[m/s\].
     pub wind_speed_m_s: f64,
-    /// Gravity g [m/s²] (conventions.md §1.1: 9.81).
+    /// Gravity g \[m/s²\] (conventions.md §1.1: 9.81).
     pub gravity_m_s2: f64,
 }
 
@@ -131,13 +131,13 @@ impl VehicleParams {
 /// Track geometry as curvatures, so that straight track is exact (§1).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Track {
-    /// Horizontal curvature 1/R_H [1/m] (≥ 0; 0 = straight).
+    /// Horizontal curvature 1/R_H \[1/m\] (≥ 0; 0 = straight).
     pub horizontal_curvature_1_m: f64,
-    /// Vertical curvature 1/R_V [1/m]: > 0 crest, < 0 sag, 0 straight.
+    /// Vertical curvature 1/R_V \[1/m\]: > 0 crest, < 0 sag, 0 straight.
     pub vertical_curvature_1_m: f64,
-    /// Bank (cross slope) α [rad], positive with the outside high.
+    /// Bank (cross slope) α \[rad\], positive with the outside high.
     pub bank_rad: f64,
-    /// Longitudinal slope (grade) β [rad].
+    /// Longitudinal slope (grade) β \[rad\].
     pub slope_rad: f64,
 }
 
@@ -156,9 +156,9 @@ pub struct AeroCoefficients {
 pub enum LateralMagnets {
     /// One guidance magnet pulling inward: the paper's model (no equilibrium for P_y ≤ 0).
     Single,
-    /// Two opposed guidance magnets with bias force F_b [N] each (extension, §7).
+    /// Two opposed guidance magnets with bias force F_b \[N\] each (extension, §7).
     OpposedPair {
-        /// Bias force F_b > 0 [N].
+        /// Bias force F_b > 0 \[N\].
         bias_force_n: f64,
     },
 }

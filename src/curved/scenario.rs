@@ -106,7 +106,7 @@ struct RawMagnet {
     turns: f64,
     resistance_ohm: f64,
     pole_area_m2: f64,
-    nominal_gap_mm: f64,
+    nominal_gap_mm: Option<f64>,
 }
 
 impl Default for RawMagnet {
@@ -116,7 +116,7 @@ impl Default for RawMagnet {
             turns: m.turns,
             resistance_ohm: m.resistance_ohm,
             pole_area_m2: m.pole_area_m2,
-            nominal_gap_mm: m.nominal_gap_m * 1e3,
+            nominal_gap_mm: None,
         }
     }
 }
@@ -286,9 +286,9 @@ pub struct Sweep {
 /// Monte Carlo settings (SI).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SimulationSettings {
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt_s: f64,
-    /// Recorded window after the burn-in [s].
+    /// Recorded window after the burn-in \[s\].
     pub record_s: f64,
     /// Number of paths (not hashed).
     #[serde(skip)]
@@ -469,7 +469,10 @@ impl CurvedScenario {
                 turns: raw.magnet.turns,
                 resistance_ohm: raw.magnet.resistance_ohm,
                 pole_area_m2: raw.magnet.pole_area_m2,
-                nominal_gap_m: mm_to_m(raw.magnet.nominal_gap_mm),
+                nominal_gap_m: raw
+                    .magnet
+                    .nominal_gap_mm
+                    .map_or(MagnetParams::paper_table1().nominal_gap_m, mm_to_m),
             },
             vehicle: VehicleParams {
                 mass_kg: raw.vehicle.mass_kg,

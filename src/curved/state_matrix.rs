@@ -37,7 +37,7 @@ fn pair_bias_n(model: &CurvedModel, axis: Axis) -> Option<f64> {
     }
 }
 
-/// Existence margin [N]: P(V) for a single magnet, 2F_b − |P_y(V)| for the pair. An equilibrium
+/// Existence margin \[N\]: P(V) for a single magnet, 2F_b − |P_y(V)| for the pair. An equilibrium
 /// exists iff the margin is > 0 (§4.2, §7); it is continuous in V, so its zeros are the
 /// existence boundaries.
 pub fn existence_margin_n(model: &CurvedModel, axis: Axis, speed_m_s: f64) -> f64 {
@@ -63,7 +63,7 @@ impl AxisEquilibrium {
         }
     }
 
-    /// Axis stiffness k_ep (single) or k_ep,pair = k_ep(i_i0) + k_ep(i_o0) [N/m] (§4.4, §7).
+    /// Axis stiffness k_ep (single) or k_ep,pair = k_ep(i_i0) + k_ep(i_o0) \[N/m\] (§4.4, §7).
     pub fn stiffness_n_m(&self) -> f64 {
         match self {
             AxisEquilibrium::Single(p) => p.stiffness_n_m,
@@ -71,7 +71,7 @@ impl AxisEquilibrium {
         }
     }
 
-    /// Axis damping k_ed (single) or k_ed,pair [N·s/m] (§4.4, §7).
+    /// Axis damping k_ed (single) or k_ed,pair \[N·s/m\] (§4.4, §7).
     pub fn damping_n_s_m(&self) -> f64 {
         match self {
             AxisEquilibrium::Single(p) => p.damping_n_s_m,
@@ -114,7 +114,7 @@ impl Spectrum {
         &self.values[..self.len]
     }
 
-    /// Spectral abscissa g = max Re λ [1/s] (§9 step 2).
+    /// Spectral abscissa g = max Re λ \[1/s\] (§9 step 2).
     pub fn max_re(&self) -> f64 {
         self.values[0].re
     }

@@ -8,7 +8,7 @@
 //! dX   = A X dt + G X dW_p + b dW_a,   G = −(k_mc/m) e_ẋ e_xᵀ,  b = (k_δ/m) e_ẋ
 //! ```
 //!
-//! Only the products w_a = k_δ² q_a [N²·s] and w_p = k_mc² q_p [N²·s/m²] matter (§8.1). The
+//! Only the products w_a = k_δ² q_a \[N²·s\] and w_p = k_mc² q_p \[N²·s/m²\] matter (§8.1). The
 //! bracketed δ₀ is the absolute-gap option of §8.2 (an additive part on the parametric noise).
 //! Because G_k G_l = 0, Itô = Stratonovich and Euler–Maruyama has strong order 1 (§8.3).
 
@@ -28,9 +28,9 @@ pub const MAX_STATES: usize = 4;
 /// Noise intensities of one axis (§8.1), as the products that enter the SDE.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct AxisNoise {
-    /// w_a = k_δ² q_a [N²·s], additive force noise (q_a = 2πS or 2D).
+    /// w_a = k_δ² q_a \[N²·s\], additive force noise (q_a = 2πS or 2D).
     pub additive_n2_s: f64,
-    /// w_p = k_mc² q_p [N²·s/m²], parametric stiffness noise.
+    /// w_p = k_mc² q_p \[N²·s/m²\], parametric stiffness noise.
     pub parametric_n2_s_m2: f64,
     /// Absolute-gap reading of k_mc·y·ξ (§8.2 option): adds k_mc δ₀ ξ to the force.
     pub parametric_absolute_gap: bool,
@@ -45,7 +45,7 @@ pub struct AxisSde {
     pub a: DMatrix<f64>,
     /// Additive diffusion Q_c = B_n Q_a B_nᵀ [+ q_p k_mc² δ₀²/m² e_ẋe_ẋᵀ] per unit time.
     pub qc: DMatrix<f64>,
-    /// s² q_p = w_p/m² [1/s³]: weight of G⊗G with G = e_ẋ e_xᵀ (the sign of G cancels).
+    /// s² q_p = w_p/m² \[1/s³\]: weight of G⊗G with G = e_ẋ e_xᵀ (the sign of G cancels).
     pub parametric_weight: f64,
     /// √w_a/m: standard deviation of the velocity increment per √s (additive).
     additive_sd: f64,
@@ -256,7 +256,7 @@ fn spectral_radius(m: &DMatrix<f64>) -> f64 {
 }
 
 /// Per-axis closed form, quasi-static mode (§8.6): with k = k_ep/m, c = k_ed/m, a²q_a and s²q_p,
-/// E[x²] = a²q_a/(2ck − s²q_p), E[xẋ] = 0, E[ẋ²] = k E[x²]; `None` unless k > 0, c > 0 and
+/// E\[x²\] = a²q_a/(2ck − s²q_p), E\[xẋ\] = 0, E\[ẋ²\] = k E\[x²\]; `None` unless k > 0, c > 0 and
 /// s²q_p < 2ck (mean-square stability).
 pub fn closed_form_covariance(k: f64, c: f64, a2_qa: f64, s2_qp: f64) -> Option<[[f64; 2]; 2]> {
     let denom = 2.0 * c * k - s2_qp;
@@ -489,7 +489,7 @@ impl CovarianceEstimate {
     }
 }
 
-/// Burn-in of 10 slowest time constants, 10/min|Re λ| [s] (O19 step 2).
+/// Burn-in of 10 slowest time constants, 10/min|Re λ| \[s\] (O19 step 2).
 pub fn burn_in_s(sde: &AxisSde) -> f64 {
     let slowest = sde
         .a
