@@ -396,7 +396,8 @@ pub fn curve_response(
     let mut skipped = Vec::new();
     for axis in Axis::BOTH {
         let noise = scenario.noise(axis);
-        if noise.additive_n2_s <= 0.0 && !noise.parametric_absolute_gap {
+        let offset_noise = noise.parametric_absolute_gap && noise.parametric_n2_s_m2 > 0.0;
+        if noise.additive_n2_s <= 0.0 && !offset_noise {
             skipped.push((
                 axis,
                 "no additive noise: the stationary response is zero".into(),
@@ -580,7 +581,7 @@ pub fn write_curve_response(
         ColumnSpec::f64_nullable("em_chain", "per_row"),
         ColumnSpec::f64("monte_carlo", "per_row"),
         ColumnSpec::f64("mc_std_error", "per_row"),
-        ColumnSpec::f64("z", unit::ONE),
+        ColumnSpec::f64_nullable("z", unit::ONE),
         ColumnSpec::utf8("white_noise_discretisation"),
         ColumnSpec::i64("n_paths"),
     ];
@@ -609,11 +610,14 @@ pub fn write_curve_response(
                 .map(|r| r.3.monte_carlo.std_error[(r.1, r.2)])
                 .collect(),
         ),
-        ColumnData::F64(
+        // z is null where the sample fourth moment vanishes (an identically zero entry).
+        ColumnData::F64Opt(
             rows.iter()
                 .map(|r| {
                     let t = r.3.em_chain.as_ref().unwrap_or(&r.3.lyapunov)[(r.1, r.2)];
-                    (r.3.monte_carlo.mean[(r.1, r.2)] - t) / r.3.monte_carlo.std_error[(r.1, r.2)]
+                    let z = (r.3.monte_carlo.mean[(r.1, r.2)] - t)
+                        / r.3.monte_carlo.std_error[(r.1, r.2)];
+                    z.is_finite().then_some(z)
                 })
                 .collect(),
         ),
@@ -625,17 +629,28 @@ pub fn write_curve_response(
         "white_noise_convention",
         "R(tau)=2*pi*S0*delta(tau), S0 two-sided per rad/s",
     );
-    for axis in Axis::BOTH {
-        let n = scenario.noise(axis);
-        md.set_f64(
-            &format!("white_noise_q_w_{}_additive_n2_s", axis.name()),
-            Some(n.additive_n2_s),
-        );
-        md.set_f64(
-            &format!("white_noise_q_w_{}_parametric_n2_s_m2", axis.name()),
-            Some(n.parametric_n2_s_m2),
-        );
+    // Paper 003 noise labels (model-curved.md §8.1): ξ₁/ξ₂ additive force noise k_δ ξ [N²·s],
+    // ξ₃/ξ₄ parametric stiffness noise k_mc ξ [N²·s/m²], lateral/vertical; q_w = 2πS0 or 2D.
+    let (lat, ver) = (
+        scenario.noise(Axis::Lateral),
+        scenario.noise(Axis::Vertical),
+    );
+    for (key, q) in [
+        ("white_noise_q_w_xi1", lat.additive_n2_s),
+        ("white_noise_q_w_xi2", ver.additive_n2_s),
+        ("white_noise_q_w_xi3", lat.parametric_n2_s_m2),
+        ("white_noise_q_w_xi4", ver.parametric_n2_s_m2),
+    ] {
+        md.set_f64(key, Some(q));
     }
+    md.set(
+        "parametric_absolute_gap_lateral",
+        lat.parametric_absolute_gap.to_string(),
+    );
+    md.set(
+        "parametric_absolute_gap_vertical",
+        ver.parametric_absolute_gap.to_string(),
+    );
     md.set_f64("speed_m_s", Some(result.speed_m_s));
     md.set_f64("dt_s", Some(scenario.simulation.dt_s));
     write_table(&out_dir.join("covariance.parquet"), &cols, data, &md, force)?;

@@ -558,6 +558,49 @@ mod tests {
         }
     }
 
+    /// §8.2 option: the absolute-gap reading adds k_mc δ₀ ξ, i.e. s²q_p δ₀² to the additive
+    /// intensity of the closed form.
+    #[test]
+    fn absolute_gap_option_adds_the_offset_noise() {
+        let m = model(Mode::QuasiStatic);
+        let (k, c) = k_c(&m);
+        let wp = 0.4 * wp_limit(&m);
+        let noise = AxisNoise {
+            additive_n2_s: W_A,
+            parametric_n2_s_m2: wp,
+            parametric_absolute_gap: true,
+        };
+        let s = AxisSde::new(&m, Axis::Vertical, 0.0, noise).unwrap();
+        let p = s.stationary_covariance().unwrap().covariance.unwrap();
+        let m2 = 2.1e4 * 2.1e4;
+        let want = closed_form_covariance(k, c, (W_A + wp * 1e-4) / m2, wp / m2).unwrap();
+        assert_relative_eq!(p[(0, 0)], want[0][0], max_relative = 1e-10);
+    }
+
+    /// Analytic PSD of the quasi-static axis equals the SDOF closed form
+    /// W_x(f) = 2 q / ((k − ω²)² + c²ω²) with q = a²q_a + s²q_p E\[x²\] (conventions.md §3.1, §4.1).
+    #[test]
+    fn analytic_psd_matches_sdof_closed_form() {
+        let m = model(Mode::QuasiStatic);
+        let (k, c) = k_c(&m);
+        let s = sde(&m, 0.5 * wp_limit(&m));
+        let p = s.stationary_covariance().unwrap().covariance.unwrap();
+        let q = W_A / 2.1e4 / 2.1e4 + s.parametric_weight * p[(0, 0)];
+        let f = [0.0, 0.3, 1.0, 7.5, 40.0];
+        let w = s.analytic_psd(&p, &f).unwrap();
+        for (i, &fi) in f.iter().enumerate() {
+            let om = 2.0 * std::f64::consts::PI * fi;
+            let want = 2.0 * q / ((k - om * om).powi(2) + (c * om).powi(2));
+            assert_relative_eq!(w[(i, 0)], want, max_relative = 1e-12);
+            assert_relative_eq!(
+                w[(i, 1)],
+                want * om * om,
+                max_relative = 1e-12,
+                epsilon = 1e-300
+            );
+        }
+    }
+
     /// Coil mode and the coil pair have no closed form: the solution must satisfy the equation.
     #[test]
     fn lyapunov_solves_coil_blocks() {
@@ -657,6 +700,12 @@ mod tests {
         let samples = final_states(stepper, 20261212, paths, steps).unwrap();
         let est = CovarianceEstimate::from_samples(&samples, s.dim());
         let z = est.z_scores(target);
+        eprintln!(
+            "O19 z: xx {:.3}, vv {:.3}, xv {:.3}",
+            z[(0, 0)],
+            z[(1, 1)],
+            z[(0, 1)]
+        );
         // Diagonal and the (only) off-diagonal entry.
         z[(0, 0)].abs().max(z[(1, 1)].abs()).max(z[(0, 1)].abs())
     }
