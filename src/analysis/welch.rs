@@ -276,7 +276,11 @@ impl PsdEstimate {
         let edge = chi2_interval(1.0, 0.5 * nu, confidence_level);
         let (lo, hi) = (0..self.psd.len())
             .map(|k| {
-                let (l, h) = if self.config.is_edge_bin(k) { edge } else { interior };
+                let (l, h) = if self.config.is_edge_bin(k) {
+                    edge
+                } else {
+                    interior
+                };
                 (l * self.psd[k], h * self.psd[k])
             })
             .unzip();

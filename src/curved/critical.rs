@@ -14,6 +14,7 @@ use super::magnet::{hopf_threshold_n, static_threshold_n};
 use super::params::{Axis, CurvedModel, LateralMagnets, Mode};
 use super::state_matrix::{AxisBlock, AxisEquilibrium, Spectrum, existence_margin_n};
 use crate::error::{Error, Result};
+use crate::numerics::optimize::brent_root;
 use crate::units::m_s_to_km_h;
 
 /// Brent tolerance on the speed \[m/s\] (§9 step 4).
@@ -225,74 +226,10 @@ impl AxisReport {
     }
 }
 
-/// Brent's root finder (zeroin) on [a, b] with f(a)·f(b) ≤ 0, to |interval| ≤ 2·xtol.
-pub fn brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, xtol: f64) -> f64 {
-    let (mut a, mut b) = (a, b);
-    let (mut fa, mut fb) = (f(a), f(b));
-    if fa == 0.0 {
-        return a;
-    }
-    if fb == 0.0 {
-        return b;
-    }
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..200 {
-        if (fb > 0.0) == (fc > 0.0) {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
-        let m = 0.5 * (c - b);
-        if m.abs() <= tol || fb == 0.0 {
-            return b;
-        }
-        if e.abs() >= tol && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q);
-            // Exact identity: c was assigned from a (two points only → secant step).
-            if a.to_bits() == c.to_bits() {
-                p = 2.0 * m * s;
-                q = 1.0 - s;
-            } else {
-                let qa = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
-                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = m;
-                e = m;
-            }
-        } else {
-            d = m;
-            e = m;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol { d } else { tol.copysign(m) };
-        fb = f(b);
-    }
-    b
+/// Brent's method (`numerics::optimize::brent_root`) to [`SPEED_XTOL_M_S`]; `None` if `f` is
+/// not finite or not bracketed at the ends.
+fn brent(f: impl Fn(f64) -> f64, a: f64, b: f64) -> Option<f64> {
+    brent_root(f, a, b, SPEED_XTOL_M_S, 200)
 }
 
 /// Spectrum of `axis` at `speed_m_s`, or `None` without equilibrium.
@@ -309,14 +246,20 @@ fn unstable(g: f64) -> bool {
     g > 0.0
 }
 
-/// Refines a sign change of g on [lo, hi] and classifies it (§9 steps 4–5).
-fn crossing_event(model: &CurvedModel, axis: Axis, lo: f64, hi: f64, g_lo: f64) -> CriticalEvent {
-    let root = brent(|v| growth(model, axis, v), lo, hi, SPEED_XTOL_M_S);
-    let critical = spectrum(model, axis, root)
-        .expect("an equilibrium exists inside a crossing bracket")
-        .nearest_imaginary_axis();
+/// Refines a sign change of g on [lo, hi] and classifies it (§9 steps 4–5). `None` if the
+/// equilibrium is lost inside the bracket (g not finite there); the closed-form check then flags
+/// the root and rescans its cell.
+fn crossing_event(
+    model: &CurvedModel,
+    axis: Axis,
+    lo: f64,
+    hi: f64,
+    g_lo: f64,
+) -> Option<CriticalEvent> {
+    let root = brent(|v| growth(model, axis, v), lo, hi)?;
+    let critical = spectrum(model, axis, root)?.nearest_imaginary_axis();
     let hopf = critical.im.abs() > HOPF_IM_THRESHOLD_RAD_S;
-    CriticalEvent {
+    Some(CriticalEvent {
         kind: if hopf {
             EventKind::Hopf
         } else {
@@ -330,7 +273,7 @@ fn crossing_event(model: &CurvedModel, axis: Axis, lo: f64, hi: f64, g_lo: f64) 
         speed_m_s: root,
         omega_rad_s: hopf.then_some(critical.im.abs()),
         closed_form_speed_m_s: None,
-    }
+    })
 }
 
 /// Events inside one cell [lo, hi] given the spectra at its ends.
@@ -344,17 +287,14 @@ fn scan_cell(
     match (s_lo, s_hi) {
         (Some(a), Some(b)) => {
             if unstable(a.max_re()) != unstable(b.max_re()) {
-                events.push(crossing_event(model, axis, lo, hi, a.max_re()));
+                events.extend(crossing_event(model, axis, lo, hi, a.max_re()));
             }
         }
         (None, None) => {}
         (exists_lo, _) => {
-            let boundary = brent(
-                |v| existence_margin_n(model, axis, v),
-                lo,
-                hi,
-                SPEED_XTOL_M_S,
-            );
+            let Some(boundary) = brent(|v| existence_margin_n(model, axis, v), lo, hi) else {
+                return;
+            };
             let lost = exists_lo.is_some();
             events.push(CriticalEvent {
                 kind: EventKind::Equilibrium,
@@ -383,7 +323,7 @@ fn scan_cell(
                     } else {
                         (v, g, prev.0)
                     };
-                    events.push(crossing_event(model, axis, a, b, ga));
+                    events.extend(crossing_event(model, axis, a, b, ga));
                 }
                 prev = (v, g);
             }
@@ -458,7 +398,8 @@ fn pair_stiffness_root(model: &CurvedModel, axis: Axis, v: f64, half_width: f64)
     let (lo, hi) = ((v - half_width).max(0.0), v + half_width);
     let (k_lo, k_hi) = (k(lo)?, k(hi)?);
     ((k_lo > 0.0) != (k_hi > 0.0))
-        .then(|| brent(|s| k(s).unwrap_or(f64::NAN), lo, hi, SPEED_XTOL_M_S))
+        .then(|| brent(|s| k(s).unwrap_or(f64::NAN), lo, hi))
+        .flatten()
 }
 
 /// Critical speeds of one axis (§9). Every single-magnet event carries its closed-form root;
@@ -749,19 +690,6 @@ mod tests {
         }
         assert_eq!(SpeedGrid::new(10.0, 3.0).unwrap().len(), 5);
         assert_relative_eq!(SpeedGrid::new(10.0, 3.0).unwrap().point(4), 10.0);
-    }
-
-    #[test]
-    fn brent_finds_roots_with_kinks() {
-        let r = brent(
-            |x: f64| (x - 0.3).abs().sqrt().copysign(x - 0.3) + 0.0,
-            0.0,
-            1.0,
-            1e-14,
-        );
-        assert!((r - 0.3).abs() < 1e-13);
-        let r = brent(|x: f64| x.cos() - x, 0.0, 1.0, 1e-15);
-        assert!((r.cos() - r).abs() < 1e-14);
     }
 
     fn first_static(model: &CurvedModel, axis: Axis) -> f64 {

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use super::params::{Axis, CurvedModel};
 use super::state_matrix::{AxisBlock, balance};
 use crate::error::{Error, Result};
+use crate::numerics::linear_sde::van_loan;
 use crate::rng::realization_rng;
 
 /// Largest per-axis state dimension (coil-mode opposed pair).
@@ -135,7 +136,7 @@ impl AxisSde {
     }
 
     /// Exact discretisation for additive noise (§8.4, Van Loan 1978): Φ = e^{AΔt} and
-    /// Q_d = ∫₀^Δt e^{As} Q_c e^{Aᵀs} ds from expm([[−A, Q_c], [0, Aᵀ]]h), Φ = E₂₂ᵀ, Q_d = Φ E₁₂.
+    /// Q_d = ∫₀^Δt e^{As} Q_c e^{Aᵀs} ds, from `numerics::linear_sde::van_loan` at a substep h.
     ///
     /// The −A block grows like e^{|λ|h}, so for large |λ|Δt the product Φ E₁₂ cancels
     /// catastrophically. The step is therefore split, h = Δt/2^j with ‖A‖₁h ≤ 1, and doubled
@@ -147,20 +148,12 @@ impl AxisSde {
             .fold(0.0, f64::max);
         let doublings = (norm1 * dt_s).log2().ceil().max(0.0) as i32;
         let h = dt_s / 2f64.powi(doublings);
-        let mut m = DMatrix::zeros(2 * n, 2 * n);
-        m.view_mut((0, 0), (n, n)).copy_from(&(-&self.a * h));
-        m.view_mut((0, n), (n, n)).copy_from(&(&self.qc * h));
-        m.view_mut((n, n), (n, n))
-            .copy_from(&(self.a.transpose() * h));
-        let e = m.exp();
-        let mut phi = e.view((n, n), (n, n)).transpose();
-        let mut qd = &phi * e.view((0, n), (n, n));
+        let (mut phi, mut qd) = van_loan(&self.a, &self.qc, h);
         for _ in 0..doublings {
             qd = &phi * &qd * phi.transpose() + &qd;
             phi = &phi * &phi;
         }
-        let qd = 0.5 * (&qd + qd.transpose());
-        (phi, qd)
+        (phi, 0.5 * (&qd + qd.transpose()))
     }
 
     /// Stationary covariance of the Euler–Maruyama chain (§8.5):
