@@ -632,6 +632,29 @@ mod tests {
         }
     }
 
+    /// §9 step 6: a load that only touches K (crest + downforce: P has a maximum exactly at K)
+    /// gives no sign change; the double closed-form root is reported as "touches".
+    #[test]
+    fn load_touching_the_threshold_is_reported_as_touches() {
+        let mut m = vertical(18_000.0, Mode::QuasiStatic);
+        m.track.vertical_curvature_1_m = 1.0 / 2000.0;
+        m.aero.c_z = -0.5;
+        let p = LoadQuadratic::of(&m, Axis::Vertical);
+        let v_star = -p.c1_n_s_m / (2.0 * p.c2_n_s2_m2);
+        let peak = p.load_n(v_star);
+        // k_p with K(k_p) = k_m k_p²/R² = P(V*).
+        m.vertical_gains.kp_v_m =
+            m.magnet.resistance_ohm * (peak / m.magnet.force_constant_n_m2_a2()).sqrt();
+        let events = check(
+            &m,
+            Axis::Vertical,
+            &grid(),
+            StatusAtV0::Stable,
+            &[(Static, Touches), (Equilibrium, Lost)],
+        );
+        assert!((events[0].speed_m_s - v_star).abs() < 1e-6);
+    }
+
     #[test]
     fn banked_curve_lateral_single_magnet() {
         let qs = lateral(Mode::QuasiStatic);
