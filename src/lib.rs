@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod guideway;
 pub mod rng;
 pub mod units;
 

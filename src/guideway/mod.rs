@@ -1,0 +1,422 @@
+//! Multi-span VFIFE guideway (model-vfife.md §2).
+//!
+//! N_s independent pin–roller spans; each span is a chain of particles with lumped mass and
+//! rotational inertia joined by planar beam elements whose internal forces come from the
+//! fictitious reverse motion ([`element`]). The state is advanced by the explicit central
+//! difference with mass-proportional damping (§2.7):
+//!
+//! X_{n+1} = c₁(2X_n + Δt² F_n/M) − c₂X_{n−1},  c₁ = 1/(1 + a₀Δt/2),  c₂ = c₁(1 − a₀Δt/2).
+//!
+//! The state is stored as structure-of-arrays over all particles of all spans; the update
+//! allocates nothing. A span that is unloaded and at rest stays at rest exactly (spans share no
+//! force), so it is skipped until the first point load lands on it.
+
+pub mod element;
+pub mod hermite;
+pub mod linear;
+pub mod params;
+
+pub use linear::{BareMode, BareModeKind, SpanModel, critical_time_step_s};
+pub use params::{GuidewayParams, RotaryInertia};
+
+use crate::error::{Error, Result};
+use element::Section;
+
+/// Where a track position falls on the mesh (§2.10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshPoint {
+    /// Span index (0-based).
+    pub span: usize,
+    /// Global index of the element's left particle p.
+    pub particle: usize,
+    /// Position in the element, ξ ∈ [0, 1].
+    pub xi: f64,
+}
+
+/// The discretised guideway and its dynamic state.
+#[derive(Debug, Clone)]
+pub struct Guideway {
+    params: GuidewayParams,
+    section: Section,
+    n_e: usize,
+    dt_s: f64,
+    c1: f64,
+    c2: f64,
+    // State X_n and X_{n−1}, force accumulator F_n, Δt²/M per particle.
+    ux: Vec<f64>,
+    uy: Vec<f64>,
+    beta: Vec<f64>,
+    ux_prev: Vec<f64>,
+    uy_prev: Vec<f64>,
+    beta_prev: Vec<f64>,
+    fx: Vec<f64>,
+    fy: Vec<f64>,
+    mz: Vec<f64>,
+    dt2_over_m: Vec<f64>,
+    dt2_over_j: Vec<f64>,
+    active: Vec<bool>,
+    mid_accel_m_s2: Vec<f64>,
+}
+
+impl Guideway {
+    /// Builds the mesh at rest (X₀ = X₋₁ = 0) with time step `dt_s`, which must lie in
+    /// (0, Δt_crit) (see [`critical_time_step_s`]).
+    pub fn new(params: GuidewayParams, dt_s: f64) -> Result<Self> {
+        params.validate()?;
+        let dt_crit = critical_time_step_s(&params)?;
+        if !(dt_s.is_finite() && dt_s > 0.0 && dt_s < dt_crit) {
+            return Err(Error::invalid(
+                "time_step_s",
+                dt_s,
+                format!(
+                    "must be in (0, {dt_crit:.4e}) s: the stability limit Δt_crit = 2/ω_max \
+                     of the guideway mesh (element_length_m = {})",
+                    params.element_length_m
+                ),
+            ));
+        }
+        let n_e = params.elements_per_span();
+        let masses = linear::particle_masses(&params);
+        let n_p = params.spans * (n_e + 1);
+        let mut dt2_over_m = Vec::with_capacity(n_p);
+        let mut dt2_over_j = Vec::with_capacity(n_p);
+        for _ in 0..params.spans {
+            dt2_over_m.extend(masses.mass_kg.iter().map(|m| dt_s * dt_s / m));
+            dt2_over_j.extend(masses.inertia_kg_m2.iter().map(|j| dt_s * dt_s / j));
+        }
+        let h = 0.5 * params.a0_per_s() * dt_s;
+        let c1 = 1.0 / (1.0 + h);
+        Ok(Self {
+            section: linear::section(&params),
+            n_e,
+            dt_s,
+            c1,
+            c2: c1 * (1.0 - h),
+            ux: vec![0.0; n_p],
+            uy: vec![0.0; n_p],
+            beta: vec![0.0; n_p],
+            ux_prev: vec![0.0; n_p],
+            uy_prev: vec![0.0; n_p],
+            beta_prev: vec![0.0; n_p],
+            fx: vec![0.0; n_p],
+            fy: vec![0.0; n_p],
+            mz: vec![0.0; n_p],
+            dt2_over_m,
+            dt2_over_j,
+            active: vec![false; params.spans],
+            mid_accel_m_s2: vec![0.0; params.spans],
+            params,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &GuidewayParams {
+        &self.params
+    }
+
+    /// Time step [s].
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Elements per span.
+    pub fn elements_per_span(&self) -> usize {
+        self.n_e
+    }
+
+    /// Total length N_s·L [m].
+    pub fn length_m(&self) -> f64 {
+        self.params.spans as f64 * self.params.span_length_m
+    }
+
+    /// Locates track position `x_m`: span k = ⌊x/L⌋ (half-open), element
+    /// e = min(⌊x_l/l_e⌋, N_e − 1), ξ = x_l/l_e − e. `None` on rigid ground (x < 0 or x ≥ N_s L).
+    #[inline]
+    pub fn locate(&self, x_m: f64) -> Option<MeshPoint> {
+        if !(x_m >= 0.0 && x_m < self.length_m()) {
+            return None;
+        }
+        let span = ((x_m / self.params.span_length_m).floor() as usize).min(self.params.spans - 1);
+        let xl = x_m - span as f64 * self.params.span_length_m;
+        let s = xl / self.params.element_length_m;
+        let e = (s.floor() as usize).min(self.n_e - 1);
+        Some(MeshPoint {
+            span,
+            particle: span * (self.n_e + 1) + e,
+            xi: s - e as f64,
+        })
+    }
+
+    /// Deflection w = u_y and slope ∂w/∂x at `x_m` by Hermite interpolation of X_n (§2.10);
+    /// (0, 0) on rigid ground.
+    #[inline]
+    pub fn deflection_and_slope(&self, x_m: f64) -> (f64, f64) {
+        let Some(mp) = self.locate(x_m) else {
+            return (0.0, 0.0);
+        };
+        let le = self.params.element_length_m;
+        let p = mp.particle;
+        let d = [self.uy[p], self.beta[p], self.uy[p + 1], self.beta[p + 1]];
+        let n = hermite::shape(mp.xi, le);
+        let dn = hermite::shape_dx(mp.xi, le);
+        let w = n[0] * d[0] + n[1] * d[1] + n[2] * d[2] + n[3] * d[3];
+        let s = dn[0] * d[0] + dn[1] * d[1] + dn[2] * d[2] + dn[3] * d[3];
+        (w, s)
+    }
+
+    /// Adds a vertical point force `py_n` (upward positive; a magnet gives P_y = −F) at `x_m` as
+    /// a consistent nodal load for the next [`advance`](Self::advance); ignored on rigid ground.
+    #[inline]
+    pub fn add_point_load(&mut self, x_m: f64, py_n: f64) {
+        let Some(mp) = self.locate(x_m) else {
+            return;
+        };
+        self.active[mp.span] = true;
+        let n = hermite::shape(mp.xi, self.params.element_length_m);
+        let p = mp.particle;
+        self.fy[p] += n[0] * py_n;
+        self.mz[p] += n[1] * py_n;
+        self.fy[p + 1] += n[2] * py_n;
+        self.mz[p + 1] += n[3] * py_n;
+    }
+
+    /// One central-difference step X_n → X_{n+1} of every active span: internal forces (§2.5–2.6)
+    /// added to the loads, update (§2.7), supports (pin and roller), loads cleared.
+    pub fn advance(&mut self) {
+        let n_p = self.n_e + 1;
+        let dt2 = self.dt_s * self.dt_s;
+        for span in 0..self.params.spans {
+            if !self.active[span] {
+                continue;
+            }
+            let r = span * n_p..(span + 1) * n_p;
+            let mid = self.n_e / 2;
+            let uy_mid_prev = self.uy_prev[r.start + mid];
+            advance_span(
+                &self.section,
+                self.c1,
+                self.c2,
+                SpanState {
+                    ux: &self.ux[r.clone()],
+                    uy: &self.uy[r.clone()],
+                    beta: &self.beta[r.clone()],
+                    ux_prev: &mut self.ux_prev[r.clone()],
+                    uy_prev: &mut self.uy_prev[r.clone()],
+                    beta_prev: &mut self.beta_prev[r.clone()],
+                    fx: &mut self.fx[r.clone()],
+                    fy: &mut self.fy[r.clone()],
+                    mz: &mut self.mz[r.clone()],
+                    dt2_over_m: &self.dt2_over_m[r.clone()],
+                    dt2_over_j: &self.dt2_over_j[r.clone()],
+                },
+            );
+            let i = r.start + mid;
+            self.mid_accel_m_s2[span] = (self.uy_prev[i] - 2.0 * self.uy[i] + uy_mid_prev) / dt2;
+        }
+        std::mem::swap(&mut self.ux, &mut self.ux_prev);
+        std::mem::swap(&mut self.uy, &mut self.uy_prev);
+        std::mem::swap(&mut self.beta, &mut self.beta_prev);
+    }
+
+    /// Mid-span u_y of span `k` (0-based) [m].
+    pub fn mid_displacement_m(&self, k: usize) -> f64 {
+        self.uy[k * (self.n_e + 1) + self.n_e / 2]
+    }
+
+    /// Mid-span acceleration (X_{n+1} − 2X_n + X_{n−1})/Δt² of span `k` from the last
+    /// [`advance`](Self::advance) [m/s²].
+    pub fn mid_acceleration_m_s2(&self, k: usize) -> f64 {
+        self.mid_accel_m_s2[k]
+    }
+
+    /// Rotation β at the start (left support) of span `k` [rad].
+    pub fn start_rotation_rad(&self, k: usize) -> f64 {
+        self.beta[k * (self.n_e + 1)]
+    }
+
+    /// Rotation β at the end (right support) of span `k` [rad].
+    pub fn end_rotation_rad(&self, k: usize) -> f64 {
+        self.beta[k * (self.n_e + 1) + self.n_e]
+    }
+
+    /// The first non-finite particle DOF, as (span, particle in span), if any.
+    pub fn first_non_finite(&self) -> Option<(usize, usize)> {
+        let n_p = self.n_e + 1;
+        (0..self.ux.len())
+            .find(|&i| {
+                !(self.ux[i].is_finite() && self.uy[i].is_finite() && self.beta[i].is_finite())
+            })
+            .map(|i| (i / n_p, i % n_p))
+    }
+
+    /// Current state X_n as (u_x, u_y, β) over all particles (span-major).
+    pub fn state(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.ux, &self.uy, &self.beta)
+    }
+
+    /// Sets X₀ = `(ux, uy, beta)` with zero initial velocity: X₋₁ = X₀ + Δt² F₀/(2M) with F₀ the
+    /// internal forces at X₀ (start-up of §2.7, Ẋ₀ = 0); the supports are imposed on both.
+    /// Activates every span.
+    pub fn start_from_rest(&mut self, ux: &[f64], uy: &[f64], beta: &[f64]) -> Result<()> {
+        let n = self.ux.len();
+        if ux.len() != n || uy.len() != n || beta.len() != n {
+            return Err(Error::invalid(
+                "initial state length",
+                ux.len(),
+                format!("each of u_x, u_y, β must have {n} entries"),
+            ));
+        }
+        self.ux.copy_from_slice(ux);
+        self.uy.copy_from_slice(uy);
+        self.beta.copy_from_slice(beta);
+        self.fx.fill(0.0);
+        self.fy.fill(0.0);
+        self.mz.fill(0.0);
+        self.accumulate_internal_forces();
+        for i in 0..n {
+            self.ux_prev[i] = self.ux[i] + 0.5 * self.dt2_over_m[i] * self.fx[i];
+            self.uy_prev[i] = self.uy[i] + 0.5 * self.dt2_over_m[i] * self.fy[i];
+            self.beta_prev[i] = self.beta[i] + 0.5 * self.dt2_over_j[i] * self.mz[i];
+        }
+        let n_p = self.n_e + 1;
+        for span in 0..self.params.spans {
+            let (a, b) = (span * n_p, (span + 1) * n_p - 1);
+            for v in [&mut self.ux, &mut self.ux_prev] {
+                v[a] = 0.0;
+            }
+            for v in [&mut self.uy, &mut self.uy_prev] {
+                v[a] = 0.0;
+                v[b] = 0.0;
+            }
+        }
+        self.fx.fill(0.0);
+        self.fy.fill(0.0);
+        self.mz.fill(0.0);
+        self.active.fill(true);
+        Ok(())
+    }
+
+    fn accumulate_internal_forces(&mut self) {
+        let n_p = self.n_e + 1;
+        for span in 0..self.params.spans {
+            for e in 0..self.n_e {
+                let p = span * n_p + e;
+                let f = self.section.particle_forces(&[
+                    self.ux[p],
+                    self.uy[p],
+                    self.beta[p],
+                    self.ux[p + 1],
+                    self.uy[p + 1],
+                    self.beta[p + 1],
+                ]);
+                self.fx[p] += f[0];
+                self.fy[p] += f[1];
+                self.mz[p] += f[2];
+                self.fx[p + 1] += f[3];
+                self.fy[p + 1] += f[4];
+                self.mz[p + 1] += f[5];
+            }
+        }
+    }
+
+    /// Strain energy Σ_e [EAΔe²/(2l₀) + (2EI/l₀)(θ₁² + θ₁θ₂ + θ₂²)] of X_n [J] (§2.7).
+    pub fn strain_energy_j(&self) -> f64 {
+        let n_p = self.n_e + 1;
+        let mut e_j = 0.0;
+        for span in 0..self.params.spans {
+            for e in 0..self.n_e {
+                let p = span * n_p + e;
+                e_j += self.section.strain_energy_j(&[
+                    self.ux[p],
+                    self.uy[p],
+                    self.beta[p],
+                    self.ux[p + 1],
+                    self.uy[p + 1],
+                    self.beta[p + 1],
+                ]);
+            }
+        }
+        e_j
+    }
+
+    /// Kinetic energy ½ΣM Ẋ² with Ẋ_n = (X_{n+1} − X_{n−1})/(2Δt), given X_{n−1} (`older`) while
+    /// the guideway holds X_{n+1} [J] (§2.7 energy check).
+    pub fn kinetic_energy_central_j(&self, older: (&[f64], &[f64], &[f64])) -> f64 {
+        let dt2 = self.dt_s * self.dt_s;
+        let inv = 1.0 / (2.0 * self.dt_s);
+        let mut e = 0.0;
+        for i in 0..self.ux.len() {
+            let m = dt2 / self.dt2_over_m[i];
+            let j = dt2 / self.dt2_over_j[i];
+            let vx = (self.ux[i] - older.0[i]) * inv;
+            let vy = (self.uy[i] - older.1[i]) * inv;
+            let vb = (self.beta[i] - older.2[i]) * inv;
+            e += 0.5 * (m * (vx * vx + vy * vy) + j * vb * vb);
+        }
+        e
+    }
+}
+
+/// Slices of one span's state for [`advance_span`].
+struct SpanState<'a> {
+    ux: &'a [f64],
+    uy: &'a [f64],
+    beta: &'a [f64],
+    ux_prev: &'a mut [f64],
+    uy_prev: &'a mut [f64],
+    beta_prev: &'a mut [f64],
+    fx: &'a mut [f64],
+    fy: &'a mut [f64],
+    mz: &'a mut [f64],
+    dt2_over_m: &'a [f64],
+    dt2_over_j: &'a [f64],
+}
+
+/// Internal forces, update into the `*_prev` slices (which then hold X_{n+1}), supports, loads
+/// cleared. The hot loop of the crate: no allocation, no bounds checks after the asserts.
+#[inline(always)]
+fn advance_span(sec: &Section, c1: f64, c2: f64, s: SpanState<'_>) {
+    let n_p = s.ux.len();
+    assert!(
+        s.uy.len() == n_p
+            && s.beta.len() == n_p
+            && s.ux_prev.len() == n_p
+            && s.uy_prev.len() == n_p
+            && s.beta_prev.len() == n_p
+            && s.fx.len() == n_p
+            && s.fy.len() == n_p
+            && s.mz.len() == n_p
+            && s.dt2_over_m.len() == n_p
+            && s.dt2_over_j.len() == n_p
+    );
+    for e in 0..n_p - 1 {
+        let f = sec.particle_forces(&[
+            s.ux[e],
+            s.uy[e],
+            s.beta[e],
+            s.ux[e + 1],
+            s.uy[e + 1],
+            s.beta[e + 1],
+        ]);
+        s.fx[e] += f[0];
+        s.fy[e] += f[1];
+        s.mz[e] += f[2];
+        s.fx[e + 1] += f[3];
+        s.fy[e + 1] += f[4];
+        s.mz[e + 1] += f[5];
+    }
+    for i in 0..n_p {
+        s.ux_prev[i] = c1 * (2.0 * s.ux[i] + s.dt2_over_m[i] * s.fx[i]) - c2 * s.ux_prev[i];
+        s.uy_prev[i] = c1 * (2.0 * s.uy[i] + s.dt2_over_m[i] * s.fy[i]) - c2 * s.uy_prev[i];
+        s.beta_prev[i] = c1 * (2.0 * s.beta[i] + s.dt2_over_j[i] * s.mz[i]) - c2 * s.beta_prev[i];
+        s.fx[i] = 0.0;
+        s.fy[i] = 0.0;
+        s.mz[i] = 0.0;
+    }
+    s.ux_prev[0] = 0.0;
+    s.uy_prev[0] = 0.0;
+    s.uy_prev[n_p - 1] = 0.0;
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,134 @@
+use super::*;
+
+/// Exactly zero (the supports and sleeping spans are set, not computed).
+fn zero(v: f64) -> bool {
+    v.abs() < f64::MIN_POSITIVE
+}
+
+fn single_span(le: f64, damping_ratio: f64) -> GuidewayParams {
+    GuidewayParams {
+        spans: 1,
+        damping_ratio,
+        ..GuidewayParams::paper002(le)
+    }
+}
+
+/// Done-means: undamped, force-free guideway conserves energy over 10⁵ steps.
+///
+/// Started at rest in the exact discrete mode 1 with 10 µm mid-span amplitude (the geometric
+/// bending–axial coupling, ∝ amplitude², is then ~1e-14 relative; at 1 mm it measurably adds
+/// 4e-4·s² through the high-frequency axial modes), the central difference makes E_n = E₀[1 − s² sin²(ω̃t_n)] with
+/// s = ω₁Δt/2 exactly: E_n never exceeds E₀, its deficit never exceeds s² and reaches s²
+/// whenever sin² ≈ 1; no secular drift.
+#[test]
+fn undamped_free_vibration_conserves_energy() {
+    let p = single_span(1.0, 0.0);
+    let model = SpanModel::new(&p).unwrap();
+    let mode1 = model
+        .bare_modes()
+        .unwrap()
+        .into_iter()
+        .find(|m| m.kind == BareModeKind::Bending)
+        .unwrap();
+    let dt = 0.8 * critical_time_step_s(&p).unwrap();
+    let mut g = Guideway::new(p.clone(), dt).unwrap();
+    let n = p.elements_per_span() + 1;
+    let amp = 1e-5 / mode1.shape[3 * (n / 2) + 1].abs();
+    let pick = |k: usize| -> Vec<f64> { (0..n).map(|i| amp * mode1.shape[3 * i + k]).collect() };
+    g.start_from_rest(&pick(0), &pick(1), &pick(2)).unwrap();
+    let s = 2.0 * std::f64::consts::PI * mode1.frequency_hz * dt / 2.0;
+    let s2 = s * s;
+    let mut older = (g.ux_prev.clone(), g.uy_prev.clone(), g.beta_prev.clone());
+    let mut e0 = None;
+    let (mut max_deficit, mut max_excess) = (0.0f64, 0.0f64);
+    for _ in 0..100_000 {
+        let strain = g.strain_energy_j();
+        let (ux, uy, b) = (g.ux.clone(), g.uy.clone(), g.beta.clone());
+        g.advance();
+        let e = strain + g.kinetic_energy_central_j((&older.0, &older.1, &older.2));
+        let e0 = *e0.get_or_insert(e);
+        max_deficit = max_deficit.max((e0 - e) / e0);
+        max_excess = max_excess.max((e - e0) / e0);
+        older = (ux, uy, b);
+    }
+    // Round-off over 1e5 steps of O(1e-16) relative each: < 1e-10.
+    assert!(max_excess < 1e-10, "excess {max_excess:e}");
+    assert!(
+        max_deficit < s2 * (1.0 + 1e-4) + 1e-10,
+        "deficit {max_deficit:e} vs s² {s2:e}"
+    );
+    assert!(
+        max_deficit > 0.99 * s2,
+        "deficit {max_deficit:e} vs s² {s2:e}"
+    );
+}
+
+/// Dynamic relaxation (critically damped mode 1) of the VFIFE span under a central point load
+/// converges to the linear static solution −PL³/(48EI): the reverse-motion forces are the frame
+/// stiffness. Residual of mode j after t: ~ e^{−a₀t/2}; at t = 0.6 s that is < 1e-11.
+#[test]
+fn relaxation_under_point_load_reaches_static_deflection() {
+    let p = single_span(1.0, 0.99);
+    let dt = 0.8 * critical_time_step_s(&p).unwrap();
+    let mut g = Guideway::new(p.clone(), dt).unwrap();
+    let load = 1.0e5;
+    let steps = (0.6 / dt) as usize;
+    for _ in 0..steps {
+        g.add_point_load(12.0, -load);
+        g.advance();
+    }
+    let want = -load * 24f64.powi(3) / (48.0 * p.ei_n_m2);
+    let got = g.mid_displacement_m(0);
+    // Geometric nonlinearity at strain ~1e-5: ~1e-6 relative.
+    assert!(
+        (got - want).abs() < 1e-5 * want.abs(),
+        "{got:e} vs {want:e}"
+    );
+    // End rotations ∓PL²/(16EI).
+    let rot = load * 24f64.powi(2) / (16.0 * p.ei_n_m2);
+    assert!((g.start_rotation_rad(0) + rot).abs() < 1e-5 * rot);
+    assert!((g.end_rotation_rad(0) - rot).abs() < 1e-5 * rot);
+}
+
+#[test]
+fn unloaded_spans_stay_at_rest_and_supports_hold() {
+    let p = GuidewayParams::paper002(1.0);
+    let dt = 0.8 * critical_time_step_s(&p).unwrap();
+    let mut g = Guideway::new(p, dt).unwrap();
+    for _ in 0..2000 {
+        g.add_point_load(30.0, -1e5); // span 2 only
+        g.advance();
+    }
+    let n_p = g.elements_per_span() + 1;
+    let (ux, uy, _) = g.state();
+    for k in [0, 2, 3, 4] {
+        assert!(uy[k * n_p..(k + 1) * n_p].iter().all(|&v| zero(v)));
+    }
+    assert!(g.mid_displacement_m(1) < 0.0);
+    assert!(zero(uy[n_p]));
+    assert!(zero(ux[n_p]));
+    assert!(zero(uy[2 * n_p - 1]));
+    assert_eq!(g.deflection_and_slope(-1.0), (0.0, 0.0));
+    assert_eq!(g.deflection_and_slope(120.0), (0.0, 0.0));
+}
+
+#[test]
+fn time_step_above_limit_is_refused_with_the_limit() {
+    let p = GuidewayParams::paper002(1.0);
+    let dt_crit = critical_time_step_s(&p).unwrap();
+    let e = Guideway::new(p, 1.01 * dt_crit).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    assert!(e.to_string().contains(&format!("{dt_crit:.4e}")), "{e}");
+}
+
+/// Joint rule of §2.10: x exactly at a joint belongs to the span that starts there.
+#[test]
+fn joints_belong_to_the_next_span() {
+    let g = Guideway::new(GuidewayParams::paper002(1.0), 1e-5).unwrap();
+    let mp = g.locate(24.0).unwrap();
+    assert_eq!((mp.span, mp.particle), (1, 25));
+    assert!(zero(mp.xi));
+    let mp = g.locate(23.999_999).unwrap();
+    assert_eq!((mp.span, mp.particle), (0, 23));
+    assert!(g.locate(120.0).is_none() && g.locate(-1e-12).is_none());
+}
