@@ -17,5 +17,6 @@ pub mod error;
 pub mod guideway;
 pub mod rng;
 pub mod units;
+pub mod vehicle;
 
 pub use error::{Error, Result};

@@ -1,0 +1,416 @@
+//! The paper-002 maglev car: carriage + n bogies (12 DOFs for n = 5), 2 air springs per bogie,
+//! 4 PD-controlled magnet points per bogie (model-vfife.md §3).
+//!
+//! DOFs y = (z_c, θ_c, z_b1, θ_b1, …, z_bn, θ_bn), upward / nose-up positive, from the static
+//! equilibrium on rigid ground. Equations (§3.4):
+//!
+//! m_c z̈_c = −m_c g + Σf_n,  J_c θ̈_c = Σ s_n f_n,
+//! m_b z̈_bi = −m_b g − Σ_{n∈i} f_n + Σ_j F_ij,  J_b θ̈_bi = −Σ_{n∈i} r_n f_n + Σ_j d_j F_ij,
+//!
+//! with f_n = f₀ + k_c δ_n + c_c δ̇_n, δ_n = (z_b + r_nθ_b) − (z_c + s_nθ_c), f₀ = m_c g/(2n), and
+//! the magnet forces of §3.5 at gaps h_ij = h_eq + w + r − (z_bi + d_jθ_bi). Integrated by the
+//! undamped central difference y_{n+1} = 2y_n − y_{n−1} + Δt²Q_n/M; δ̇ and ḣ are backward
+//! differences (§3.6).
+
+use super::magnet::{MagnetParams, PdMagnet};
+use super::{BodyForces, ChannelSpec, Event, EventLog, RailSample, Vehicle};
+use crate::error::{Error, Result};
+use crate::units::unit;
+
+/// Car parameters (defaults: model-vfife.md §3.2–3.3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaglevCarParams {
+    /// Carriage mass m_c [kg].
+    pub carriage_mass_kg: f64,
+    /// Carriage pitch inertia J_c [kg·m²].
+    pub carriage_pitch_inertia_kg_m2: f64,
+    /// Bogie mass m_b [kg].
+    pub bogie_mass_kg: f64,
+    /// Bogie pitch inertia J_b [kg·m²].
+    pub bogie_pitch_inertia_kg_m2: f64,
+    /// Number of bogies n.
+    pub bogies: usize,
+    /// Bogie pitch (centre spacing) [m]; centres symmetric about the carriage CG.
+    pub bogie_spacing_m: f64,
+    /// Air-spring offset a from the bogie centre (springs at ±a) [m].
+    pub air_spring_offset_m: f64,
+    /// Air-spring stiffness k_c [N/m] (each).
+    pub air_spring_stiffness_n_m: f64,
+    /// Air-spring damping c_c [N·s/m] (each).
+    pub air_spring_damping_n_s_m: f64,
+    /// Magnet lever arm l_b: magnet points at ±l_b, ±l_b/2 from the bogie centre [m].
+    pub magnet_lever_arm_m: f64,
+    /// Controller (K_e may be left to the default via [`MaglevCarParams::paper002`]).
+    pub magnet: MagnetParams,
+    /// Gravity g [m/s²].
+    pub gravity_m_s2: f64,
+}
+
+impl MaglevCarParams {
+    /// The paper-002 car with its default controller.
+    pub fn paper002() -> Self {
+        let (m_c, m_b, n, g) = (1.04e4, 2.23e3, 5usize, 9.81);
+        let f_s = (m_c + n as f64 * m_b) * g / (4 * n) as f64;
+        Self {
+            carriage_mass_kg: m_c,
+            carriage_pitch_inertia_kg_m2: 3.85e5,
+            bogie_mass_kg: m_b,
+            bogie_pitch_inertia_kg_m2: 1.15e3,
+            bogies: n,
+            bogie_spacing_m: 3.15,
+            air_spring_offset_m: 1.15,
+            air_spring_stiffness_n_m: 1.6e5,
+            air_spring_damping_n_s_m: 1.0e4,
+            magnet_lever_arm_m: 0.575,
+            magnet: MagnetParams::paper002(f_s),
+            gravity_m_s2: g,
+        }
+    }
+
+    /// Static load per magnet point F_s = (m_c + n m_b) g / (4n) [N].
+    pub fn static_magnet_force_n(&self) -> f64 {
+        (self.carriage_mass_kg + self.bogies as f64 * self.bogie_mass_kg) * self.gravity_m_s2
+            / (4 * self.bogies) as f64
+    }
+
+    /// Bogie centre offsets s_b,i, front first: ((n−1)/2 − i)·spacing.
+    pub fn bogie_offsets_m(&self) -> Vec<f64> {
+        let c = (self.bogies as f64 - 1.0) / 2.0;
+        (0..self.bogies)
+            .map(|i| (c - i as f64) * self.bogie_spacing_m)
+            .collect()
+    }
+
+    /// Magnet offsets d_j from the bogie centre in travel order (front first):
+    /// +l_b, +l_b/2, −l_b/2, −l_b (magnet n = 4(i−1) + (5 − j), §3.6).
+    pub fn magnet_offsets_in_bogie_m(&self) -> [f64; 4] {
+        let l = self.magnet_lever_arm_m;
+        [l, 0.5 * l, -0.5 * l, -l]
+    }
+
+    /// Offsets of all magnet points from the carriage CG, in travel order.
+    pub fn magnet_offsets_m(&self) -> Vec<f64> {
+        let d = self.magnet_offsets_in_bogie_m();
+        self.bogie_offsets_m()
+            .iter()
+            .flat_map(|sb| d.iter().map(move |dj| sb + dj))
+            .collect()
+    }
+
+    /// Checks every field (errors name `vehicle.<field>` and the allowed range).
+    pub fn validate(&self) -> Result<()> {
+        let check = |name: &str, v: f64, unit: &str| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    format!("vehicle.{name}"),
+                    v,
+                    format!("must be a finite number > 0 {unit}"),
+                ))
+            }
+        };
+        check("carriage_mass_kg", self.carriage_mass_kg, "kg")?;
+        check(
+            "carriage_pitch_inertia_kg_m2",
+            self.carriage_pitch_inertia_kg_m2,
+            "kg*m^2",
+        )?;
+        check("bogie_mass_kg", self.bogie_mass_kg, "kg")?;
+        check(
+            "bogie_pitch_inertia_kg_m2",
+            self.bogie_pitch_inertia_kg_m2,
+            "kg*m^2",
+        )?;
+        check("bogie_spacing_m", self.bogie_spacing_m, "m")?;
+        check("air_spring_offset_m", self.air_spring_offset_m, "m")?;
+        check(
+            "air_spring_stiffness_n_m",
+            self.air_spring_stiffness_n_m,
+            "N/m",
+        )?;
+        check(
+            "air_spring_damping_n_s_m",
+            self.air_spring_damping_n_s_m,
+            "N*s/m",
+        )?;
+        check("magnet_lever_arm_m", self.magnet_lever_arm_m, "m")?;
+        check("gravity_m_s2", self.gravity_m_s2, "m/s^2")?;
+        let m = &self.magnet;
+        check("equilibrium_current_a", m.equilibrium_current_a, "A")?;
+        check("nominal_gap_mm", m.nominal_gap_m, "(in m)")?;
+        check("ke_n_m2_a2", m.ke_n_m2_a2, "N*m^2/A^2")?;
+        check("kd_a_s_m", m.kd_a_s_m, "A*s/m")?;
+        let kp_min = m.equilibrium_current_a / m.nominal_gap_m;
+        if !(m.kp_a_m.is_finite() && m.kp_a_m > kp_min) {
+            return Err(Error::invalid(
+                "vehicle.kp_a_m",
+                m.kp_a_m,
+                format!("must exceed I0/h0 = {kp_min:.1} A/m (static levitation stability, §3.5)"),
+            ));
+        }
+        if let Some(max) = m.max_current_a
+            && !(max.is_finite() && max > m.equilibrium_current_a)
+        {
+            return Err(Error::invalid(
+                "vehicle.max_current_a",
+                max,
+                "must exceed equilibrium_current_a",
+            ));
+        }
+        if self.bogies == 0 || self.bogies > 100 {
+            return Err(Error::invalid(
+                "vehicle.bogies",
+                self.bogies,
+                "must be in 1..=100",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The car and its state.
+pub struct MaglevCar {
+    p: MaglevCarParams,
+    magnet: PdMagnet,
+    bogie_s_m: Vec<f64>,
+    magnet_d_m: [f64; 4],
+    offsets_m: Vec<f64>,
+    mass: Vec<f64>,
+    gap_eq_m: f64,
+    f_s_n: f64,
+    f0_n: f64,
+    dt_s: f64,
+    y: Vec<f64>,
+    y_prev: Vec<f64>,
+    q: Vec<f64>,
+    gap_m: Vec<f64>,
+    gap_prev_m: Vec<f64>,
+    current_a: Vec<f64>,
+    force_n: Vec<f64>,
+    body_forces: Option<Box<dyn BodyForces + Send + Sync>>,
+    body_buf: Vec<f64>,
+    events: EventLog,
+    car_accel_m_s2: f64,
+}
+
+impl std::fmt::Debug for MaglevCar {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MaglevCar")
+            .field("params", &self.p)
+            .finish_non_exhaustive()
+    }
+}
+
+impl MaglevCar {
+    /// Builds the car (validated) in static equilibrium on rigid ground.
+    pub fn new(p: MaglevCarParams) -> Result<Self> {
+        p.validate()?;
+        let f_s_n = p.static_magnet_force_n();
+        let gap_eq_m = p.magnet.equilibrium_gap_m(f_s_n)?;
+        let n = p.bogies;
+        let mut mass = vec![p.carriage_mass_kg, p.carriage_pitch_inertia_kg_m2];
+        for _ in 0..n {
+            mass.extend([p.bogie_mass_kg, p.bogie_pitch_inertia_kg_m2]);
+        }
+        let n_dof = mass.len();
+        let n_mag = 4 * n;
+        Ok(Self {
+            magnet: PdMagnet { params: p.magnet },
+            bogie_s_m: p.bogie_offsets_m(),
+            magnet_d_m: p.magnet_offsets_in_bogie_m(),
+            offsets_m: p.magnet_offsets_m(),
+            mass,
+            gap_eq_m,
+            f_s_n,
+            f0_n: p.carriage_mass_kg * p.gravity_m_s2 / (2 * n) as f64,
+            dt_s: f64::NAN,
+            y: vec![0.0; n_dof],
+            y_prev: vec![0.0; n_dof],
+            q: vec![0.0; n_dof],
+            gap_m: vec![gap_eq_m; n_mag],
+            gap_prev_m: vec![f64::NAN; n_mag],
+            current_a: vec![p.magnet.commanded_current_a(gap_eq_m, 0.0); n_mag],
+            force_n: vec![f_s_n; n_mag],
+            body_forces: None,
+            body_buf: vec![0.0; n + 1],
+            events: EventLog::default(),
+            car_accel_m_s2: 0.0,
+            p,
+        })
+    }
+
+    /// Adds white-noise mass excitation (§3.8): forces on carriage, bogie 1…n.
+    pub fn with_body_forces(mut self, forces: Box<dyn BodyForces + Send + Sync>) -> Self {
+        self.body_forces = Some(forces);
+        self
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &MaglevCarParams {
+        &self.p
+    }
+
+    /// Equilibrium gap h_eq [m].
+    pub fn equilibrium_gap_m(&self) -> f64 {
+        self.gap_eq_m
+    }
+
+    /// Static magnet force F_s [N].
+    pub fn static_magnet_force_n(&self) -> f64 {
+        self.f_s_n
+    }
+
+    /// Generalised coordinates y_n.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Carriage vertical acceleration of the last step, Q_n/m_c = (y_{n+1} − 2y_n + y_{n−1})/Δt².
+    pub fn car_accel_m_s2(&self) -> f64 {
+        self.car_accel_m_s2
+    }
+
+    /// Air-spring compressions δ_n of every spring for state `y` (bogie i, springs at +a, −a).
+    #[inline]
+    fn spring_compression(&self, y: &[f64], bogie: usize, r_m: f64) -> f64 {
+        let s_n = self.bogie_s_m[bogie] + r_m;
+        (y[2 + 2 * bogie] + r_m * y[3 + 2 * bogie]) - (y[0] + s_n * y[1])
+    }
+}
+
+impl Vehicle for MaglevCar {
+    fn point_offsets_m(&self) -> &[f64] {
+        &self.offsets_m
+    }
+
+    fn prepare(&mut self, dt_s: f64) -> Result<()> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(Error::invalid("time_step_s", dt_s, "must be > 0 s"));
+        }
+        self.dt_s = dt_s;
+        self.y.fill(0.0);
+        self.y_prev.fill(0.0);
+        self.gap_m.fill(self.gap_eq_m);
+        self.gap_prev_m.fill(f64::NAN);
+        self.force_n.fill(self.f_s_n);
+        self.events.clear();
+        self.car_accel_m_s2 = 0.0;
+        Ok(())
+    }
+
+    fn compute_forces(&mut self, t_s: f64, rail: &[RailSample], force_n: &mut [f64]) -> Result<()> {
+        let g = self.p.gravity_m_s2;
+        let a = self.p.air_spring_offset_m;
+        let (kc, cc) = (
+            self.p.air_spring_stiffness_n_m,
+            self.p.air_spring_damping_n_s_m,
+        );
+        let inv_dt = 1.0 / self.dt_s;
+        self.q[0] = -self.p.carriage_mass_kg * g;
+        self.q[1] = 0.0;
+        for i in 0..self.p.bogies {
+            let (zi, ti) = (2 + 2 * i, 3 + 2 * i);
+            self.q[zi] = -self.p.bogie_mass_kg * g;
+            self.q[ti] = 0.0;
+            for r in [a, -a] {
+                let d = self.spring_compression(&self.y, i, r);
+                let d_prev = self.spring_compression(&self.y_prev, i, r);
+                let f = self.f0_n + kc * d + cc * (d - d_prev) * inv_dt;
+                self.q[0] += f;
+                self.q[1] += (self.bogie_s_m[i] + r) * f;
+                self.q[zi] -= f;
+                self.q[ti] -= r * f;
+            }
+            for (j, dj) in self.magnet_d_m.iter().enumerate() {
+                let m = 4 * i + j;
+                let s = &rail[m];
+                let z_m = self.y[zi] + dj * self.y[ti];
+                let h = self.gap_eq_m + s.w_m + s.r_m - z_m;
+                if h.is_nan() || h <= 0.0 {
+                    return Err(Error::Numerical(format!(
+                        "magnet {} struck the rail (gap {h:.3e} m ≤ 0) at t = {t_s:.6} s, \
+                         station x = {:.3} m; contact is not modelled",
+                        m + 1,
+                        s.x_m
+                    )));
+                }
+                let h_prev = self.gap_prev_m[m];
+                let rate = if h_prev.is_nan() {
+                    0.0
+                } else {
+                    (h - h_prev) * inv_dt
+                };
+                let out = self.magnet.evaluate(h, rate);
+                if let Some(kind) = out.clamp {
+                    self.events.record(kind, m + 1, t_s, s.x_m);
+                }
+                self.gap_m[m] = h;
+                self.current_a[m] = out.current_a;
+                self.force_n[m] = out.force_n;
+                force_n[m] = out.force_n;
+                self.q[zi] += out.force_n;
+                self.q[ti] += dj * out.force_n;
+            }
+        }
+        if let Some(bf) = &self.body_forces {
+            bf.forces_n(t_s, &mut self.body_buf);
+            self.q[0] += self.body_buf[0];
+            for i in 0..self.p.bogies {
+                self.q[2 + 2 * i] += self.body_buf[1 + i];
+            }
+        }
+        Ok(())
+    }
+
+    fn advance(&mut self, t_s: f64) -> Result<()> {
+        let dt2 = self.dt_s * self.dt_s;
+        for k in 0..self.y.len() {
+            let next = 2.0 * self.y[k] - self.y_prev[k] + dt2 * self.q[k] / self.mass[k];
+            if !next.is_finite() {
+                return Err(Error::Numerical(format!(
+                    "vehicle state became non-finite at t = {t_s:.6} s (DOF {k}); \
+                     reduce time_step_s"
+                )));
+            }
+            self.y_prev[k] = self.y[k];
+            self.y[k] = next;
+        }
+        self.gap_prev_m.copy_from_slice(&self.gap_m);
+        self.car_accel_m_s2 = self.q[0] / self.mass[0];
+        Ok(())
+    }
+
+    fn channels(&self) -> Vec<ChannelSpec> {
+        let mut c = vec![
+            ChannelSpec::new("car_disp_m", unit::M),
+            ChannelSpec::new("car_pitch_rad", unit::RAD),
+            ChannelSpec::new("car_accel_m_s2", unit::M_PER_S2),
+        ];
+        for m in 1..=self.offsets_m.len() {
+            c.push(ChannelSpec::new(format!("magnet{m}_gap_dev_m"), unit::M));
+            c.push(ChannelSpec::new(format!("magnet{m}_current_a"), unit::A));
+            c.push(ChannelSpec::new(format!("magnet{m}_force_n"), unit::N));
+        }
+        c
+    }
+
+    fn record(&self, out: &mut [f64]) {
+        // y_prev holds y_n after advance(); the forces and gaps are those of step n.
+        out[0] = self.y_prev[0];
+        out[1] = self.y_prev[1];
+        out[2] = self.car_accel_m_s2;
+        for m in 0..self.offsets_m.len() {
+            out[3 + 3 * m] = self.gap_m[m] - self.gap_eq_m;
+            out[4 + 3 * m] = self.current_a[m];
+            out[5 + 3 * m] = self.force_n[m];
+        }
+    }
+
+    fn events(&self) -> &[Event] {
+        self.events.events()
+    }
+}
+
+#[cfg(test)]
+mod tests;

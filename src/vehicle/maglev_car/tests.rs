@@ -1,0 +1,137 @@
+use super::*;
+use crate::vehicle::SampledBodyForces;
+
+fn rigid_rail(offsets: &[f64], x_ref: f64, r_m: f64) -> Vec<RailSample> {
+    offsets
+        .iter()
+        .map(|s| RailSample {
+            x_m: x_ref + s,
+            r_m,
+            ..RailSample::default()
+        })
+        .collect()
+}
+
+/// Runs the car on rigid ground with a uniform irregularity `r_m` for `steps` steps; returns the
+/// car and the RMS of the carriage acceleration over the second half.
+fn run_rigid(car: &mut MaglevCar, dt: f64, steps: usize, r_m: f64) -> f64 {
+    car.prepare(dt).unwrap();
+    let rail = rigid_rail(car.point_offsets_m(), -100.0, r_m);
+    let mut f = vec![0.0; rail.len()];
+    let mut sum2 = 0.0;
+    for n in 0..steps {
+        let t = n as f64 * dt;
+        car.compute_forces(t, &rail, &mut f).unwrap();
+        car.advance(t).unwrap();
+        if n >= steps / 2 {
+            sum2 += car.car_accel_m_s2().powi(2);
+        }
+    }
+    (sum2 / (steps - steps / 2) as f64).sqrt()
+}
+
+#[test]
+fn geometry_and_static_load_match_spec() {
+    let p = MaglevCarParams::paper002();
+    let s = p.magnet_offsets_m();
+    assert_eq!(s.len(), 20);
+    // Magnet 1 leads at 6.30 + 0.575; magnet 4 is bogie 1's rearmost; loaded length 13.75 m.
+    assert!((s[0] - 6.875).abs() < 1e-12 && (s[3] - 5.725).abs() < 1e-12);
+    assert!((s[0] - s[19] - 13.75).abs() < 1e-12);
+    assert!(s.windows(2).all(|w| w[0] > w[1]));
+    // Spec §3.3: F_s = 10 570.3 N.
+    assert!((p.static_magnet_force_n() - 10_570.3).abs() < 0.05);
+}
+
+#[test]
+fn stays_in_equilibrium_on_smooth_rigid_ground() {
+    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+    let _ = run_rigid(&mut car, 5e-5, 2000, 0.0);
+    // Residual force imbalance is round-off of sums of ~1e5 N: |Q| ≲ 1e-10 N.
+    assert!(
+        car.state().iter().all(|v| v.abs() < 1e-12),
+        "{:?}",
+        car.state()
+    );
+    assert!(car.events().is_empty());
+}
+
+/// conventions.md §2.3 at car level: a uniform +1 mm rise of the rail surface (which opens the
+/// gaps) lifts every bogie and the carriage by exactly +1 mm in the steady state (F = F_s needs
+/// h = h_eq; air springs back at their preload). Slowest mode: carriage bounce, decay
+/// ζω = 0.388·2π·1.974 = 4.8 1/s, so after 6 s the transient is < e^{−28}.
+#[test]
+fn car_follows_a_positive_rail_step() {
+    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+    let r = 1e-3;
+    let _ = run_rigid(&mut car, 1e-4, 60_000, r);
+    let y = car.state();
+    for i in 0..5 {
+        assert!(
+            (y[2 + 2 * i] - r).abs() < 1e-9,
+            "bogie {i}: {}",
+            y[2 + 2 * i]
+        );
+        assert!(y[3 + 2 * i].abs() < 1e-9);
+    }
+    assert!((y[0] - r).abs() < 1e-9, "carriage {}", y[0]);
+}
+
+/// §3.8: the band-limited body forces are interpolated from their own grid, so the forcing is
+/// the same function of time for every integrator Δt, and halving Δt changes the carriage
+/// response only by the integrator's error. Its leading term is the first-order lag of the
+/// backward-difference spring and magnet rates, relative size ωΔt/2 at the highest forcing
+/// frequency: 2π·20 Hz·5e-5 s/2 = 3.1e-3 (far below the Monte Carlo error of an RMS).
+#[test]
+fn mass_excitation_response_is_independent_of_dt() {
+    let grid_dt = 1.0 / (4.0 * 50.0);
+    let n = (3.0 / grid_dt) as usize;
+    let series: Vec<f64> = (0..n)
+        .map(|k| {
+            let t = k as f64 * grid_dt;
+            (1..=20)
+                .map(|j| 500.0 * (2.0 * std::f64::consts::PI * j as f64 * t + 0.7 * j as f64).sin())
+                .sum()
+        })
+        .collect();
+    let bf = SampledBodyForces::new(grid_dt, vec![series]).unwrap();
+    let rms = |dt: f64| {
+        let mut car = MaglevCar::new(MaglevCarParams::paper002())
+            .unwrap()
+            .with_body_forces(Box::new(bf.clone()));
+        run_rigid(&mut car, dt, (2.5 / dt) as usize, 0.0)
+    };
+    let (a, b) = (rms(5e-5), rms(2.5e-5));
+    assert!(a > 1e-3, "the excitation must move the carriage: {a}");
+    let bound = 2.0 * std::f64::consts::PI * 20.0 * 5e-5 / 2.0;
+    assert!((a - b).abs() < bound * a, "{a} vs {b}");
+}
+
+#[test]
+fn contact_is_an_error_naming_time_magnet_and_station() {
+    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+    car.prepare(1e-4).unwrap();
+    let mut rail = rigid_rail(car.point_offsets_m(), 50.0, 0.0);
+    rail[6].w_m = -9e-3; // magnet 7 sees the rail sag by more than the gap
+    let mut f = vec![0.0; 20];
+    let e = car
+        .compute_forces(1.25, &rail, &mut f)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("magnet 7") && e.contains("t = 1.25") && e.contains("x = 52.862"),
+        "{e}"
+    );
+}
+
+#[test]
+fn invalid_gain_is_refused_with_range() {
+    let mut p = MaglevCarParams::paper002();
+    p.magnet.kp_a_m = 1500.0; // the swapped reading of Tab. 2 (§3.5): open-loop unstable
+    let e = MaglevCar::new(p).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    assert!(
+        e.to_string().contains("vehicle.kp_a_m") && e.to_string().contains("3028"),
+        "{e}"
+    );
+}
