@@ -13,6 +13,7 @@
 #![deny(clippy::float_cmp)]
 #![warn(missing_docs)]
 
+pub mod coupled;
 pub mod error;
 pub mod guideway;
 pub mod rng;

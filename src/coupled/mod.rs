@@ -1,0 +1,15 @@
+//! Vehicle–guideway coupling: the passage runner (model-vfife.md §3.6–3.7) and the modes of the
+//! frozen linearised system (§5).
+
+pub mod irregularity;
+pub mod modes;
+pub mod passage;
+pub mod stats;
+
+pub use irregularity::{GuidewayIrregularity, Smooth};
+pub use modes::{FrozenMode, FrozenModeKind, FrozenModes, frozen_car_modes};
+pub use passage::{PassageConfig, PassageResult, choose_time_step_s, run_passage};
+pub use stats::ChannelSummary;
+
+#[cfg(test)]
+mod validation_tests;

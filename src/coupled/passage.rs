@@ -1,0 +1,242 @@
+//! One passage of a vehicle over the guideway (model-vfife.md §3.6–3.7).
+//!
+//! Per step n (t_n = nΔt, x_ref = x₀ + v t_n), fully explicit:
+//! 1. rail at every point: w, ∂w/∂x by Hermite interpolation of X_n, r and r′ from the profile;
+//! 2. vehicle forces from its state at n (air springs, gaps, PD currents, magnet forces);
+//! 3. −F_i as consistent nodal loads on the guideway (rigid ground outside [0, N_sL));
+//! 4. guideway update X_{n+1}, supports; 5. vehicle update; 6. record every k-th step.
+//!
+//! The run lasts until the last point has passed x = N_sL, then `free_vibration_s` more.
+
+use super::irregularity::GuidewayIrregularity;
+use super::stats::ChannelSummary;
+use crate::error::{Error, Result};
+use crate::guideway::{Guideway, GuidewayParams, critical_time_step_s};
+use crate::units::unit;
+use crate::vehicle::{ChannelSpec, Event, RailSample, Vehicle};
+
+/// Kinematics and output of a passage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassageConfig {
+    /// Constant speed v [m/s] (> 0).
+    pub speed_m_s: f64,
+    /// Distance of the front point before x = 0 at t = 0 [m] (§3.7: 0.05 m).
+    pub start_clearance_m: f64,
+    /// Free vibration after the last point has left the guideway [s] (§3.7: 1 s).
+    pub free_vibration_s: f64,
+    /// Recording interval [s]; rounded to a whole number of steps (at least one).
+    pub output_interval_s: f64,
+}
+
+impl PassageConfig {
+    /// The standard run of §3.7 at `speed_m_s`, recording every `output_interval_s`.
+    pub fn standard(speed_m_s: f64, output_interval_s: f64) -> Self {
+        Self {
+            speed_m_s,
+            start_clearance_m: 0.05,
+            free_vibration_s: 1.0,
+            output_interval_s,
+        }
+    }
+}
+
+/// Recorded channels and counted events of a passage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassageResult {
+    /// Integrator time step [s].
+    pub dt_s: f64,
+    /// Integrator steps taken.
+    pub steps: u64,
+    /// Reference position x₀ at t = 0 [m].
+    pub start_position_m: f64,
+    /// Sample times [s].
+    pub t_s: Vec<f64>,
+    /// Channel names and units, guideway first (per span: mid displacement, mid acceleration,
+    /// start rotation, end rotation), then the vehicle's.
+    pub channels: Vec<ChannelSpec>,
+    /// `data[c][k]`: channel c at `t_s[k]`.
+    pub data: Vec<Vec<f64>>,
+    /// Non-fatal events (current clamping, loss of contact), counted per point.
+    pub events: Vec<Event>,
+}
+
+impl PassageResult {
+    /// The samples of the channel called `name`.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.channels
+            .iter()
+            .position(|c| c.name == name)
+            .map(|i| self.data[i].as_slice())
+    }
+
+    /// max, min, mean, RMS of every channel.
+    pub fn summary(&self) -> Vec<ChannelSummary> {
+        self.channels
+            .iter()
+            .zip(&self.data)
+            .map(|(c, d)| ChannelSummary::of(&c.name, c.unit, d))
+            .collect()
+    }
+}
+
+/// Δt: `requested_s` if given (it must lie below Δt_crit), else `safety_factor`·Δt_crit
+/// (§2.9, default factor 0.8). Errors name `time_step_s` / `time_step_safety_factor` and the limit.
+pub fn choose_time_step_s(
+    params: &GuidewayParams,
+    requested_s: Option<f64>,
+    safety_factor: f64,
+) -> Result<f64> {
+    let dt_crit = critical_time_step_s(params)?;
+    match requested_s {
+        Some(dt) if dt.is_finite() && dt > 0.0 && dt < dt_crit => Ok(dt),
+        Some(dt) => Err(Error::invalid(
+            "time_step_s",
+            dt,
+            format!(
+                "must be in (0, {dt_crit:.4e}) s, the stability limit Δt_crit = 2/ω_max of the \
+                 guideway mesh; leave it out to use {safety_factor}·Δt_crit"
+            ),
+        )),
+        None if safety_factor.is_finite() && safety_factor > 0.0 && safety_factor < 1.0 => {
+            Ok(safety_factor * dt_crit)
+        }
+        None => Err(Error::invalid(
+            "time_step_safety_factor",
+            safety_factor,
+            "must be in (0, 1)",
+        )),
+    }
+}
+
+fn guideway_channels(spans: usize) -> Vec<ChannelSpec> {
+    let mut c = Vec::with_capacity(4 * spans);
+    for k in 1..=spans {
+        c.push(ChannelSpec::new(format!("span{k}_mid_disp_m"), unit::M));
+        c.push(ChannelSpec::new(
+            format!("span{k}_mid_accel_m_s2"),
+            unit::M_PER_S2,
+        ));
+        c.push(ChannelSpec::new(
+            format!("span{k}_start_rot_rad"),
+            unit::RAD,
+        ));
+        c.push(ChannelSpec::new(format!("span{k}_end_rot_rad"), unit::RAD));
+    }
+    c
+}
+
+/// Runs one passage of `vehicle` over `guideway` (which must be at rest) with profile `irr`.
+///
+/// Errors: magnet contact (from the vehicle) and divergence (non-finite rail or vehicle state)
+/// end the passage, naming time, point and position; nothing non-finite is returned.
+pub fn run_passage(
+    guideway: &mut Guideway,
+    vehicle: &mut dyn Vehicle,
+    irr: &dyn GuidewayIrregularity,
+    cfg: &PassageConfig,
+) -> Result<PassageResult> {
+    let v = cfg.speed_m_s;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(Error::invalid("speed", v, "must be > 0 m/s"));
+    }
+    if !(cfg.start_clearance_m.is_finite() && cfg.start_clearance_m >= 0.0) {
+        return Err(Error::invalid(
+            "start_clearance_m",
+            cfg.start_clearance_m,
+            "must be ≥ 0 m",
+        ));
+    }
+    if !(cfg.free_vibration_s.is_finite() && cfg.free_vibration_s >= 0.0) {
+        return Err(Error::invalid(
+            "free_vibration_s",
+            cfg.free_vibration_s,
+            "must be ≥ 0 s",
+        ));
+    }
+    let dt = guideway.dt_s();
+    vehicle.prepare(dt)?;
+    let offsets = vehicle.point_offsets_m().to_vec();
+    let front = offsets.iter().copied().fold(f64::MIN, f64::max);
+    let rear = offsets.iter().copied().fold(f64::MAX, f64::min);
+    let x0 = -front - cfg.start_clearance_m;
+    let t_end = (guideway.length_m() - x0 - rear) / v + cfg.free_vibration_s;
+    let steps = (t_end / dt).ceil() as u64;
+    let every = ((cfg.output_interval_s / dt).round() as u64).max(1);
+
+    let spans = guideway.params().spans;
+    let mut channels = guideway_channels(spans);
+    let n_g = channels.len();
+    channels.extend(vehicle.channels());
+    let n_samples = (steps / every + 1) as usize;
+    let mut data: Vec<Vec<f64>> = (0..channels.len())
+        .map(|_| Vec::with_capacity(n_samples))
+        .collect();
+    let mut t_rec = Vec::with_capacity(n_samples);
+    let mut row = vec![0.0; channels.len()];
+    let mut rail = vec![RailSample::default(); offsets.len()];
+    let mut force = vec![0.0; offsets.len()];
+
+    for n in 0..=steps {
+        let t = n as f64 * dt;
+        let x_ref = x0 + v * t;
+        for (i, s) in rail.iter_mut().enumerate() {
+            let x = x_ref + offsets[i];
+            let (w, slope) = guideway.deflection_and_slope(x);
+            if !(w.is_finite() && slope.is_finite()) {
+                return Err(Error::Numerical(format!(
+                    "guideway diverged (non-finite deflection) at t = {t:.6} s under point {} at \
+                     x = {x:.3} m; Δt = {dt:.4e} s",
+                    i + 1
+                )));
+            }
+            let (r, r_slope) = irr.value_and_slope(x);
+            *s = RailSample {
+                x_m: x,
+                w_m: w,
+                slope,
+                r_m: r,
+                r_slope,
+            };
+        }
+        vehicle.compute_forces(t, &rail, &mut force)?;
+        for (s, f) in rail.iter().zip(&force) {
+            guideway.add_point_load(s.x_m, -f);
+        }
+        let record = n % every == 0;
+        if record {
+            for k in 0..spans {
+                row[4 * k] = guideway.mid_displacement_m(k);
+                row[4 * k + 2] = guideway.start_rotation_rad(k);
+                row[4 * k + 3] = guideway.end_rotation_rad(k);
+            }
+        }
+        guideway.advance();
+        vehicle.advance(t)?;
+        if record {
+            if let Some((span, p)) = guideway.first_non_finite() {
+                return Err(Error::Numerical(format!(
+                    "guideway diverged at t = {t:.6} s (span {}, particle {p}); car reference at \
+                     x = {x_ref:.3} m; Δt = {dt:.4e} s",
+                    span + 1
+                )));
+            }
+            for k in 0..spans {
+                row[4 * k + 1] = guideway.mid_acceleration_m_s2(k);
+            }
+            vehicle.record(&mut row[n_g..]);
+            t_rec.push(t);
+            for (d, x) in data.iter_mut().zip(&row) {
+                d.push(*x);
+            }
+        }
+    }
+    Ok(PassageResult {
+        dt_s: dt,
+        steps: steps + 1,
+        start_position_m: x0,
+        t_s: t_rec,
+        channels,
+        data,
+        events: vehicle.events().to_vec(),
+    })
+}

@@ -1,0 +1,237 @@
+//! Closed-form validation of the coupled runner (model-vfife.md §4.3, §5).
+
+use super::*;
+use crate::guideway::{Guideway, GuidewayParams, SpanModel};
+use crate::vehicle::{MaglevCar, MaglevCarParams, MovingForces};
+use std::f64::consts::PI;
+
+const W_N: f64 = 211_405.5;
+
+fn one_span(le: f64, damping_ratio: f64) -> GuidewayParams {
+    GuidewayParams {
+        spans: 1,
+        damping_ratio,
+        ..GuidewayParams::paper002(le)
+    }
+}
+
+/// Frýba's modal series (§4.3) for a force P entering a simply supported span at t = 0 with
+/// speed v: per mode q̈ + 2ξ_jω_j q̇ + ω_j² q = −(2P/mL) sin Ω_j t while on the span, free
+/// afterwards; ξ_j = a₀/(2ω_j). Returns u_y(L/2, t) summed over `modes` modes.
+struct Fryba {
+    l: f64,
+    v: f64,
+    f: f64,
+    omega: Vec<f64>,
+    xi: Vec<f64>,
+}
+
+impl Fryba {
+    fn new(p: &GuidewayParams, force_n: f64, v: f64, modes: usize) -> Self {
+        let omega: Vec<f64> = (1..=modes).map(|j| p.omega_bare_rad_s(j)).collect();
+        let xi = omega.iter().map(|w| p.a0_per_s() / (2.0 * w)).collect();
+        Self {
+            l: p.span_length_m,
+            v,
+            f: -2.0 * force_n / (p.mass_per_length_kg_m * p.span_length_m),
+            omega,
+            xi,
+        }
+    }
+
+    /// (q, q̇) of mode j while the force is on the span.
+    fn forced(&self, j: usize, t: f64) -> (f64, f64) {
+        let (w, xi, f) = (self.omega[j], self.xi[j], self.f);
+        let big = (j + 1) as f64 * PI * self.v / self.l;
+        if xi == 0.0 && (w - big).abs() < 1e-9 * w {
+            // Undamped resonance: q = f/(2ω²)(sin ωt − ωt cos ωt).
+            let q = f / (2.0 * w * w) * ((w * t).sin() - w * t * (w * t).cos());
+            return (q, 0.5 * f * t * (w * t).sin());
+        }
+        let d = (w * w - big * big).powi(2) + (2.0 * xi * w * big).powi(2);
+        let (s, c) = (big * t).sin_cos();
+        let qp = f * ((w * w - big * big) * s - 2.0 * xi * w * big * c) / d;
+        let vp = f * big * ((w * w - big * big) * c + 2.0 * xi * w * big * s) / d;
+        let wd = w * (1.0 - xi * xi).sqrt();
+        let sig = xi * w;
+        let a = f * 2.0 * xi * w * big / d;
+        let b = (sig * a - f * (w * w - big * big) * big / d) / wd;
+        let e = (-sig * t).exp();
+        let (sd, cd) = (wd * t).sin_cos();
+        let qh = e * (a * cd + b * sd);
+        let vh = e * ((-sig * a + wd * b) * cd + (-sig * b - wd * a) * sd);
+        (qp + qh, vp + vh)
+    }
+
+    fn mode(&self, j: usize, t: f64) -> f64 {
+        let t_exit = self.l / self.v;
+        if t <= t_exit {
+            return self.forced(j, t).0;
+        }
+        let (q0, v0) = self.forced(j, t_exit);
+        let (w, xi) = (self.omega[j], self.xi[j]);
+        let (sig, wd) = (xi * w, w * (1.0 - xi * xi).sqrt());
+        let tau = t - t_exit;
+        (-sig * tau).exp() * (q0 * (wd * tau).cos() + (v0 + sig * q0) / wd * (wd * tau).sin())
+    }
+
+    fn mid_span(&self, t: f64) -> f64 {
+        (0..self.omega.len())
+            .map(|j| self.mode(j, t) * ((j + 1) as f64 * PI / 2.0).sin())
+            .sum()
+    }
+}
+
+/// VFIFE passage of one force over one span, recorded at every step, force entering at t = 0.
+fn force_passage(p: &GuidewayParams, alpha: f64, dt_factor: f64, free_s: f64) -> PassageResult {
+    let f1 = p.omega_bare_rad_s(1) / (2.0 * PI);
+    let v = alpha * 2.0 * f1 * p.span_length_m;
+    let dt = choose_time_step_s(p, None, 0.8 * dt_factor).unwrap();
+    let mut g = Guideway::new(p.clone(), dt).unwrap();
+    let mut veh = MovingForces::new(W_N, 1, 0.0).unwrap();
+    let cfg = PassageConfig {
+        speed_m_s: v,
+        start_clearance_m: 0.0,
+        free_vibration_s: free_s,
+        output_interval_s: 0.0,
+    };
+    run_passage(&mut g, &mut veh, &Smooth, &cfg).unwrap()
+}
+
+fn min_of(x: &[f64]) -> f64 {
+    x.iter().copied().fold(f64::MAX, f64::min)
+}
+
+/// Done-means: maximum mid-span deflection of a constant force crossing one span vs Frýba's
+/// series (40 modes; truncation ~ 1/40⁴), undamped and damped, α = 0.1, 0.5, 1.0, within 1 %.
+/// Window: the crossing plus 2 periods of free vibration (the α = 0.5 extreme lies after exit).
+#[test]
+fn moving_force_matches_fryba() {
+    for damping in [0.0, 0.035] {
+        let p = one_span(1.0, damping);
+        let t1 = 2.0 * PI / p.omega_bare_rad_s(1);
+        for alpha in [0.1, 0.5, 1.0] {
+            let res = force_passage(&p, alpha, 1.0, 2.0 * t1);
+            let v = alpha * p.omega_bare_rad_s(1) / PI * p.span_length_m;
+            let fr = Fryba::new(&p, W_N, v, 40);
+            let exact: Vec<f64> = res.t_s.iter().map(|&t| fr.mid_span(t)).collect();
+            let got = min_of(res.channel("span1_mid_disp_m").unwrap());
+            let want = min_of(&exact);
+            let err = (got - want).abs() / want.abs();
+            eprintln!(
+                "Frýba ξ={damping} α={alpha}: VFIFE {got:.6e} m, series {want:.6e} m, rel. error {err:.2e}"
+            );
+            assert!(err < 0.01, "ξ={damping} α={alpha}: {got:e} vs {want:e}");
+        }
+    }
+}
+
+/// §4.3 headline facts, undamped: at α = 1 the exit deflection is −v₀π/2 = −1.548·PL³/(48EI);
+/// the mode-1 residual amplitude A₁ = 2v₀α|cos(π/2α)|/|1 − α²| vanishes at α = 1/3.
+#[test]
+fn resonance_and_residual_cancellation() {
+    let p = one_span(1.0, 0.0);
+    let static_mid = W_N * p.span_length_m.powi(3) / (48.0 * p.ei_n_m2);
+    let v0 = 2.0 * W_N * p.span_length_m.powi(3) / (PI.powi(4) * p.ei_n_m2);
+    let t1 = 2.0 * PI / p.omega_bare_rad_s(1);
+    let res = force_passage(&p, 1.0, 1.0, 0.0);
+    let got = min_of(res.channel("span1_mid_disp_m").unwrap());
+    assert!(
+        (got / static_mid + 1.548).abs() < 0.01 * 1.548,
+        "{}",
+        got / static_mid
+    );
+
+    let residual = |alpha: f64| {
+        let res = force_passage(&p, alpha, 1.0, 2.0 * t1);
+        let t_exit = res.t_s.last().unwrap() - 2.0 * t1;
+        let d = res.channel("span1_mid_disp_m").unwrap();
+        res.t_s
+            .iter()
+            .zip(d)
+            .filter(|(t, _)| **t > t_exit)
+            .map(|(_, u)| u.abs())
+            .fold(0.0, f64::max)
+    };
+    let a1 =
+        |alpha: f64| 2.0 * v0 * alpha * (PI / (2.0 * alpha)).cos().abs() / (1.0 - alpha * alpha);
+    let (r3, r5) = (residual(1.0 / 3.0), residual(0.5));
+    eprintln!(
+        "residual: α=1/3 {r3:.3e} m, α=0.5 {r5:.3e} m (A₁ = {:.3e} m), v₀ = {v0:.3e} m",
+        a1(0.5)
+    );
+    // α = 0.5: A₁ dominates; higher modes add < 1 % of v₀ at mid-span.
+    assert!((r5 - a1(0.5)).abs() < 0.01 * v0, "{r5:e} vs {:e}", a1(0.5));
+    // α = 1/3: A₁ = 0. What is left: mode 3 (A₃ ≲ 2v₀α/(3·9·8)·… ≈ 0.3 % v₀) and the shift of
+    // the discrete f₁ (0.07 %, §5) times dA₁/dα = π/(α(1−α²)) = 10.6 v₀: 0.25 % v₀. Bound 1 % v₀.
+    assert!(
+        r3 < 0.01 * v0,
+        "residual at α = 1/3: {r3:e} m = {} v₀",
+        r3 / v0
+    );
+}
+
+fn car_on_one_span(le: f64, dt_factor: f64, speed_m_s: f64) -> f64 {
+    let p = one_span(le, 0.035);
+    let dt = choose_time_step_s(&p, None, 0.8 * dt_factor).unwrap();
+    let mut g = Guideway::new(p, dt).unwrap();
+    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+    let cfg = PassageConfig {
+        free_vibration_s: 0.2,
+        ..PassageConfig::standard(speed_m_s, 0.0)
+    };
+    let res = run_passage(&mut g, &mut car, &Smooth, &cfg).unwrap();
+    min_of(res.channel("span1_mid_disp_m").unwrap())
+}
+
+/// Done-means: halving the element length, and separately the time step, changes the maximum
+/// mid-span deflection of the car passage (100 km/h, one span) by < 0.1 %.
+#[test]
+fn mesh_and_time_step_convergence() {
+    let v = 100.0 / 3.6;
+    let base = car_on_one_span(1.0, 1.0, v);
+    let fine_mesh = car_on_one_span(0.5, 1.0, v);
+    let fine_dt = car_on_one_span(1.0, 0.5, v);
+    let dm = (fine_mesh - base).abs() / base.abs();
+    let dt = (fine_dt - base).abs() / base.abs();
+    eprintln!("max mid-span u_y {base:.6e} m; Δ mesh {dm:.2e}, Δ dt {dt:.2e}");
+    assert!(dm < 1e-3 && dt < 1e-3, "mesh {dm:e}, dt {dt:e}");
+}
+
+/// Spec §5: static mid-span u_y of span 3 with the car centred (20 loads P_y = −F_s) is
+/// −1.593 mm, the superposition of u_y = −P b x (L² − b² − x²)/(6LEI) (x ≤ x_P). Checked three
+/// ways: the closed form against the printed value, the linear FE solve (nodally exact) against
+/// the closed form, and the VFIFE span relaxed to rest under the loads (done-means: 0.5 %).
+#[test]
+fn static_deflection_under_the_car() {
+    let car = MaglevCarParams::paper002();
+    let f_s = car.static_magnet_force_n();
+    let p = one_span(1.0, 0.99);
+    let (l, ei) = (p.span_length_m, p.ei_n_m2);
+    let loads: Vec<f64> = car.magnet_offsets_m().iter().map(|s| l / 2.0 + s).collect();
+    let x = l / 2.0;
+    let closed: f64 = loads
+        .iter()
+        .map(|&xp| {
+            let (a, b) = if x <= xp { (x, l - xp) } else { (l - x, xp) };
+            -f_s * b * a * (l * l - b * b - a * a) / (6.0 * l * ei)
+        })
+        .sum();
+    assert!((closed + 1.593e-3).abs() < 0.0005e-3, "{closed:e}");
+    let fe = SpanModel::new(&p)
+        .unwrap()
+        .static_displacement(&loads.iter().map(|&xp| (xp, -f_s)).collect::<Vec<_>>())
+        .unwrap();
+    assert!((fe[3 * 12 + 1] - closed).abs() < 1e-9 * closed.abs());
+    let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+    let mut g = Guideway::new(p, dt).unwrap();
+    for _ in 0..(0.6 / dt) as usize {
+        for &xp in &loads {
+            g.add_point_load(xp, -f_s);
+        }
+        g.advance();
+    }
+    let got = g.mid_displacement_m(0);
+    eprintln!("static mid-span u_y: VFIFE {got:.6e} m, closed form {closed:.6e} m");
+    assert!((got - closed).abs() < 5e-3 * closed.abs());
+}
