@@ -17,6 +17,7 @@ pub mod coupled;
 pub mod error;
 pub mod guideway;
 pub mod rng;
+pub mod scenario;
 pub mod units;
 pub mod vehicle;
 

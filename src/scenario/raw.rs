@@ -1,0 +1,342 @@
+//! The TOML shape of a scenario (documented in [`super::docs::KEYS`]) and its conversion to SI.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{IrregularityConfig, MassExcitationConfig, Scenario, SimulationConfig, VehicleConfig};
+use crate::error::{Error, Result};
+use crate::guideway::{GuidewayParams, RotaryInertia};
+use crate::units::{km_h_to_m_s, mm_to_m};
+use crate::vehicle::{MaglevCarParams, MagnetParams, SprungMassParams};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawScenario {
+    name: String,
+    #[serde(default)]
+    description: String,
+    gravity_m_s2: Option<f64>,
+    guideway: RawGuideway,
+    vehicle: RawVehicle,
+    simulation: RawSimulation,
+    irregularity: Option<RawIrregularity>,
+    mass_excitation: Option<RawMassExcitation>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGuideway {
+    spans: usize,
+    span_length_m: f64,
+    ei_n_m2: f64,
+    mass_per_length_kg_m: f64,
+    ea_n: f64,
+    damping_ratio: f64,
+    element_length_m: f64,
+    rotary_inertia: Option<RotaryInertia>,
+    rotary_inertia_scale: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+enum RawVehicle {
+    MaglevCar(Box<RawCar>),
+    MovingForce(RawForce),
+    SprungMass(RawSprung),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCar {
+    carriage_mass_kg: Option<f64>,
+    carriage_pitch_inertia_kg_m2: Option<f64>,
+    bogie_mass_kg: Option<f64>,
+    bogie_pitch_inertia_kg_m2: Option<f64>,
+    bogies: Option<usize>,
+    bogie_spacing_m: Option<f64>,
+    air_spring_offset_m: Option<f64>,
+    air_spring_stiffness_n_m: Option<f64>,
+    air_spring_damping_n_s_m: Option<f64>,
+    magnet_lever_arm_m: Option<f64>,
+    equilibrium_current_a: Option<f64>,
+    kp_a_m: Option<f64>,
+    kd_a_s_m: Option<f64>,
+    nominal_gap_mm: Option<f64>,
+    ke_n_m2_a2: Option<f64>,
+    max_current_a: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawForce {
+    force_n: f64,
+    count: Option<usize>,
+    spacing_m: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSprung {
+    mass_kg: f64,
+    stiffness_n_m: f64,
+    damping_n_s_m: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSimulation {
+    speeds_km_h: Vec<f64>,
+    time_step_s: Option<f64>,
+    time_step_safety_factor: Option<f64>,
+    output_interval_s: Option<f64>,
+    free_vibration_s: Option<f64>,
+    start_clearance_m: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawIrregularity {
+    spectrum: String,
+    lambda_min_m: f64,
+    lambda_max_m: f64,
+    allow_extrapolation: Option<bool>,
+    amplitudes: Option<String>,
+    placeholder_for: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMassExcitation {
+    band_max_hz: Option<f64>,
+    carriage: Option<RawLevel>,
+    bogies: Option<RawLevel>,
+}
+
+/// A white-noise level in one of the two forms of conventions.md §4.3.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLevel {
+    s0_two_sided: Option<UnitValue>,
+    d_intensity: Option<UnitValue>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct UnitValue {
+    value: f64,
+    unit: String,
+}
+
+impl RawLevel {
+    /// q_w = 2πS0 (S0 in N²/(rad/s)) or q_w = 2D (D in N²·s).
+    fn q_w(&self, key: &str) -> Result<f64> {
+        let (v, q, unit, name) = match (&self.s0_two_sided, &self.d_intensity) {
+            (Some(s), None) => (
+                s,
+                2.0 * std::f64::consts::PI * s.value,
+                "N^2/(rad/s)",
+                "s0_two_sided",
+            ),
+            (None, Some(d)) => (d, 2.0 * d.value, "N^2*s", "d_intensity"),
+            _ => {
+                return Err(Error::invalid(
+                    format!("mass_excitation.{key}"),
+                    "-",
+                    "give exactly one of s0_two_sided or d_intensity",
+                ));
+            }
+        };
+        if v.unit != unit {
+            return Err(Error::invalid(
+                format!("mass_excitation.{key}.{name}.unit"),
+                &v.unit,
+                format!("must be \"{unit}\""),
+            ));
+        }
+        if !(v.value.is_finite() && v.value >= 0.0) {
+            return Err(Error::invalid(
+                format!("mass_excitation.{key}.{name}.value"),
+                v.value,
+                "must be ≥ 0",
+            ));
+        }
+        Ok(q)
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::invalid(key, v, "must be a finite number ≥ 0"))
+    }
+}
+
+impl RawScenario {
+    pub(super) fn into_scenario(self, path: &Path) -> Result<Scenario> {
+        let g = self.gravity_m_s2.unwrap_or(9.81);
+        if !(g.is_finite() && g > 0.0) {
+            return Err(Error::invalid("gravity_m_s2", g, "must be > 0 m/s^2"));
+        }
+        let rg = self.guideway;
+        let guideway = GuidewayParams {
+            spans: rg.spans,
+            span_length_m: rg.span_length_m,
+            ei_n_m2: rg.ei_n_m2,
+            mass_per_length_kg_m: rg.mass_per_length_kg_m,
+            ea_n: rg.ea_n,
+            damping_ratio: rg.damping_ratio,
+            element_length_m: rg.element_length_m,
+            rotary_inertia: rg.rotary_inertia.unwrap_or(RotaryInertia::LumpedRod),
+            rotary_inertia_scale: rg.rotary_inertia_scale.unwrap_or(1.0),
+        };
+        let vehicle = match self.vehicle {
+            RawVehicle::MaglevCar(c) => VehicleConfig::MaglevCar(Box::new(c.into_params(g))),
+            RawVehicle::MovingForce(f) => VehicleConfig::MovingForce {
+                force_n: f.force_n,
+                count: f.count.unwrap_or(1),
+                spacing_m: f.spacing_m.unwrap_or(0.0),
+            },
+            RawVehicle::SprungMass(s) => VehicleConfig::SprungMass(SprungMassParams {
+                mass_kg: s.mass_kg,
+                stiffness_n_m: s.stiffness_n_m,
+                damping_n_s_m: s.damping_n_s_m.unwrap_or(0.0),
+                gravity_m_s2: g,
+            }),
+        };
+        let rs = self.simulation;
+        if rs.speeds_km_h.is_empty() || rs.speeds_km_h.iter().any(|v| !(v.is_finite() && *v > 0.0))
+        {
+            return Err(Error::invalid(
+                "simulation.speeds_km_h",
+                format!("{:?}", rs.speeds_km_h),
+                "must be a non-empty list of speeds > 0 km/h",
+            ));
+        }
+        let simulation = SimulationConfig {
+            speeds_m_s: rs.speeds_km_h.iter().map(|v| km_h_to_m_s(*v)).collect(),
+            time_step_s: rs.time_step_s,
+            time_step_safety_factor: rs.time_step_safety_factor.unwrap_or(0.8),
+            output_interval_s: non_negative(
+                "simulation.output_interval_s",
+                rs.output_interval_s.unwrap_or(1e-3),
+            )?,
+            free_vibration_s: non_negative(
+                "simulation.free_vibration_s",
+                rs.free_vibration_s.unwrap_or(1.0),
+            )?,
+            start_clearance_m: non_negative(
+                "simulation.start_clearance_m",
+                rs.start_clearance_m.unwrap_or(0.05),
+            )?,
+        };
+        let irregularity = self.irregularity.map(|r| r.into_config()).transpose()?;
+        let mass_excitation = match self.mass_excitation {
+            None => None,
+            Some(m) => {
+                let band = m.band_max_hz.unwrap_or(50.0);
+                if !(band.is_finite() && band > 0.0) {
+                    return Err(Error::invalid(
+                        "mass_excitation.band_max_hz",
+                        band,
+                        "must be > 0 Hz",
+                    ));
+                }
+                Some(MassExcitationConfig {
+                    band_max_hz: band,
+                    carriage_q_w_n2_s: m.carriage.map(|l| l.q_w("carriage")).transpose()?,
+                    bogie_q_w_n2_s: m.bogies.map(|l| l.q_w("bogies")).transpose()?,
+                })
+            }
+        };
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            name: self.name,
+            description: self.description,
+            gravity_m_s2: g,
+            guideway,
+            vehicle,
+            simulation,
+            irregularity,
+            mass_excitation,
+        })
+    }
+}
+
+impl RawIrregularity {
+    fn into_config(self) -> Result<IrregularityConfig> {
+        if !(self.lambda_min_m.is_finite() && self.lambda_min_m > 0.0) {
+            return Err(Error::invalid(
+                "irregularity.lambda_min_m",
+                self.lambda_min_m,
+                "must be > 0 m",
+            ));
+        }
+        if !(self.lambda_max_m.is_finite() && self.lambda_max_m > self.lambda_min_m) {
+            return Err(Error::invalid(
+                "irregularity.lambda_max_m",
+                self.lambda_max_m,
+                format!("must exceed lambda_min_m = {} m", self.lambda_min_m),
+            ));
+        }
+        let amplitudes = self.amplitudes.unwrap_or_else(|| "random".to_string());
+        if amplitudes != "random" && amplitudes != "deterministic" {
+            return Err(Error::invalid(
+                "irregularity.amplitudes",
+                &amplitudes,
+                "must be \"random\" or \"deterministic\"",
+            ));
+        }
+        Ok(IrregularityConfig {
+            spectrum: self.spectrum,
+            lambda_min_m: self.lambda_min_m,
+            lambda_max_m: self.lambda_max_m,
+            allow_extrapolation: self.allow_extrapolation.unwrap_or(false),
+            amplitudes,
+            placeholder_for: self.placeholder_for,
+        })
+    }
+}
+
+impl RawCar {
+    fn into_params(self, g: f64) -> MaglevCarParams {
+        let d = MaglevCarParams::paper002();
+        let mut p = MaglevCarParams {
+            carriage_mass_kg: self.carriage_mass_kg.unwrap_or(d.carriage_mass_kg),
+            carriage_pitch_inertia_kg_m2: self
+                .carriage_pitch_inertia_kg_m2
+                .unwrap_or(d.carriage_pitch_inertia_kg_m2),
+            bogie_mass_kg: self.bogie_mass_kg.unwrap_or(d.bogie_mass_kg),
+            bogie_pitch_inertia_kg_m2: self
+                .bogie_pitch_inertia_kg_m2
+                .unwrap_or(d.bogie_pitch_inertia_kg_m2),
+            bogies: self.bogies.unwrap_or(d.bogies),
+            bogie_spacing_m: self.bogie_spacing_m.unwrap_or(d.bogie_spacing_m),
+            air_spring_offset_m: self.air_spring_offset_m.unwrap_or(d.air_spring_offset_m),
+            air_spring_stiffness_n_m: self
+                .air_spring_stiffness_n_m
+                .unwrap_or(d.air_spring_stiffness_n_m),
+            air_spring_damping_n_s_m: self
+                .air_spring_damping_n_s_m
+                .unwrap_or(d.air_spring_damping_n_s_m),
+            magnet_lever_arm_m: self.magnet_lever_arm_m.unwrap_or(d.magnet_lever_arm_m),
+            magnet: d.magnet,
+            gravity_m_s2: g,
+        };
+        let f_s = p.static_magnet_force_n();
+        let i0 = self
+            .equilibrium_current_a
+            .unwrap_or(d.magnet.equilibrium_current_a);
+        let h0 = self.nominal_gap_mm.map_or(d.magnet.nominal_gap_m, mm_to_m);
+        p.magnet = MagnetParams {
+            equilibrium_current_a: i0,
+            kp_a_m: self.kp_a_m.unwrap_or(d.magnet.kp_a_m),
+            kd_a_s_m: self.kd_a_s_m.unwrap_or(d.magnet.kd_a_s_m),
+            nominal_gap_m: h0,
+            ke_n_m2_a2: self.ke_n_m2_a2.unwrap_or(f_s * h0 * h0 / (i0 * i0)),
+            max_current_a: self.max_current_a,
+        };
+        p
+    }
+}

@@ -1,0 +1,179 @@
+use super::*;
+
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name)
+}
+
+const SHIPPED: [&str; 3] = [
+    "lowspeed-tongji-5span.toml",
+    "validation-moving-force-1span.toml",
+    "validation-sprung-mass-1span.toml",
+];
+
+#[test]
+fn shipped_scenarios_load() {
+    for name in SHIPPED {
+        let s = Scenario::load(&shipped(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(s.time_step_s().unwrap() > 0.0);
+    }
+    let s = Scenario::load(&shipped("lowspeed-tongji-5span.toml")).unwrap();
+    assert_eq!(s.maglev_car(), Some(&MaglevCarParams::paper002()));
+    assert_eq!(s.guideway, GuidewayParams::paper002(1.0));
+    assert!((s.simulation.speeds_m_s[0] - 60.0 / 3.6).abs() < 1e-12);
+    assert_eq!(s.irregularity.unwrap().spectrum, "german_low_vertical");
+}
+
+/// Every key used by a shipped scenario is documented.
+#[test]
+fn every_shipped_key_is_documented() {
+    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(sub) => walk(&key, sub, out),
+                _ => out.push(key),
+            }
+        }
+    }
+    for name in SHIPPED {
+        let src = std::fs::read_to_string(shipped(name)).unwrap();
+        let mut keys = Vec::new();
+        walk("", &src.parse::<toml::Table>().unwrap(), &mut keys);
+        for k in keys {
+            assert!(
+                docs::describe(&k).is_some(),
+                "{name}: key {k} is not documented"
+            );
+        }
+    }
+}
+
+fn base() -> String {
+    std::fs::read_to_string(shipped("lowspeed-tongji-5span.toml")).unwrap()
+}
+
+/// Parses `src` as file `bad.toml`; returns the error, which must be a user error (exit 2)
+/// whose message names the file and `key`.
+fn bad(src: &str, key: &str) -> String {
+    let e = Scenario::parse(src, Path::new("bad.toml")).unwrap_err();
+    assert_eq!(e.exit_code(), 2, "{e}");
+    let msg = e.to_string();
+    match &e {
+        Error::BadFile { key: k, .. } => assert_eq!(k, key, "{msg}"),
+        other => panic!("expected BadFile, got {other:?}"),
+    }
+    assert!(msg.starts_with("bad.toml: "), "{msg}");
+    msg
+}
+
+#[test]
+fn missing_key_is_named_with_its_range() {
+    let msg = bad(
+        &base().replace("ei_n_m2 = 3.15e10\n", ""),
+        "guideway.ei_n_m2",
+    );
+    assert!(
+        msg.contains("missing field") && msg.contains("> 0 [N*m^2]"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn negative_stiffness_is_refused_with_range() {
+    let msg = bad(
+        &base().replace("ei_n_m2 = 3.15e10", "ei_n_m2 = -3.15e10"),
+        "guideway.ei_n_m2",
+    );
+    assert!(
+        msg.contains("-31500000000") && msg.contains("> 0 N*m^2"),
+        "{msg}"
+    );
+    let msg = bad(
+        &base().replace(
+            "air_spring_stiffness_n_m = 1.6e5",
+            "air_spring_stiffness_n_m = -1.0",
+        ),
+        "vehicle.air_spring_stiffness_n_m",
+    );
+    assert!(msg.contains("> 0 N/m"), "{msg}");
+}
+
+#[test]
+fn unknown_vehicle_type_lists_the_allowed_ones() {
+    let msg = bad(
+        &base().replace("type = \"maglev_car\"", "type = \"hovercraft\""),
+        "vehicle.type",
+    );
+    assert!(
+        msg.contains("hovercraft") && msg.contains("maglev_car") && msg.contains("sprung_mass"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn unknown_key_is_an_error() {
+    let msg = bad(
+        &base().replace("spans = 5\n", "spans = 5\nspan_count = 5\n"),
+        "guideway.span_count",
+    );
+    assert!(msg.contains("unknown field"), "{msg}");
+    // A quantity without its unit suffix is an unknown key too.
+    bad(
+        &base().replace("nominal_gap_mm = 8.5", "nominal_gap = 8.5"),
+        "vehicle.nominal_gap",
+    );
+}
+
+#[test]
+fn time_step_above_the_limit_gives_the_limit() {
+    let limit = crate::guideway::critical_time_step_s(&GuidewayParams::paper002(1.0)).unwrap();
+    let src = base().replace(
+        "time_step_safety_factor = 0.8",
+        &format!("time_step_s = {}", 1.02 * limit),
+    );
+    let msg = bad(&src, "simulation.time_step_s");
+    assert!(
+        msg.contains(&format!("{limit:.4e}")) && msg.contains("stability limit"),
+        "{msg}"
+    );
+    // Just below the limit is accepted.
+    let ok = base().replace(
+        "time_step_safety_factor = 0.8",
+        &format!("time_step_s = {}", 0.98 * limit),
+    );
+    assert!(Scenario::parse(&ok, Path::new("ok.toml")).is_ok());
+}
+
+#[test]
+fn wrong_value_type_names_the_key() {
+    bad(
+        &base().replace("spans = 5", "spans = \"five\""),
+        "guideway.spans",
+    );
+}
+
+#[test]
+fn odd_element_count_is_refused() {
+    let msg = bad(
+        &base().replace("element_length_m = 1.0", "element_length_m = 0.7"),
+        "guideway.element_length_m",
+    );
+    assert!(msg.contains("even integer"), "{msg}");
+}
+
+#[test]
+fn validation_scenarios_build_their_vehicles() {
+    let s = Scenario::load(&shipped("validation-sprung-mass-1span.toml")).unwrap();
+    assert_eq!(s.build_vehicle().unwrap().point_offsets_m().len(), 1);
+    let s = Scenario::load(&shipped("validation-moving-force-1span.toml")).unwrap();
+    assert!(matches!(
+        s.vehicle,
+        VehicleConfig::MovingForce { count: 1, .. }
+    ));
+}
