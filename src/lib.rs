@@ -22,3 +22,10 @@ pub mod units;
 pub mod vehicle;
 
 pub use error::{Error, Result};
+pub mod analysis;
+pub mod cli;
+pub mod excitation;
+pub mod numerics;
+pub mod output;
+pub mod spectra;
+pub mod tasks;
