@@ -115,6 +115,41 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Natural frequencies of the bare spans and of the car–guideway system frozen at a position.
+    #[command(allow_negative_numbers = true)]
+    Modes {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Car-centre position, m (default: centre of the middle span).
+        #[arg(long)]
+        car_position_m: Option<f64>,
+        /// Output Parquet file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite an existing output.
+        #[arg(long)]
+        force: bool,
+    },
+    /// One passage of the scenario's vehicle over the VFIFE guideway.
+    Simulate {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Speed, km/h.
+        #[arg(long)]
+        speed_km_h: f64,
+        /// Seed of the irregularity realisation (needs an [irregularity] section).
+        #[arg(long, conflicts_with = "smooth")]
+        irregularity_seed: Option<u64>,
+        /// Smooth guideway (the default).
+        #[arg(long)]
+        smooth: bool,
+        /// Output folder for timeseries.parquet and summary.parquet.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+        /// Overwrite existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
     /// Welch PSD of a column of a record (Parquet or CSV).
     #[command(allow_negative_numbers = true)]
     Psd {
@@ -269,6 +304,35 @@ pub fn run(cli: Cli) -> Result<String> {
                 .run(&catalogue()?, &Bar::new("realizations"))?
                 .render())
         }
+        Command::Modes {
+            scenario,
+            car_position_m,
+            out,
+            force,
+        } => Ok(tasks::modes::ModesRequest {
+            scenario,
+            car_position_m,
+            out,
+            force,
+        }
+        .run()?
+        .render()),
+        Command::Simulate {
+            scenario,
+            speed_km_h,
+            irregularity_seed,
+            smooth: _,
+            out,
+            force,
+        } => Ok(tasks::simulate::SimulateRequest {
+            scenario,
+            speed_m_s: crate::units::km_h_to_m_s(speed_km_h),
+            irregularity_seed,
+            out_dir: out,
+            force,
+        }
+        .run(&catalogue()?)?
+        .render()),
         Command::Psd {
             file,
             column,

@@ -22,6 +22,9 @@ pub struct PassageConfig {
     pub speed_m_s: f64,
     /// Distance of the front point before x = 0 at t = 0 [m] (§3.7: 0.05 m).
     pub start_clearance_m: f64,
+    /// Extra run-in on rigid ground before the clearance [m]: the irregularity's lead-in taper
+    /// (spectra.md §5.6); 0 for the smooth standard run.
+    pub lead_in_m: f64,
     /// Free vibration after the last point has left the guideway [s] (§3.7: 1 s).
     pub free_vibration_s: f64,
     /// Recording interval [s]; rounded to a whole number of steps (at least one).
@@ -34,8 +37,39 @@ impl PassageConfig {
         Self {
             speed_m_s,
             start_clearance_m: 0.05,
+            lead_in_m: 0.0,
             free_vibration_s: 1.0,
             output_interval_s,
+        }
+    }
+}
+
+/// Start position and duration of a passage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timeline {
+    /// Reference position x₀ at t = 0: front point at −(clearance + lead-in) [m].
+    pub x0_m: f64,
+    /// End time: last point past x = N_sL, plus the free vibration [s].
+    pub t_end_s: f64,
+    /// Smallest station any point visits (rear point at t = 0) [m].
+    pub x_min_m: f64,
+    /// Largest station any point visits (front point at t_end) [m].
+    pub x_max_m: f64,
+}
+
+impl PassageConfig {
+    /// Where the run starts and how long it lasts, for points at `offsets_m` over a guideway of
+    /// length `guideway_length_m`.
+    pub fn timeline(&self, offsets_m: &[f64], guideway_length_m: f64) -> Timeline {
+        let front = offsets_m.iter().copied().fold(f64::MIN, f64::max);
+        let rear = offsets_m.iter().copied().fold(f64::MAX, f64::min);
+        let x0_m = -front - self.start_clearance_m - self.lead_in_m;
+        let t_end_s = (guideway_length_m - x0_m - rear) / self.speed_m_s + self.free_vibration_s;
+        Timeline {
+            x0_m,
+            t_end_s,
+            x_min_m: x0_m + rear,
+            x_max_m: x0_m + self.speed_m_s * t_end_s + front,
         }
     }
 }
@@ -146,6 +180,9 @@ pub fn run_passage(
             "must be ≥ 0 m",
         ));
     }
+    if !(cfg.lead_in_m.is_finite() && cfg.lead_in_m >= 0.0) {
+        return Err(Error::invalid("lead_in_m", cfg.lead_in_m, "must be ≥ 0 m"));
+    }
     if !(cfg.free_vibration_s.is_finite() && cfg.free_vibration_s >= 0.0) {
         return Err(Error::invalid(
             "free_vibration_s",
@@ -156,10 +193,8 @@ pub fn run_passage(
     let dt = guideway.dt_s();
     vehicle.prepare(dt)?;
     let offsets = vehicle.point_offsets_m().to_vec();
-    let front = offsets.iter().copied().fold(f64::MIN, f64::max);
-    let rear = offsets.iter().copied().fold(f64::MAX, f64::min);
-    let x0 = -front - cfg.start_clearance_m;
-    let t_end = (guideway.length_m() - x0 - rear) / v + cfg.free_vibration_s;
+    let tl = cfg.timeline(&offsets, guideway.length_m());
+    let (x0, t_end) = (tl.x0_m, tl.t_end_s);
     let steps = (t_end / dt).ceil() as u64;
     let every = ((cfg.output_interval_s / dt).round() as u64).max(1);
 
@@ -189,7 +224,7 @@ pub fn run_passage(
                     i + 1
                 )));
             }
-            let (r, r_slope) = irr.value_and_slope(x);
+            let (r, r_slope) = irr.value_and_slope(x)?;
             *s = RailSample {
                 x_m: x,
                 w_m: w,

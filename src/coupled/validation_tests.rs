@@ -92,6 +92,7 @@ fn force_passage(p: &GuidewayParams, alpha: f64, dt_factor: f64, free_s: f64) ->
     let cfg = PassageConfig {
         speed_m_s: v,
         start_clearance_m: 0.0,
+        lead_in_m: 0.0,
         free_vibration_s: free_s,
         output_interval_s: 0.0,
     };

@@ -14,7 +14,7 @@ pub enum RotaryInertia {
 }
 
 /// Properties and discretisation of the multi-span guideway.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct GuidewayParams {
     /// Number of independent simply supported spans N_s.
     pub spans: usize,

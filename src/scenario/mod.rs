@@ -19,7 +19,8 @@ use crate::vehicle::{
 };
 
 /// The vehicle of a scenario.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
 pub enum VehicleConfig {
     /// The paper-002 maglev car.
     MaglevCar(Box<MaglevCarParams>),
@@ -37,7 +38,7 @@ pub enum VehicleConfig {
 }
 
 /// Integration and recording settings.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SimulationConfig {
     /// Speeds of the study [m/s].
     pub speeds_m_s: Vec<f64>,
@@ -54,7 +55,7 @@ pub struct SimulationConfig {
 }
 
 /// Irregularity request (synthesised by the excitation module, spectra.md).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct IrregularityConfig {
     /// Catalogue id.
     pub spectrum: String,
@@ -71,7 +72,7 @@ pub struct IrregularityConfig {
 }
 
 /// White-noise body forces (model-vfife.md §3.8); intensities as q_w = 2πS0 [N²·s].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MassExcitationConfig {
     /// Band limit f_max [Hz].
     pub band_max_hz: f64,
@@ -82,9 +83,10 @@ pub struct MassExcitationConfig {
 }
 
 /// A loaded, validated scenario (SI inside).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Scenario {
-    /// File it came from.
+    /// File it came from (not part of the resolved set-up).
+    #[serde(skip)]
     pub path: PathBuf,
     /// Name.
     pub name: String,
@@ -176,6 +178,7 @@ impl Scenario {
         PassageConfig {
             speed_m_s,
             start_clearance_m: self.simulation.start_clearance_m,
+            lead_in_m: 0.0,
             free_vibration_s: self.simulation.free_vibration_s,
             output_interval_s: self.simulation.output_interval_s,
         }

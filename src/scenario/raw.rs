@@ -6,8 +6,9 @@ use serde::Deserialize;
 
 use super::{IrregularityConfig, MassExcitationConfig, Scenario, SimulationConfig, VehicleConfig};
 use crate::error::{Error, Result};
+use crate::excitation::white_noise::WhiteNoiseLevel;
 use crate::guideway::{GuidewayParams, RotaryInertia};
-use crate::units::{km_h_to_m_s, mm_to_m};
+use crate::units::{km_h_to_m_s, mm_to_m, unit};
 use crate::vehicle::{MaglevCarParams, MagnetParams, SprungMassParams};
 
 #[derive(Debug, Deserialize)]
@@ -109,60 +110,8 @@ struct RawIrregularity {
 #[serde(deny_unknown_fields)]
 struct RawMassExcitation {
     band_max_hz: Option<f64>,
-    carriage: Option<RawLevel>,
-    bogies: Option<RawLevel>,
-}
-
-/// A white-noise level in one of the two forms of conventions.md §4.3.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawLevel {
-    s0_two_sided: Option<UnitValue>,
-    d_intensity: Option<UnitValue>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct UnitValue {
-    value: f64,
-    unit: String,
-}
-
-impl RawLevel {
-    /// q_w = 2πS0 (S0 in N²/(rad/s)) or q_w = 2D (D in N²·s).
-    fn q_w(&self, key: &str) -> Result<f64> {
-        let (v, q, unit, name) = match (&self.s0_two_sided, &self.d_intensity) {
-            (Some(s), None) => (
-                s,
-                2.0 * std::f64::consts::PI * s.value,
-                "N^2/(rad/s)",
-                "s0_two_sided",
-            ),
-            (None, Some(d)) => (d, 2.0 * d.value, "N^2*s", "d_intensity"),
-            _ => {
-                return Err(Error::invalid(
-                    format!("mass_excitation.{key}"),
-                    "-",
-                    "give exactly one of s0_two_sided or d_intensity",
-                ));
-            }
-        };
-        if v.unit != unit {
-            return Err(Error::invalid(
-                format!("mass_excitation.{key}.{name}.unit"),
-                &v.unit,
-                format!("must be \"{unit}\""),
-            ));
-        }
-        if !(v.value.is_finite() && v.value >= 0.0) {
-            return Err(Error::invalid(
-                format!("mass_excitation.{key}.{name}.value"),
-                v.value,
-                "must be ≥ 0",
-            ));
-        }
-        Ok(q)
-    }
+    carriage: Option<WhiteNoiseLevel>,
+    bogies: Option<WhiteNoiseLevel>,
 }
 
 fn non_negative(key: &str, v: f64) -> Result<f64> {
@@ -245,8 +194,20 @@ impl RawScenario {
                 }
                 Some(MassExcitationConfig {
                     band_max_hz: band,
-                    carriage_q_w_n2_s: m.carriage.map(|l| l.q_w("carriage")).transpose()?,
-                    bogie_q_w_n2_s: m.bogies.map(|l| l.q_w("bogies")).transpose()?,
+                    carriage_q_w_n2_s: m
+                        .carriage
+                        .map(|l| {
+                            l.intensity("mass_excitation.carriage", unit::N)
+                                .map(|i| i.q_w())
+                        })
+                        .transpose()?,
+                    bogie_q_w_n2_s: m
+                        .bogies
+                        .map(|l| {
+                            l.intensity("mass_excitation.bogies", unit::N)
+                                .map(|i| i.q_w())
+                        })
+                        .transpose()?,
                 })
             }
         };

@@ -177,3 +177,19 @@ fn validation_scenarios_build_their_vehicles() {
         VehicleConfig::MovingForce { count: 1, .. }
     ));
 }
+
+#[test]
+fn mass_excitation_levels_convert_to_q_w() {
+    let src = base()
+        + "\n[mass_excitation]\nband_max_hz = 40.0\n\
+           carriage = { s0_two_sided = { value = 2.0, unit = \"N^2/(rad/s)\" } }\n\
+           bogies = { d_intensity = { value = 3.0, unit = \"N^2*s\" } }\n";
+    let s = Scenario::parse(&src, Path::new("m.toml")).unwrap();
+    let m = s.mass_excitation.unwrap();
+    // q_w = 2πS0 and q_w = 2D (conventions.md §4.1).
+    assert!((m.carriage_q_w_n2_s.unwrap() - 4.0 * std::f64::consts::PI).abs() < 1e-12);
+    assert!((m.bogie_q_w_n2_s.unwrap() - 6.0).abs() < 1e-12);
+    assert!((m.band_max_hz - 40.0).abs() < 1e-12);
+    let bad_unit = src.replace("N^2/(rad/s)", "N^2/Hz");
+    bad(&bad_unit, "mass_excitation.carriage.s0_two_sided.unit");
+}

@@ -2,7 +2,9 @@
 //! that produces files and a printable report. The CLI only parses flags into these requests.
 
 pub mod irregularity;
+pub mod modes;
 pub mod psd;
+pub mod simulate;
 pub mod spectra_list;
 
 /// Receives progress of long tasks (the CLI shows a progress bar; tests pass [`NoProgress`]).

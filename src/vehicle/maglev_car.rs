@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 use crate::units::unit;
 
 /// Car parameters (defaults: model-vfife.md §3.2–3.3).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MaglevCarParams {
     /// Carriage mass m_c [kg].
     pub carriage_mass_kg: f64,

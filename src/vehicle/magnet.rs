@@ -6,7 +6,7 @@ use super::EventKind;
 use crate::error::{Error, Result};
 
 /// Controller and magnet constants.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct MagnetParams {
     /// Equilibrium current I₀ [A].
     pub equilibrium_current_a: f64,

@@ -4,7 +4,13 @@
 //! excitation module; here they are only evaluated at the integrator's times, by linear
 //! interpolation, so the response does not depend on the integrator's Δt.
 
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use realfft::RealFftPlanner;
+use realfft::num_complex::Complex64;
+
 use crate::error::{Error, Result};
+use crate::numerics::next_5_smooth;
 
 /// Time-varying vertical forces on the vehicle bodies (upward positive), in the order
 /// carriage, bogie 1…n (conventions.md §6 draw order).
@@ -66,9 +72,78 @@ impl BodyForces for SampledBodyForces {
     }
 }
 
+/// Band-limited white noise of intensity `q_w` [N²·s] (two-sided level S0 = q_w/2π, one-sided
+/// W0 = 2q_w per Hz) over [0, f_max], zero above (model-vfife.md §3.8), covering `duration_s`.
+///
+/// Spectral synthesis with random amplitudes as for the irregularity (spectra.md §5.1): on the
+/// grid Δt_w = 1/(4f_max) with N 5-smooth samples (period T = NΔt_w ≥ duration), harmonics
+/// f_k = k/T, a_k, b_k ~ N(0, σ_k²), σ_k² = W0·|[f_k − Δf/2, f_k + Δf/2] ∩ [0, f_max]|,
+/// x_n = Σ_k a_k cos(2πkn/N) + b_k sin(2πkn/N), by realfft's unnormalised complex-to-real
+/// transform of X_k = (a_k − i b_k)/2. Draw order: a_1, b_1, a_2, b_2, … Returns (Δt_w, x_n).
+pub fn band_limited_white_noise<R: Rng + ?Sized>(
+    q_w: f64,
+    band_max_hz: f64,
+    duration_s: f64,
+    rng: &mut R,
+) -> Result<(f64, Vec<f64>)> {
+    if !(band_max_hz.is_finite() && band_max_hz > 0.0) {
+        return Err(Error::invalid(
+            "mass_excitation.band_max_hz",
+            band_max_hz,
+            "must be > 0 Hz",
+        ));
+    }
+    if !(q_w.is_finite() && q_w >= 0.0 && duration_s.is_finite() && duration_s > 0.0) {
+        return Err(Error::invalid(
+            "white-noise intensity q_w",
+            q_w,
+            "must be ≥ 0 (and duration > 0)",
+        ));
+    }
+    let dt = 1.0 / (4.0 * band_max_hz);
+    let n = next_5_smooth(((duration_s / dt).ceil() as usize).max(8));
+    let df = 1.0 / (n as f64 * dt);
+    let w0 = 2.0 * q_w;
+    let mut spec = vec![Complex64::new(0.0, 0.0); n / 2 + 1];
+    for (k, x) in spec.iter_mut().enumerate().skip(1) {
+        let f = k as f64 * df;
+        let cell = ((f + 0.5 * df).min(band_max_hz) - (f - 0.5 * df)).max(0.0);
+        if cell <= 0.0 {
+            break;
+        }
+        let sigma = (w0 * cell).sqrt();
+        let a: f64 = StandardNormal.sample(rng);
+        let b: f64 = StandardNormal.sample(rng);
+        *x = Complex64::new(0.5 * sigma * a, -0.5 * sigma * b);
+    }
+    let c2r = RealFftPlanner::<f64>::new().plan_fft_inverse(n);
+    let mut out = vec![0.0; n];
+    c2r.process(&mut spec, &mut out)
+        .map_err(|e| Error::Numerical(format!("inverse FFT failed: {e}")))?;
+    Ok((dt, out))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Variance Σσ_k² = W0 f_max = 2 q_w f_max; the sample variance of one long realisation lies
+    /// within 5 standard errors (each harmonic's power is σ_k²χ²₂/2: relative std of the sum
+    /// ≈ 1/√(number of harmonics)).
+    #[test]
+    fn band_limited_noise_has_the_target_variance() {
+        let mut rng = crate::rng::realization_rng(11, 0).unwrap();
+        let (q_w, f_max) = (3.0, 50.0);
+        let (dt, x) = band_limited_white_noise(q_w, f_max, 200.0, &mut rng).unwrap();
+        assert!((dt - 0.005).abs() < 1e-15);
+        let var = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64;
+        let want = 2.0 * q_w * f_max;
+        let harmonics = f_max * x.len() as f64 * dt;
+        assert!(
+            (var - want).abs() < 5.0 * want / harmonics.sqrt(),
+            "{var} vs {want}"
+        );
+    }
 
     #[test]
     fn interpolates_linearly_and_vanishes_outside() {

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::units::unit;
 
 /// Sprung-mass parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct SprungMassParams {
     /// Mass m_v [kg].
     pub mass_kg: f64,

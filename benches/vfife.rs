@@ -1,0 +1,52 @@
+//! VFIFE guideway and coupled-passage timings (single thread; not a timed test).
+//!
+//! `cargo bench --bench vfife` prints:
+//! - cost per element-step of the guideway update (5 loaded spans, 1 m elements);
+//! - wall time of one smooth 5-span passage of the paper-002 car at 60 km/h, 1 m and 0.5 m elements.
+
+use std::time::Instant;
+
+use maglev_stochastic::coupled::{PassageConfig, Smooth, choose_time_step_s, run_passage};
+use maglev_stochastic::guideway::{Guideway, GuidewayParams};
+use maglev_stochastic::vehicle::{MaglevCar, MaglevCarParams};
+
+fn element_step_ns(le: f64, steps: usize) -> f64 {
+    let p = GuidewayParams::paper002(le);
+    let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+    let mut g = Guideway::new(p.clone(), dt).unwrap();
+    // Wake every span with one small load, then time the pure update.
+    for k in 0..p.spans {
+        g.add_point_load((k as f64 + 0.5) * p.span_length_m, -1.0e4);
+    }
+    g.advance();
+    let t = Instant::now();
+    for _ in 0..steps {
+        g.advance();
+    }
+    let elems = p.spans * p.elements_per_span();
+    t.elapsed().as_secs_f64() * 1e9 / (steps * elems) as f64
+}
+
+fn passage_s(le: f64) -> (f64, u64) {
+    let p = GuidewayParams::paper002(le);
+    let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+    let mut g = Guideway::new(p, dt).unwrap();
+    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+    let cfg = PassageConfig::standard(60.0 / 3.6, 1e-3);
+    let t = Instant::now();
+    let r = run_passage(&mut g, &mut car, &Smooth, &cfg).unwrap();
+    (t.elapsed().as_secs_f64(), r.steps)
+}
+
+fn main() {
+    for le in [1.0, 0.5] {
+        println!(
+            "guideway update, l_e = {le} m: {:.2} ns per element-step",
+            element_step_ns(le, 20_000)
+        );
+    }
+    for le in [1.0, 0.5] {
+        let (s, steps) = passage_s(le);
+        println!("5-span car passage at 60 km/h, l_e = {le} m: {s:.3} s wall, {steps} steps");
+    }
+}

@@ -1,0 +1,440 @@
+//! `maglev simulate`: one passage of the scenario's vehicle over the VFIFE guideway
+//! (model-vfife.md §3.6–3.7), written as `timeseries.parquet` and `summary.parquet`.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use crate::coupled::{GuidewayIrregularity, PassageResult, Smooth, run_passage};
+use crate::error::{Error, Result};
+use crate::excitation::{Amplitudes, Profile, ProfileGrid, ProfileSynthesizer};
+use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
+use crate::output::{Metadata, RunInfo};
+use crate::rng::realization_rng;
+use crate::scenario::{MassExcitationConfig, Scenario};
+use crate::spectra::{Catalogue, WavelengthBand};
+use crate::units::{m_s_to_km_h, unit};
+use crate::vehicle::{MaglevCar, SampledBodyForces, Vehicle, band_limited_white_noise};
+
+/// A resolved `maglev simulate` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateRequest {
+    /// Scenario file.
+    pub scenario: PathBuf,
+    /// Speed [m/s].
+    pub speed_m_s: f64,
+    /// Seed of the irregularity realisation (realisation 0); `None` = smooth guideway.
+    pub irregularity_seed: Option<u64>,
+    /// Output folder (created if missing).
+    pub out_dir: PathBuf,
+    /// Overwrite existing outputs.
+    pub force: bool,
+}
+
+/// What the passage produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateReport {
+    /// The passage.
+    pub result: PassageResult,
+    /// Scenario name.
+    pub scenario_name: String,
+    /// Speed [m/s].
+    pub speed_m_s: f64,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct Resolved<'a> {
+    scenario: &'a Scenario,
+    speed_m_s: f64,
+    time_step_s: f64,
+    irregularity: &'a str,
+    profile_dx_m: Option<f64>,
+    taper_length_m: Option<f64>,
+}
+
+/// The irregularity profile for a passage covering [x_min, x_max]: one realisation of the
+/// scenario's spectrum, Δx = λ_min/8 (spectra.md §5.6), lead-in taper 2λ_max starting at x_min.
+fn synthesize_profile<R: rand::Rng>(
+    scenario: &Scenario,
+    catalogue: &Catalogue,
+    rng: &mut R,
+    x_min_m: f64,
+    x_max_m: f64,
+) -> Result<(Profile, String, String, f64)> {
+    let cfg = scenario.irregularity.as_ref().ok_or_else(|| {
+        Error::bad_file(
+            &scenario.path,
+            "irregularity",
+            "--irregularity-seed needs an [irregularity] section (or pass --smooth)",
+        )
+    })?;
+    let spectrum = catalogue.resolve(&cfg.spectrum, &BTreeMap::new())?;
+    let band = WavelengthBand::new(cfg.lambda_min_m, cfg.lambda_max_m)?;
+    let dx = cfg.lambda_min_m / 8.0;
+    let grid = ProfileGrid::new(x_max_m - x_min_m + 2.0 * dx, dx, x_min_m)?;
+    let amplitudes = if cfg.amplitudes == "deterministic" {
+        Amplitudes::Deterministic
+    } else {
+        Amplitudes::Random
+    };
+    let mut synth =
+        ProfileSynthesizer::new(&spectrum, &band, grid, amplitudes, cfg.allow_extrapolation)?;
+    let mut profile = synth.generate(rng);
+    profile.apply_lead_in_taper(2.0 * cfg.lambda_max_m)?;
+    Ok((
+        profile,
+        spectrum.id().to_string(),
+        spectrum.entry.status.as_str().to_string(),
+        dx,
+    ))
+}
+
+/// The scenario's car with band-limited white-noise body forces (model-vfife.md §3.8), drawn
+/// after the irregularity coefficients in the order carriage, bogie 1…n (conventions.md §6).
+fn mass_excited_car(
+    scenario: &Scenario,
+    me: &MassExcitationConfig,
+    rng: Option<&mut rand::rngs::ChaCha8Rng>,
+    duration_s: f64,
+) -> Result<Box<dyn Vehicle>> {
+    let Some(car) = scenario.maglev_car() else {
+        return Err(Error::bad_file(
+            &scenario.path,
+            "mass_excitation",
+            "mass excitation acts on the maglev_car only",
+        ));
+    };
+    let Some(rng) = rng else {
+        return Err(Error::bad_file(
+            &scenario.path,
+            "mass_excitation",
+            "random body forces need a seed: pass --irregularity-seed S (it seeds both excitations)",
+        ));
+    };
+    let mut series = Vec::with_capacity(1 + car.bogies);
+    let mut grid_dt = 1.0 / (4.0 * me.band_max_hz);
+    // A body without a level gets q_w = 0 (zero series); its draws still happen, so the
+    // stream position of every later body does not depend on which levels are given.
+    for q_w in std::iter::once(me.carriage_q_w_n2_s)
+        .chain(std::iter::repeat_n(me.bogie_q_w_n2_s, car.bogies))
+    {
+        let (dt, x) =
+            band_limited_white_noise(q_w.unwrap_or(0.0), me.band_max_hz, duration_s, rng)?;
+        grid_dt = dt;
+        series.push(x);
+    }
+    let forces = SampledBodyForces::new(grid_dt, series)?;
+    Ok(Box::new(
+        MaglevCar::new(car.clone())?.with_body_forces(Box::new(forces)),
+    ))
+}
+
+impl SimulateRequest {
+    /// Runs the passage and writes the two files.
+    pub fn run(&self, catalogue: &Catalogue) -> Result<SimulateReport> {
+        let scenario = Scenario::load(&self.scenario)?;
+        if !(self.speed_m_s.is_finite() && self.speed_m_s > 0.0) {
+            return Err(Error::invalid(
+                "--speed-km-h",
+                m_s_to_km_h(self.speed_m_s),
+                "must be > 0",
+            ));
+        }
+        let ts_path = self.out_dir.join("timeseries.parquet");
+        let sum_path = self.out_dir.join("summary.parquet");
+        check_output_path(&ts_path, self.force)?;
+        check_output_path(&sum_path, self.force)?;
+        let mut guideway = scenario.build_guideway()?;
+        let mut vehicle = scenario.build_vehicle()?;
+        let mut cfg = scenario.passage_config(self.speed_m_s);
+        let taper = scenario
+            .irregularity
+            .as_ref()
+            .filter(|_| self.irregularity_seed.is_some())
+            .map(|c| 2.0 * c.lambda_max_m);
+        cfg.lead_in_m = taper.unwrap_or(0.0);
+        let tl = cfg.timeline(vehicle.point_offsets_m(), guideway.length_m());
+        let mut md_extra: Vec<(&str, String)> = Vec::new();
+        let mut rng = match self.irregularity_seed {
+            Some(seed) => Some(realization_rng(seed, 0)?),
+            None => None,
+        };
+        let (profile, dx) = match &mut rng {
+            None => (None, None),
+            Some(rng) => {
+                let (p, id, status, dx) =
+                    synthesize_profile(&scenario, catalogue, rng, tl.x_min_m, tl.x_max_m)?;
+                md_extra.push(("spectrum_id", id));
+                md_extra.push(("spectrum_status", status));
+                (Some(p), Some(dx))
+            }
+        };
+        if let Some(me) = &scenario.mass_excitation {
+            vehicle = mass_excited_car(&scenario, me, rng.as_mut(), tl.t_end_s + guideway.dt_s())?;
+            md_extra.push((
+                "mass_excitation_band_max_hz",
+                format!("{:?}", me.band_max_hz),
+            ));
+            md_extra.push((
+                "white_noise_convention",
+                "R(tau)=2*pi*S0*delta(tau), S0 two-sided per rad/s".to_string(),
+            ));
+            md_extra.push((
+                "white_noise_q_w_carriage",
+                format!("{:?}", me.carriage_q_w_n2_s.unwrap_or(0.0)),
+            ));
+            md_extra.push((
+                "white_noise_q_w_bogies",
+                format!("{:?}", me.bogie_q_w_n2_s.unwrap_or(0.0)),
+            ));
+        }
+        let irr: &dyn GuidewayIrregularity = match &profile {
+            Some(p) => p,
+            None => &Smooth,
+        };
+        let result = run_passage(&mut guideway, vehicle.as_mut(), irr, &cfg)?;
+
+        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
+        let resolved = Resolved {
+            scenario: &scenario,
+            speed_m_s: self.speed_m_s,
+            time_step_s: result.dt_s,
+            irregularity: if profile.is_some() {
+                "random"
+            } else {
+                "smooth"
+            },
+            profile_dx_m: dx,
+            taper_length_m: taper,
+        };
+        let run = RunInfo::new(&scenario.name, &resolved, self.irregularity_seed, 1);
+        let fs = if result.t_s.len() > 1 {
+            Some(1.0 / (result.t_s[1] - result.t_s[0]))
+        } else {
+            None
+        };
+        let events = result
+            .events
+            .iter()
+            .map(|e| {
+                format!(
+                    "{} x{} at magnet {} (first t = {:.6} s, x = {:.3} m)",
+                    e.kind.as_str(),
+                    e.count,
+                    e.point,
+                    e.first_time_s,
+                    e.first_station_m
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        let fill = |md: &mut Metadata| {
+            md.set_f64("speed_m_s", Some(self.speed_m_s))
+                .set_f64("time_step_s", Some(result.dt_s))
+                .set_f64("fs_hz", fs)
+                .set_f64("element_length_m", Some(scenario.guideway.element_length_m))
+                .set_f64("start_position_m", Some(result.start_position_m))
+                .set("irregularity", resolved.irregularity)
+                .set(
+                    "events",
+                    if events.is_empty() {
+                        "none".into()
+                    } else {
+                        events.clone()
+                    },
+                );
+            for (k, v) in &md_extra {
+                md.set(k, v.clone());
+            }
+        };
+        let mut md = Metadata::for_run("time_series", &run);
+        fill(&mut md);
+        let mut cols = vec![ColumnSpec::f64("t_s", unit::S)];
+        cols.extend(
+            result
+                .channels
+                .iter()
+                .map(|c| ColumnSpec::f64(&c.name, c.unit)),
+        );
+        let mut w = TableWriter::create(&ts_path, &cols, &md, self.force)?;
+        let mut data = vec![ColumnData::F64(result.t_s.clone())];
+        data.extend(result.data.iter().map(|d| ColumnData::F64(d.clone())));
+        w.write(data)?;
+        w.finish()?;
+
+        let mut md = Metadata::for_run("summary", &run);
+        fill(&mut md);
+        let summary = result.summary();
+        let per_row = "per_row";
+        let cols = [
+            ColumnSpec::utf8("channel"),
+            ColumnSpec::utf8("quantity_unit"),
+            ColumnSpec::f64("max", per_row),
+            ColumnSpec::f64("min", per_row),
+            ColumnSpec::f64("mean", per_row),
+            ColumnSpec::f64("rms", per_row),
+        ];
+        let mut w = TableWriter::create(&sum_path, &cols, &md, self.force)?;
+        w.write(vec![
+            ColumnData::Utf8(summary.iter().map(|s| s.channel.clone()).collect()),
+            ColumnData::Utf8(
+                summary
+                    .iter()
+                    .map(|s| s.quantity_unit.to_string())
+                    .collect(),
+            ),
+            ColumnData::F64(summary.iter().map(|s| s.max).collect()),
+            ColumnData::F64(summary.iter().map(|s| s.min).collect()),
+            ColumnData::F64(summary.iter().map(|s| s.mean).collect()),
+            ColumnData::F64(summary.iter().map(|s| s.rms).collect()),
+        ])?;
+        w.finish()?;
+        Ok(SimulateReport {
+            result,
+            scenario_name: scenario.name,
+            speed_m_s: self.speed_m_s,
+            files: vec![ts_path, sum_path],
+        })
+    }
+}
+
+impl SimulateReport {
+    /// Headline maxima (mm, ‰ = mrad and km/h only in this printed table, labelled) and warnings.
+    pub fn render(&self) -> String {
+        let r = &self.result;
+        let mut s = format!(
+            "{} at {:.1} km/h: Δt = {:.4e} s, {} steps, {} samples\n",
+            self.scenario_name,
+            m_s_to_km_h(self.speed_m_s),
+            r.dt_s,
+            r.steps,
+            r.t_s.len()
+        );
+        let sum = r.summary();
+        let get = |name: &str| sum.iter().find(|c| c.channel == name);
+        s.push_str("span  min mid u_y [mm]  max |mid accel| [m/s^2]  max |end rotation| [mrad]\n");
+        let mut k = 1;
+        while let Some(d) = get(&format!("span{k}_mid_disp_m")) {
+            let a = get(&format!("span{k}_mid_accel_m_s2"))
+                .map_or(0.0, |a| a.max.abs().max(a.min.abs()));
+            let rot = [
+                format!("span{k}_start_rot_rad"),
+                format!("span{k}_end_rot_rad"),
+            ]
+            .iter()
+            .filter_map(|n| get(n))
+            .map(|c| c.max.abs().max(c.min.abs()))
+            .fold(0.0, f64::max);
+            s.push_str(&format!(
+                "{k:>4}  {:>17.4}  {a:>23.4}  {:>25.4}\n",
+                d.min * 1e3,
+                rot * 1e3
+            ));
+            k += 1;
+        }
+        if let Some(a) = get("car_accel_m_s2") {
+            s.push_str(&format!(
+                "carriage: max |accel| {:.4} m/s^2\n",
+                a.max.abs().max(a.min.abs())
+            ));
+        }
+        let magnets: Vec<_> = sum
+            .iter()
+            .filter(|c| c.channel.ends_with("_gap_dev_m"))
+            .collect();
+        if !magnets.is_empty() {
+            let lo = magnets.iter().map(|c| c.min).fold(f64::MAX, f64::min);
+            let hi = magnets.iter().map(|c| c.max).fold(f64::MIN, f64::max);
+            let cur = sum
+                .iter()
+                .filter(|c| c.channel.ends_with("_current_a"))
+                .map(|c| c.max)
+                .fold(f64::MIN, f64::max);
+            s.push_str(&format!(
+                "magnets: gap deviation [{:.4}, {:.4}] mm, max current {cur:.3} A\n",
+                lo * 1e3,
+                hi * 1e3
+            ));
+        }
+        for e in &r.events {
+            s.push_str(&format!(
+                "warning: {} in {} steps at magnet {} (first at t = {:.6} s, x = {:.3} m)\n",
+                e.kind.as_str(),
+                e.count,
+                e.point,
+                e.first_time_s,
+                e.first_station_m
+            ));
+        }
+        for f in &self.files {
+            s.push_str(&format!("wrote {}\n", f.display()));
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(name: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name)
+    }
+
+    #[test]
+    fn writes_timeseries_and_summary() {
+        let dir = tempfile::tempdir().unwrap();
+        let req = SimulateRequest {
+            scenario: scenario("validation-moving-force-1span.toml"),
+            speed_m_s: 616.6 / 3.6,
+            irregularity_seed: None,
+            out_dir: dir.path().to_path_buf(),
+            force: false,
+        };
+        let rep = req.run(&Catalogue::discover(None).unwrap()).unwrap();
+        let ts = crate::output::column_names(&dir.path().join("timeseries.parquet")).unwrap();
+        for c in [
+            "t_s",
+            "span1_mid_disp_m",
+            "span1_mid_accel_m_s2",
+            "span1_start_rot_rad",
+            "span1_end_rot_rad",
+        ] {
+            assert!(ts.iter().any(|n| n == c), "{c} missing");
+        }
+        let sum = crate::output::column_names(&dir.path().join("summary.parquet")).unwrap();
+        for c in ["channel", "max", "min", "mean", "rms"] {
+            assert!(sum.iter().any(|n| n == c), "{c} missing");
+        }
+        // α = 0.5 undamped-ish peak ≈ 1.7 × static 1.933 mm (Frýba test covers the accuracy).
+        let min = rep.result.summary()[0].min;
+        assert!(min < -3.0e-3 && min > -3.5e-3, "{min}");
+        assert!(rep.render().contains("wrote"));
+        assert_eq!(
+            req.run(&Catalogue::discover(None).unwrap())
+                .unwrap_err()
+                .exit_code(),
+            2
+        );
+    }
+
+    #[test]
+    fn seed_without_irregularity_section_is_a_user_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let req = SimulateRequest {
+            scenario: scenario("validation-moving-force-1span.toml"),
+            speed_m_s: 100.0,
+            irregularity_seed: Some(1),
+            out_dir: dir.path().to_path_buf(),
+            force: false,
+        };
+        let e = req.run(&Catalogue::discover(None).unwrap()).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("irregularity"), "{e}");
+    }
+}
