@@ -236,3 +236,34 @@ fn static_deflection_under_the_car() {
     eprintln!("static mid-span u_y: VFIFE {got:.6e} m, closed form {closed:.6e} m");
     assert!((got - closed).abs() < 5e-3 * closed.abs());
 }
+
+/// §4.2 limit v → 0: the sprung mass tends to the static load P = m_v g. At v = 2 m/s
+/// (α = v/(2f₁L) = 0.0058) the dynamic increment of the mid-span deflection is O(α) (Frýba,
+/// §4.3) and the mass's 2 Hz bounce is excited only by the slowly varying deflection; bound 1 %.
+#[test]
+fn slow_sprung_mass_gives_the_static_deflection() {
+    use crate::vehicle::{SprungMass, SprungMassParams};
+    let p = one_span(1.0, 0.035);
+    let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+    let mut g = Guideway::new(p.clone(), dt).unwrap();
+    let sp = SprungMassParams {
+        mass_kg: 4310.0,
+        stiffness_n_m: 6.806e5,
+        damping_n_s_m: 1.083e4,
+        gravity_m_s2: 9.81,
+    };
+    let mut veh = SprungMass::new(sp).unwrap();
+    let cfg = PassageConfig {
+        free_vibration_s: 0.0,
+        ..PassageConfig::standard(2.0, 0.0)
+    };
+    let res = run_passage(&mut g, &mut veh, &Smooth, &cfg).unwrap();
+    let got = min_of(res.channel("span1_mid_disp_m").unwrap());
+    let want = -sp.mass_kg * 9.81 * p.span_length_m.powi(3) / (48.0 * p.ei_n_m2);
+    eprintln!("slow sprung mass: {got:.6e} m vs static {want:.6e} m");
+    assert!(
+        (got - want).abs() < 0.01 * want.abs(),
+        "{got:e} vs {want:e}"
+    );
+    assert!(res.events.is_empty(), "no loss of contact expected");
+}
