@@ -184,3 +184,42 @@ fn wilson_interval_covers_known_probability() {
         "coverage {c} vs exact {exact} ± {se}"
     );
 }
+
+/// O13: first passage of the SDOF (f_n = 2 Hz, ζ = 0.02, q = 0.1578) over 480 blocks of 60 s.
+/// The Monte Carlo P(max|x| > rσ) with its Wilson interval agrees with the spec's Monte Carlo
+/// table within 3 combined standard errors, and MC ≤ Vanmarcke ≤ Poisson at every r.
+#[test]
+fn first_passage_of_sdof_blocks() {
+    use maglev_stochastic::analysis::ensemble::WindowStats;
+    use maglev_stochastic::analysis::first_passage::{poisson_double, vanmarcke_double};
+    let sigma = sigma2_closed().sqrt();
+    let t: Vec<f64> = (0..(60.0 * FS) as usize).map(|k| k as f64 / FS).collect();
+    let maxima: Vec<f64> = (0..480)
+        .map(|b| {
+            WindowStats::of(&t, &sdof_record(2027, b, 60.0))
+                .unwrap()
+                .absmax()
+        })
+        .collect();
+    let q: f64 = 0.1578;
+    for (r, table, table_se) in [
+        (3.0, 0.544, 0.023),
+        (3.5, 0.171, 0.017),
+        (4.0, 0.023, 0.007),
+    ] {
+        let k = maxima.iter().filter(|&&m| m > r * sigma).count() as u64;
+        let p = k as f64 / 480.0;
+        let se = (p * (1.0 - p) / 480.0).sqrt();
+        assert!(
+            (p - table).abs() < 3.0 * (se * se + table_se * table_se).sqrt(),
+            "r = {r}: {p} vs {table}"
+        );
+        let (lo, hi) = wilson(k, 480, 0.95);
+        assert!(lo <= p && p <= hi);
+        let vm = vanmarcke_double(FN_HZ, 60.0, r, q.powf(1.2));
+        assert!(
+            p <= vm + 2.0 * se && vm <= poisson_double(FN_HZ, 60.0, r),
+            "r = {r}: MC {p}, Vanmarcke {vm}"
+        );
+    }
+}

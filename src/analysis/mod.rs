@@ -11,6 +11,7 @@
 
 pub mod comfort;
 pub mod crossings;
+pub mod ensemble;
 pub mod extremes;
 pub mod first_passage;
 pub mod intervals;
