@@ -19,6 +19,15 @@ pub fn vanmarcke_double(nu0_plus_hz: f64, duration_s: f64, r: f64, delta_e: f64)
     1.0 - (1.0 - a) * (-2.0 * nu0_plus_hz * duration_s * clump / (r * r / 2.0).exp_m1()).exp()
 }
 
+/// Vanmarcke, single barrier x > b (the literature's variant of the double-barrier form, with
+/// √(2π) in the clump factor and ν0⁺T; analysis.md §9.2 asks to verify it against Vanmarcke 1975):
+/// P_f = 1 − (1 − e^{−r²/2}) exp[−ν0⁺T (1 − e^{−√(2π) δ_e r}) / (e^{r²/2} − 1)].
+pub fn vanmarcke_single(nu0_plus_hz: f64, duration_s: f64, r: f64, delta_e: f64) -> f64 {
+    let a = (-r * r / 2.0).exp();
+    let clump = 1.0 - (-(2.0 * std::f64::consts::PI).sqrt() * delta_e * r).exp();
+    1.0 - (1.0 - a) * (-nu0_plus_hz * duration_s * clump / (r * r / 2.0).exp_m1()).exp()
+}
+
 /// Davenport (1964) peak factor of the maximum over N = ν T cycles: (mean, standard deviation) in
 /// units of σ: √(2 ln N) + 0.5772/√(2 ln N) and (π/√6)/√(2 ln N).
 pub fn davenport_peak_factor(n_cycles: f64) -> (f64, f64) {
@@ -45,6 +54,14 @@ mod tests {
             assert!((pp - p).abs() < 1e-3, "r={r}: Poisson {pp}");
             assert!((vv - v).abs() < 1e-3, "r={r}: Vanmarcke {vv}");
             assert!(vv <= pp);
+        }
+        // the single barrier is crossed less often than the double one, and clumping helps it too
+        for r in [3.0, 3.5, 4.0] {
+            let single = vanmarcke_single(2.0, 60.0, r, q.powf(1.2));
+            assert!(
+                single < vanmarcke_double(2.0, 60.0, r, q.powf(1.2))
+                    && single < poisson_single(2.0, 60.0, r)
+            );
         }
         let (m, s) = davenport_peak_factor(2.0 * 2.0 * 60.0);
         assert!(

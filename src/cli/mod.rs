@@ -115,6 +115,26 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// The main job: Monte Carlo over random guideways for every speed of a scenario.
+    Run {
+        /// Scenario file (default: the bundled scenarios/lowspeed-tongji-5span.toml).
+        scenario: Option<PathBuf>,
+        /// Passages per speed.
+        #[arg(long, default_value_t = 8)]
+        realizations: u64,
+        /// First realisation index (the run covers [K, K + N)).
+        #[arg(long, default_value_t = 0)]
+        first_realization: u64,
+        /// Seed of the realisation family.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output folder.
+        #[arg(long, default_value = "maglev-run")]
+        out: PathBuf,
+        /// Overwrite existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
     /// Plot any output of the tool (PNG or SVG), by its kind.
     Plot(PlotArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
@@ -347,6 +367,24 @@ pub fn run(cli: Cli) -> Result<String> {
             Ok(request
                 .run(&catalogue()?, &Bar::new("realizations"))?
                 .render())
+        }
+        Command::Run {
+            scenario,
+            realizations,
+            first_realization,
+            seed,
+            out,
+            force,
+        } => {
+            let request = tasks::run::RunRequest {
+                scenario,
+                realizations,
+                first_realization,
+                seed,
+                out_dir: out,
+                force,
+            };
+            Ok(request.run(&catalogue()?, &Bar::new("passages"))?.render())
         }
         Command::Plot(PlotArgs { file, out }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));

@@ -119,36 +119,68 @@ impl Figure {
 
     /// Renders to `path`: SVG for `.svg`, PNG otherwise; written atomically.
     pub fn render(&self, path: &Path) -> Result<()> {
-        REGISTER_FONT.call_once(|| {
-            // The embedded font is valid; failure would only mean text is not drawn.
-            let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-        });
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let is_svg = path.extension().is_some_and(|e| e == "svg");
-        let tmp = path.with_file_name(format!(
-            ".{name}.{}.tmp.{}",
-            std::process::id(),
-            if is_svg { "svg" } else { "png" }
-        ));
-        let size = (1000, 640);
-        let drawn = if is_svg {
-            self.draw(&SVGBackend::new(&tmp, size).into_drawing_area())
-        } else {
-            self.draw(&BitMapBackend::new(&tmp, size).into_drawing_area())
-        };
-        if let Err(e) = drawn {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(Error::Numerical(format!(
-                "{}: drawing failed: {e}",
-                path.display()
-            )));
-        }
-        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+        render_grid(std::slice::from_ref(self), path)
     }
+}
 
+/// Renders figures as panels of one image (two columns when there are several), atomically.
+pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
+    REGISTER_FONT.call_once(|| {
+        // The embedded font is valid; failure would only mean text is not drawn.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let is_svg = path.extension().is_some_and(|e| e == "svg");
+    let tmp = path.with_file_name(format!(
+        ".{name}.{}.tmp.{}",
+        std::process::id(),
+        if is_svg { "svg" } else { "png" }
+    ));
+    let cols = if figures.len() > 1 { 2 } else { 1 };
+    let rows = figures.len().div_ceil(cols).max(1);
+    let size = (1000 * cols as u32, 640 * rows as u32);
+    let drawn = if is_svg {
+        draw_panels(
+            figures,
+            &SVGBackend::new(&tmp, size).into_drawing_area(),
+            (rows, cols),
+        )
+    } else {
+        draw_panels(
+            figures,
+            &BitMapBackend::new(&tmp, size).into_drawing_area(),
+            (rows, cols),
+        )
+    };
+    if let Err(e) = drawn {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::Numerical(format!(
+            "{}: drawing failed: {e}",
+            path.display()
+        )));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+fn draw_panels<DB: DrawingBackend>(
+    figures: &[Figure],
+    root: &DrawingArea<DB, Shift>,
+    grid: (usize, usize),
+) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    for (fig, area) in figures.iter().zip(root.split_evenly(grid)) {
+        fig.draw(&area)?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+impl Figure {
     fn keep(&self, x: f64, y: f64) -> bool {
         x.is_finite()
             && y.is_finite()
@@ -163,7 +195,6 @@ impl Figure {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
         let xs = range(
             self.series.iter().flat_map(|s| s.x.iter().copied()),
             self.x_scale,

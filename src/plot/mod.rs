@@ -98,15 +98,21 @@ fn read_table(path: &Path) -> Result<Table> {
 /// Row indices grouped by the values of the label columns present (e.g. `channel`, `speed_km_h`,
 /// `realization`), in order of first appearance.
 fn groups(t: &Table, labels: &[&str]) -> Vec<(String, Vec<usize>)> {
+    groups_of(t, &(0..t.rows).collect::<Vec<_>>(), labels)
+}
+
+/// [`groups`] restricted to `rows`.
+fn groups_of(t: &Table, rows: &[usize], labels: &[&str]) -> Vec<(String, Vec<usize>)> {
     let mut out: Vec<(String, Vec<usize>)> = Vec::new();
-    for i in 0..t.rows {
+    for &i in rows {
         let key: Vec<String> = labels
             .iter()
             .filter_map(|l| {
-                t.text
-                    .get(*l)
-                    .map(|v| v[i].clone())
-                    .or_else(|| t.numeric.get(*l).map(|v| format!("{l} {}", v[i])))
+                t.text.get(*l).map(|v| v[i].clone()).or_else(|| {
+                    t.numeric
+                        .get(*l)
+                        .map(|v| format!("{} {}", l.replace('_', " "), round_label(v[i])))
+                })
             })
             .collect();
         let key = key.join(", ");
@@ -116,6 +122,13 @@ fn groups(t: &Table, labels: &[&str]) -> Vec<(String, Vec<usize>)> {
         }
     }
     out
+}
+
+/// A number as a legend label: at most 6 significant digits (60.00000000000001 → 60).
+fn round_label(v: f64) -> String {
+    let s = format!("{:.6}", v);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
 }
 
 fn label(t: &Table, column: &str) -> String {
@@ -143,8 +156,10 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
         t.metadata.get("scenario_name").cloned().unwrap_or_default(),
         kind
     );
+    if matches!(kind.as_str(), "psd" | "target_psd") {
+        return draw::render_grid(&psd_figures(&t, &title)?, out);
+    }
     let fig = match kind.as_str() {
-        "psd" | "target_psd" => psd_figure(&t, title)?,
         "irregularity" => xy_figure(&t, title, "x_m", &["irregularity_m"], &["realization"], 2)?,
         _ => {
             let x = t
@@ -172,7 +187,8 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
     fig.render(out)
 }
 
-fn psd_figure(t: &Table, title: String) -> Result<Figure> {
+/// One log–log panel per channel (quantities differ in unit), a line per speed or realisation.
+fn psd_figures(t: &Table, title: &str) -> Result<Vec<Figure>> {
     let fcol = t
         .metadata
         .get("frequency_column")
@@ -185,35 +201,52 @@ fn psd_figure(t: &Table, title: String) -> Result<Figure> {
         .numeric
         .get("psd")
         .ok_or_else(|| Error::invalid("plot input", "psd", "the PSD file has no psd column"))?;
-    let mut fig = Figure::new(
-        title,
-        label(t, &fcol),
-        label(t, "psd"),
-        Scale::Log,
-        Scale::Log,
-    );
-    for (name, rows) in groups(t, &["speed_km_h", "channel", "realization"]) {
-        let rows: Vec<usize> = rows
-            .into_iter()
-            .filter(|&i| f[i] > 0.0 && psd[i] > 0.0)
-            .collect();
-        let band = match (t.numeric.get("ci_lower"), t.numeric.get("ci_upper")) {
-            (Some(lo), Some(hi)) => Some((pick(lo, &rows), pick(hi, &rows))),
-            _ => None,
+    let mut figures = Vec::new();
+    for (channel, rows) in groups(t, &["channel"]) {
+        let psd_label = match t
+            .text
+            .get("psd_unit")
+            .and_then(|u| rows.first().map(|&i| &u[i]))
+        {
+            Some(u) => format!("PSD [{u}]"),
+            None => label(t, "psd"),
         };
-        let name = if name.is_empty() {
-            "PSD (shaded: confidence interval)".into()
+        let panel_title = if channel.is_empty() {
+            title.to_string()
         } else {
-            name
+            channel
         };
-        fig.add(Series {
-            name,
-            x: pick(f, &rows),
-            y: pick(psd, &rows),
-            band,
-        });
+        let mut fig = Figure::new(
+            panel_title,
+            label(t, &fcol),
+            psd_label,
+            Scale::Log,
+            Scale::Log,
+        );
+        for (name, rows) in groups_of(t, &rows, &["speed_km_h", "realization"]) {
+            let rows: Vec<usize> = rows
+                .into_iter()
+                .filter(|&i| f[i] > 0.0 && psd[i] > 0.0)
+                .collect();
+            let band = match (t.numeric.get("ci_lower"), t.numeric.get("ci_upper")) {
+                (Some(lo), Some(hi)) => Some((pick(lo, &rows), pick(hi, &rows))),
+                _ => None,
+            };
+            let name = if name.is_empty() {
+                "PSD (shaded: confidence interval)".into()
+            } else {
+                name
+            };
+            fig.add(Series {
+                name,
+                x: pick(f, &rows),
+                y: pick(psd, &rows),
+                band,
+            });
+        }
+        figures.push(fig);
     }
-    Ok(fig)
+    Ok(figures)
 }
 
 fn xy_figure(

@@ -4,6 +4,7 @@
 pub mod irregularity;
 pub mod modes;
 pub mod psd;
+pub mod run;
 pub mod simulate;
 pub mod spectra_list;
 

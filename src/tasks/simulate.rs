@@ -57,7 +57,7 @@ struct Resolved<'a> {
 
 /// The irregularity profile for a passage covering [x_min, x_max]: one realisation of the
 /// scenario's spectrum, Δx = λ_min/8 (spectra.md §5.6), lead-in taper 2λ_max starting at x_min.
-fn synthesize_profile<R: rand::Rng>(
+pub(crate) fn synthesize_profile<R: rand::Rng>(
     scenario: &Scenario,
     catalogue: &Catalogue,
     rng: &mut R,
@@ -94,7 +94,7 @@ fn synthesize_profile<R: rand::Rng>(
 
 /// The scenario's car with band-limited white-noise body forces (model-vfife.md §3.8), drawn
 /// after the irregularity coefficients in the order carriage, bogie 1…n (conventions.md §6).
-fn mass_excited_car(
+pub(crate) fn mass_excited_car(
     scenario: &Scenario,
     me: &MassExcitationConfig,
     rng: Option<&mut rand::rngs::ChaCha8Rng>,
