@@ -342,3 +342,60 @@ fn plots_are_valid_png_and_svg() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("missing.parquet"));
 }
+
+/// A small Monte Carlo run (coarse mesh, one speed, 3 passages): every output exists, is read
+/// back, and is byte-identical with 1 and 2 threads.
+#[test]
+fn small_monte_carlo_run_is_reproducible_across_threads() {
+    let (_d, dir) = tmp();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/lowspeed-tongji-5span.toml"
+    ))
+    .unwrap();
+    let small = text
+        .replace("spans = 5", "spans = 2")
+        .replace("element_length_m = 1.0", "element_length_m = 2.0")
+        .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
+        .replace("lambda_min_m = 1.0", "lambda_min_m = 4.0")
+        .replace("lambda_max_m = 80.0", "lambda_max_m = 20.0");
+    assert_ne!(small, text);
+    std::fs::write(dir.join("small.toml"), small).unwrap();
+    let run = |threads: &str, out: &str| {
+        let o = maglev(
+            &[
+                "--threads",
+                threads,
+                "run",
+                "small.toml",
+                "--realizations",
+                "3",
+                "--seed",
+                "5",
+                "--out",
+                out,
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let printed = run("1", "a");
+    assert!(
+        printed.contains("car_accel_m_s2") && printed.contains("80.0"),
+        "{printed}"
+    );
+    run("2", "b");
+    for f in [
+        "psd.parquet",
+        "maxima.parquet",
+        "exceedance.parquet",
+        "summary.parquet",
+        "psd.png",
+        "exceedance.png",
+    ] {
+        let a = std::fs::read(dir.join("a").join(f)).unwrap();
+        let b = std::fs::read(dir.join("b").join(f)).unwrap();
+        assert_eq!(a, b, "{f} differs between 1 and 2 threads");
+    }
+}
