@@ -727,6 +727,83 @@ mod tests {
         assert!(PathStepper::new(&s, Scheme::VanLoan, dt).is_err());
     }
 
+    /// Monte Carlo PSD with the analysis module's Welch (Hann, no detrend) against its exact
+    /// expectation for the sampled Van Loan process,
+    /// E\[P_k\] = (2/(fs Σw²)) Σ_{n,m} w_n w_m R(n − m) cos(2πk(n − m)/M), R(j) = (Φ^|j| P)_xx.
+    /// Paths are independent, so z = (mean − E)/(sd/√R) per bin; |z| < 4 on each of 6 bins.
+    #[test]
+    fn monte_carlo_welch_psd_matches_its_exact_expectation() {
+        use crate::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
+        let s = sde(&model(Mode::QuasiStatic), 0.0);
+        let p = s.stationary_covariance().unwrap().covariance.unwrap();
+        let (dt, m, record, paths) = (0.01, 256, 2560, 400u64);
+        let fs = 1.0 / dt;
+        let cfg = WelchConfig::new(
+            record,
+            m,
+            0.5,
+            None,
+            Window::HannPeriodic,
+            Detrend::None,
+            Average::Mean,
+        )
+        .unwrap();
+        let (phi, _) = s.van_loan(dt);
+        let mut r = vec![0.0; m];
+        let mut phi_j_p = p.clone();
+        for rj in r.iter_mut() {
+            *rj = phi_j_p[(0, 0)];
+            phi_j_p = &phi * phi_j_p;
+        }
+        let w = Window::HannPeriodic.coefficients(m);
+        let sum_w2: f64 = w.iter().map(|v| v * v).sum();
+        let bins = [1usize, 3, 8, 20, 60, 127];
+        let expected: Vec<f64> = bins
+            .iter()
+            .map(|&k| {
+                let mut acc = 0.0;
+                for a in 0..m {
+                    for b in 0..m {
+                        let lag = a as f64 - b as f64;
+                        let arg = 2.0 * std::f64::consts::PI * k as f64 * lag / m as f64;
+                        acc += w[a] * w[b] * r[a.abs_diff(b)] * arg.cos();
+                    }
+                }
+                2.0 * acc / (fs * sum_w2)
+            })
+            .collect();
+        let stepper = PathStepper::new(&s, Scheme::VanLoan, dt).unwrap();
+        let burn = (burn_in_s(&s) / dt).ceil() as usize;
+        let mut plan = WelchPlan::new(cfg);
+        let mut buf = vec![0.0; record];
+        let (mut sum, mut sum2) = (vec![0.0; bins.len()], vec![0.0; bins.len()]);
+        for path in 0..paths {
+            stepper
+                .run_path(11, path, burn + record, |k, x| {
+                    if k > burn {
+                        buf[k - burn - 1] = x[0];
+                    }
+                })
+                .unwrap();
+            let est = plan.estimate(&buf, fs).unwrap();
+            for (i, &k) in bins.iter().enumerate() {
+                sum[i] += est.psd[k];
+                sum2[i] += est.psd[k] * est.psd[k];
+            }
+        }
+        let n = paths as f64;
+        for i in 0..bins.len() {
+            let mean = sum[i] / n;
+            let sd = ((sum2[i] / n - mean * mean) * n / (n - 1.0)).sqrt();
+            let z = (mean - expected[i]) / (sd / n.sqrt());
+            eprintln!(
+                "Welch bin {}: E = {:.4e}, MC = {:.4e}, z = {z:.2}",
+                bins[i], expected[i], mean
+            );
+            assert!(z.abs() < 4.0, "bin {}: z = {z}", bins[i]);
+        }
+    }
+
     /// conventions.md §6: bit-identical results for 1 and 2 threads.
     #[test]
     fn monte_carlo_is_thread_count_invariant() {
