@@ -106,3 +106,20 @@ fn stability_and_curve_response_write_their_tables() {
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("skipped"));
 }
+
+#[test]
+fn bad_curve_response_flags_exit_with_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let sag = scenario("curved_vertical_sag_quasi_static.toml");
+    for (args, what) in [
+        (vec!["--speed-km-h", "-5"], "--speed-km-h"),
+        (vec!["--speed-km-h", "100", "--paths", "1"], "--paths"),
+    ] {
+        let mut all = vec!["curve-response", sag.as_str()];
+        all.extend(args);
+        let out = maglev(&all, dir.path());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(what), "{err}");
+    }
+}
