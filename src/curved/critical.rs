@@ -7,7 +7,8 @@
 //! collide) and classified by the critical eigenvalue. Single-magnet events are matched to the
 //! roots of P(V) = K (static), P(V) = K_H (Hopf, coil mode) and P(V) = 0 (equilibrium); a root
 //! without an event triggers a finer rescan of its cell, and a double root is reported as
-//! "touches". Pair static events are checked against the root of k_ep,pair(V) (§7).
+//! "touches". Pair events are checked against 1-D roots: k_ep,pair(V) = 0 (static, §7) and the
+//! Hurwitz indicator of the block's characteristic polynomial (Hopf).
 
 use super::loads::LoadQuadratic;
 use super::magnet::{hopf_threshold_n, static_threshold_n};
@@ -392,14 +393,41 @@ fn expected_roots(model: &CurvedModel, axis: Axis, v_max: f64) -> Vec<ExpectedRo
         .collect()
 }
 
-/// Root of k_ep,pair(V) near a pair static event (§7), for the cross-check.
-fn pair_stiffness_root(model: &CurvedModel, axis: Axis, v: f64, half_width: f64) -> Option<f64> {
-    let k = |s: f64| AxisEquilibrium::at(model, axis, s).map(|e| e.stiffness_n_m());
+/// Root of a smooth indicator near an event, in [v − w, v + w] ∩ [0, ∞), for the pair's
+/// cross-checks (§7, §9 step 6).
+fn indicator_root(v: f64, half_width: f64, indicator: impl Fn(f64) -> Option<f64>) -> Option<f64> {
     let (lo, hi) = ((v - half_width).max(0.0), v + half_width);
-    let (k_lo, k_hi) = (k(lo)?, k(hi)?);
-    ((k_lo > 0.0) != (k_hi > 0.0))
-        .then(|| brent(|s| k(s).unwrap_or(f64::NAN), lo, hi))
+    let (i_lo, i_hi) = (indicator(lo)?, indicator(hi)?);
+    ((i_lo > 0.0) != (i_hi > 0.0))
+        .then(|| brent(|s| indicator(s).unwrap_or(f64::NAN), lo, hi))
         .flatten()
+}
+
+/// Hurwitz indicator of a Hopf crossing, from the characteristic polynomial
+/// λⁿ + a₁λⁿ⁻¹ + … + a_n of the block: a₁a₂ − a₃ (n = 3), a₁a₂a₃ − a₃² − a₁²a₄ (n = 4).
+/// It changes sign where a complex pair crosses the imaginary axis (Routh–Hurwitz), independently
+/// of the eigen-solver. `None` for 2×2 blocks (no Hopf).
+pub fn hurwitz_hopf_indicator(block: &AxisBlock) -> Option<f64> {
+    let a = characteristic_coefficients(&block.to_dmatrix());
+    match a.len() {
+        4 => Some(a[1] * a[2] - a[3]),
+        5 => Some(a[1] * a[2] * a[3] - a[3] * a[3] - a[1] * a[1] * a[4]),
+        _ => None,
+    }
+}
+
+/// Coefficients [1, a₁, …, a_n] of det(λI − A) by the Faddeev–LeVerrier recursion
+/// M_k = A M_{k−1} + a_{k−1} I, a_k = −tr(A M_k)/k.
+fn characteristic_coefficients(a: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let eye = nalgebra::DMatrix::<f64>::identity(n, n);
+    let mut coeffs = vec![1.0];
+    let mut m = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for k in 1..=n {
+        m = a * &m + &eye * coeffs[k - 1];
+        coeffs.push(-(a * &m).trace() / k as f64);
+    }
+    coeffs
 }
 
 /// Critical speeds of one axis (§9). Every single-magnet event carries its closed-form root;
@@ -474,8 +502,15 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
         .iter_mut()
         .filter(|e| e.direction != Direction::Touches)
     {
+        let hw = grid.dv_m_s();
         e.closed_form_speed_m_s = if pair && e.kind == EventKind::Static {
-            pair_stiffness_root(model, axis, e.speed_m_s, grid.dv_m_s())
+            indicator_root(e.speed_m_s, hw, |s| {
+                AxisEquilibrium::at(model, axis, s).map(|q| q.stiffness_n_m())
+            })
+        } else if pair && e.kind == EventKind::Hopf {
+            indicator_root(e.speed_m_s, hw, |s| {
+                AxisBlock::at(model, axis, s).and_then(|b| hurwitz_hopf_indicator(&b))
+            })
         } else {
             expected
                 .iter()
@@ -483,7 +518,6 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
                 .map(|r| r.speed_m_s)
                 .min_by(|a, b| (a - e.speed_m_s).abs().total_cmp(&(b - e.speed_m_s).abs()))
         };
-        let checked = !(pair && e.kind == EventKind::Hopf);
         match e.closed_form_speed_m_s {
             Some(c) if m_s_to_km_h((c - e.speed_m_s).abs()) > CLOSED_FORM_TOL_KM_H => {
                 notes.push(format!(
@@ -493,7 +527,7 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
                     m_s_to_km_h(c)
                 ))
             }
-            None if checked => notes.push(format!(
+            None => notes.push(format!(
                 "{} event at {:.6} km/h has no closed-form root",
                 e.kind.name(),
                 m_s_to_km_h(e.speed_m_s)
@@ -695,6 +729,35 @@ mod tests {
         );
         // k_ep,pair < 0 before the outer magnet unloads: the static event precedes loss.
         assert!(events[0].speed_m_s < events[1].speed_m_s);
+    }
+
+    /// The Hurwitz indicator vanishes at the single-magnet Hopf threshold P = K_H (§5.2–5.3), and the
+    /// coil pair's Hopf crossings are matched by its root.
+    #[test]
+    fn hurwitz_indicator_locates_hopf_crossings() {
+        let mut m = vertical(18_000.0, Mode::Coil);
+        m.aero.c_z = 0.05;
+        let ev = critical_speeds(&m, Axis::Vertical, &grid()).events[0];
+        let root = indicator_root(ev.speed_m_s, 1.0, |s| {
+            AxisBlock::at(&m, Axis::Vertical, s).and_then(|b| hurwitz_hopf_indicator(&b))
+        })
+        .unwrap();
+        assert!(m_s_to_km_h((root - ev.closed_form_speed_m_s.unwrap()).abs()) <= 1e-6);
+        let mut pair = lateral(Mode::Coil);
+        pair.lateral_magnets = LateralMagnets::OpposedPair {
+            bias_force_n: 12_000.0,
+        };
+        let report = critical_speeds(&pair, Axis::Lateral, &grid());
+        assert!(report.notes.is_empty(), "{:?}", report.notes);
+        assert!(
+            report.events.iter().any(|e| e.kind == Hopf),
+            "{:?}",
+            report.events
+        );
+        for e in &report.events {
+            let c = e.closed_form_speed_m_s.unwrap();
+            assert!(m_s_to_km_h((e.speed_m_s - c).abs()) <= 1e-6, "{e:?}");
+        }
     }
 
     #[test]
