@@ -13,17 +13,30 @@
 #![deny(clippy::float_cmp)]
 #![warn(missing_docs)]
 
-pub mod curved;
+// foundations
 pub mod error;
+pub mod numerics;
 pub mod rng;
 pub mod units;
 
-pub use error::{Error, Result};
-pub mod analysis;
-pub mod cli;
+// data flow: spectra → excitation → models → analysis → output
+pub mod spectra;
+
 pub mod excitation;
-pub mod numerics;
+
+pub mod coupled;
+pub mod curved;
+pub mod guideway;
+pub mod scenario;
+pub mod vehicle;
+
+pub mod analysis;
+
 pub mod output;
 pub mod plot;
-pub mod spectra;
+
+// commands
+pub mod cli;
 pub mod tasks;
+
+pub use error::{Error, Result};
