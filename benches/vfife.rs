@@ -10,7 +10,17 @@ use maglev_stochastic::coupled::{PassageConfig, Smooth, choose_time_step_s, run_
 use maglev_stochastic::guideway::{Guideway, GuidewayParams};
 use maglev_stochastic::vehicle::{MaglevCar, MaglevCarParams};
 
-fn element_step_ns(le: f64, steps: usize) -> f64 {
+/// CPU time of this thread [s] from /proc (utime + stime, clock ticks of 10 ms); on a shared
+/// machine it excludes the time the thread waited for a core, which wall time does not.
+fn thread_cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap_or_default();
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) / 100.0
+}
+
+fn element_step_ns(le: f64, steps: usize) -> (f64, f64) {
     let p = GuidewayParams::paper002(le);
     let dt = choose_time_step_s(&p, None, 0.8).unwrap();
     let mut g = Guideway::new(p.clone(), dt).unwrap();
@@ -19,34 +29,36 @@ fn element_step_ns(le: f64, steps: usize) -> f64 {
         g.add_point_load((k as f64 + 0.5) * p.span_length_m, -1.0e4);
     }
     g.advance();
-    let t = Instant::now();
+    let (t, c) = (Instant::now(), thread_cpu_s());
     for _ in 0..steps {
         g.advance();
     }
-    let elems = p.spans * p.elements_per_span();
-    t.elapsed().as_secs_f64() * 1e9 / (steps * elems) as f64
+    let per = 1e9 / (steps * p.spans * p.elements_per_span()) as f64;
+    (t.elapsed().as_secs_f64() * per, (thread_cpu_s() - c) * per)
 }
 
-fn passage_s(le: f64) -> (f64, u64) {
+fn passage_s(le: f64) -> (f64, f64, u64) {
     let p = GuidewayParams::paper002(le);
     let dt = choose_time_step_s(&p, None, 0.8).unwrap();
     let mut g = Guideway::new(p, dt).unwrap();
     let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
     let cfg = PassageConfig::standard(60.0 / 3.6, 1e-3);
-    let t = Instant::now();
+    let (t, c) = (Instant::now(), thread_cpu_s());
     let r = run_passage(&mut g, &mut car, &Smooth, &cfg).unwrap();
-    (t.elapsed().as_secs_f64(), r.steps)
+    (t.elapsed().as_secs_f64(), thread_cpu_s() - c, r.steps)
 }
 
 fn main() {
     for le in [1.0, 0.5] {
+        let (wall, cpu) = element_step_ns(le, 200_000);
         println!(
-            "guideway update, l_e = {le} m: {:.2} ns per element-step",
-            element_step_ns(le, 20_000)
+            "guideway update, l_e = {le} m: {wall:.2} ns wall, {cpu:.2} ns CPU per element-step"
         );
     }
     for le in [1.0, 0.5] {
-        let (s, steps) = passage_s(le);
-        println!("5-span car passage at 60 km/h, l_e = {le} m: {s:.3} s wall, {steps} steps");
+        let (wall, cpu, steps) = passage_s(le);
+        println!(
+            "5-span car passage at 60 km/h, l_e = {le} m: {wall:.3} s wall, {cpu:.2} s CPU, {steps} steps"
+        );
     }
 }

@@ -26,44 +26,70 @@ pub struct Deformation {
     pub theta2_rad: f64,
     /// Current chord length l [m].
     pub chord_m: f64,
+    /// 1/l [1/m].
+    pub inv_chord_per_m: f64,
     /// cos φ of the current chord.
     pub cos_phi: f64,
     /// sin φ of the current chord.
     pub sin_phi: f64,
 }
 
-/// atan(t) for the chord angle. For |t| < 10⁻² the series t − t³/3 + t⁵/5 − t⁷/7 is exact to
-/// machine precision (truncation < t⁹/9 ≈ 10⁻¹⁹ t) and much cheaper than `atan`.
-#[inline(always)]
-fn chord_angle(dx: f64, dy: f64) -> f64 {
-    let t = dy / dx;
-    if dx > 0.0 && t.abs() < 1e-2 {
-        let t2 = t * t;
-        t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0))))
-    } else {
-        dy.atan2(dx)
-    }
-}
-
 impl Section {
     /// Reverse motion (§2.5 steps 1–2): chord d = (l₀ + Δu_x, Δu_y), φ = atan2(d_y, d_x),
     /// Δe = (2l₀Δu_x + Δu_x² + Δu_y²)/(l + l₀) (cancellation-free), θ₁ = β_p − φ, θ₂ = β_q − φ.
+    ///
+    /// Fast path, exact to rounding: with y = (l² − l₀²)/l₀² and |y| < 10⁻⁴,
+    /// l = l₀√(1+y) and 1/l by their binomial series to y⁴ (truncation < y⁵ ≈ 10⁻²⁰), so
+    /// Δe = l₀(y/2 − y²/8 + y³/16 − 5y⁴/128) without cancellation; with sin φ = Δu_y/l and
+    /// |sin φ| < 10⁻², φ = asin(sin φ) by its series to the 7th power (truncation < 10⁻¹⁹ φ).
+    /// No division or square root per element; otherwise the exact formulas.
     #[inline(always)]
     pub fn deformation(&self, u: &[f64; 6]) -> Deformation {
+        let l0 = self.length_m;
+        let inv_l0 = 1.0 / l0;
+        let dux = u[3] - u[0];
+        let duy = u[4] - u[1];
+        let dx = l0 + dux;
+        let num = 2.0 * l0 * dux + dux * dux + duy * duy;
+        let y = num * inv_l0 * inv_l0;
+        if dx > 0.0 && y.abs() < 1e-4 {
+            let inv_l = inv_l0 * (1.0 + y * (-0.5 + y * (0.375 + y * (-0.3125 + y * 0.2734375))));
+            let stretch = l0 * y * (0.5 + y * (-0.125 + y * (0.0625 - y * 0.0390625)));
+            let sin_phi = duy * inv_l;
+            if sin_phi.abs() < 1e-2 {
+                let s2 = sin_phi * sin_phi;
+                let phi =
+                    sin_phi * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0))));
+                return Deformation {
+                    stretch_m: stretch,
+                    theta1_rad: u[2] - phi,
+                    theta2_rad: u[5] - phi,
+                    chord_m: l0 + stretch,
+                    inv_chord_per_m: inv_l,
+                    cos_phi: dx * inv_l,
+                    sin_phi,
+                };
+            }
+        }
+        self.deformation_exact(u)
+    }
+
+    /// The same by the exact formulas (sqrt, atan2, one division each).
+    pub fn deformation_exact(&self, u: &[f64; 6]) -> Deformation {
         let l0 = self.length_m;
         let dux = u[3] - u[0];
         let duy = u[4] - u[1];
         let dx = l0 + dux;
         let l = (dx * dx + duy * duy).sqrt();
-        let phi = chord_angle(dx, duy);
-        let inv_l = 1.0 / l;
+        let phi = duy.atan2(dx);
         Deformation {
             stretch_m: (2.0 * l0 * dux + dux * dux + duy * duy) / (l + l0),
             theta1_rad: u[2] - phi,
             theta2_rad: u[5] - phi,
             chord_m: l,
-            cos_phi: dx * inv_l,
-            sin_phi: duy * inv_l,
+            inv_chord_per_m: 1.0 / l,
+            cos_phi: dx / l,
+            sin_phi: duy / l,
         }
     }
 
@@ -77,7 +103,7 @@ impl Section {
         let n = self.ea_n * d.stretch_m / self.length_m;
         let m1 = k * (4.0 * d.theta1_rad + 2.0 * d.theta2_rad);
         let m2 = k * (2.0 * d.theta1_rad + 4.0 * d.theta2_rad);
-        let v = (m1 + m2) / d.chord_m;
+        let v = (m1 + m2) * d.inv_chord_per_m;
         let fx = n * d.cos_phi + v * d.sin_phi;
         let fy = n * d.sin_phi - v * d.cos_phi;
         [fx, fy, -m1, -fx, -fy, -m2]
@@ -180,10 +206,33 @@ mod tests {
     }
 
     #[test]
-    fn series_chord_angle_matches_atan2() {
-        for &t in &[1e-9, -3e-5, 4e-3, -9.9e-3, 2e-2, -0.5] {
-            let a = chord_angle(1.0, t);
-            assert!((a - t.atan2(1.0)).abs() <= 2.0 * f64::EPSILON * t.abs());
+    fn fast_deformation_matches_exact_formulas() {
+        let s = section();
+        let cases = [
+            [1e-9, -2e-7, 3e-4, 4e-9, 1.3e-5, -2e-4],
+            [0.0, 0.0, 0.0, -3e-6, -4e-3, 1e-3],
+            [2e-5, 1e-3, 0.0, -2e-5, -8e-3, 0.0],
+            [0.0, 0.0, 0.0, 1e-12, 1e-12, 0.0],
+        ];
+        for u in cases {
+            let (f, e) = (s.deformation(&u), s.deformation_exact(&u));
+            let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 8.0 * f64::EPSILON * scale;
+            assert!(
+                close(f.stretch_m, e.stretch_m, e.stretch_m.abs().max(1e-30)),
+                "{f:?} {e:?}"
+            );
+            assert!(close(
+                f.theta1_rad,
+                e.theta1_rad,
+                u[2].abs() + e.sin_phi.abs()
+            ));
+            assert!(close(
+                f.theta2_rad,
+                e.theta2_rad,
+                u[5].abs() + e.sin_phi.abs()
+            ));
+            assert!(close(f.chord_m, e.chord_m, 1.0) && close(f.cos_phi, e.cos_phi, 1.0));
+            assert!(close(f.sin_phi, e.sin_phi, e.sin_phi.abs()));
         }
     }
 }

@@ -375,7 +375,7 @@ struct SpanState<'a> {
 /// Internal forces, update into the `*_prev` slices (which then hold X_{n+1}), supports, loads
 /// cleared. The hot loop of the crate: no allocation, no bounds checks after the asserts.
 #[inline(always)]
-fn advance_span(sec: &Section, c1: f64, c2: f64, s: SpanState<'_>) {
+fn advance_span(sec: &Section, c1: f64, c2: f64, mut s: SpanState<'_>) {
     let n_p = s.ux.len();
     assert!(
         s.uy.len() == n_p
@@ -389,6 +389,20 @@ fn advance_span(sec: &Section, c1: f64, c2: f64, s: SpanState<'_>) {
             && s.dt2_over_m.len() == n_p
             && s.dt2_over_j.len() == n_p
     );
+    // One fused pass: element e's forces complete particle e (with the carry from element
+    // e − 1), which is then updated at once; X_n (ux, uy, beta) is only read.
+    let mut carry = [0.0; 3];
+    let update = |i: usize, f: [f64; 3], s: &mut SpanState<'_>| {
+        s.ux_prev[i] =
+            c1 * (2.0 * s.ux[i] + s.dt2_over_m[i] * (s.fx[i] + f[0])) - c2 * s.ux_prev[i];
+        s.uy_prev[i] =
+            c1 * (2.0 * s.uy[i] + s.dt2_over_m[i] * (s.fy[i] + f[1])) - c2 * s.uy_prev[i];
+        s.beta_prev[i] =
+            c1 * (2.0 * s.beta[i] + s.dt2_over_j[i] * (s.mz[i] + f[2])) - c2 * s.beta_prev[i];
+        s.fx[i] = 0.0;
+        s.fy[i] = 0.0;
+        s.mz[i] = 0.0;
+    };
     for e in 0..n_p - 1 {
         let f = sec.particle_forces(&[
             s.ux[e],
@@ -398,21 +412,14 @@ fn advance_span(sec: &Section, c1: f64, c2: f64, s: SpanState<'_>) {
             s.uy[e + 1],
             s.beta[e + 1],
         ]);
-        s.fx[e] += f[0];
-        s.fy[e] += f[1];
-        s.mz[e] += f[2];
-        s.fx[e + 1] += f[3];
-        s.fy[e + 1] += f[4];
-        s.mz[e + 1] += f[5];
+        update(
+            e,
+            [f[0] + carry[0], f[1] + carry[1], f[2] + carry[2]],
+            &mut s,
+        );
+        carry = [f[3], f[4], f[5]];
     }
-    for i in 0..n_p {
-        s.ux_prev[i] = c1 * (2.0 * s.ux[i] + s.dt2_over_m[i] * s.fx[i]) - c2 * s.ux_prev[i];
-        s.uy_prev[i] = c1 * (2.0 * s.uy[i] + s.dt2_over_m[i] * s.fy[i]) - c2 * s.uy_prev[i];
-        s.beta_prev[i] = c1 * (2.0 * s.beta[i] + s.dt2_over_j[i] * s.mz[i]) - c2 * s.beta_prev[i];
-        s.fx[i] = 0.0;
-        s.fy[i] = 0.0;
-        s.mz[i] = 0.0;
-    }
+    update(n_p - 1, carry, &mut s);
     s.ux_prev[0] = 0.0;
     s.uy_prev[0] = 0.0;
     s.uy_prev[n_p - 1] = 0.0;
