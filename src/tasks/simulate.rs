@@ -143,6 +143,7 @@ impl SimulateRequest {
                 "must be > 0",
             ));
         }
+        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         let ts_path = self.out_dir.join("timeseries.parquet");
         let sum_path = self.out_dir.join("summary.parquet");
         check_output_path(&ts_path, self.force)?;
@@ -197,7 +198,6 @@ impl SimulateRequest {
         };
         let result = run_passage(&mut guideway, vehicle.as_mut(), irr, &cfg)?;
 
-        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         let resolved = Resolved {
             scenario: &scenario,
             speed_m_s: self.speed_m_s,
