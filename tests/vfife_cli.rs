@@ -1,0 +1,74 @@
+//! End-to-end checks of `maglev modes` / `maglev simulate` on bad scenarios: exit code 2 and a
+//! message naming the file, the key and the allowed range.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn maglev(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(args)
+        .output()
+        .expect("run maglev")
+}
+
+fn shipped() -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/lowspeed-tongji-5span.toml");
+    std::fs::read_to_string(p).unwrap()
+}
+
+fn write(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("bad.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let out = maglev(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "missing '{n}' in: {err}");
+    }
+}
+
+#[test]
+fn bad_scenarios_exit_with_code_2_naming_file_key_and_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(String, &[&str]); 4] = [
+        (
+            shipped().replace("ei_n_m2 = 3.15e10\n", ""),
+            &["bad.toml", "guideway.ei_n_m2", "missing", "> 0"],
+        ),
+        (
+            shipped().replace("kd_a_s_m = 1500.0", "kd_a_s_m = -1500.0"),
+            &["bad.toml", "vehicle.kd_a_s_m", "> 0"],
+        ),
+        (
+            shipped().replace("type = \"maglev_car\"", "type = \"monorail\""),
+            &["bad.toml", "vehicle.type", "maglev_car", "moving_force", "sprung_mass"],
+        ),
+        (
+            shipped().replace("time_step_safety_factor = 0.8", "time_step_s = 1.0e-4"),
+            &["bad.toml", "simulation.time_step_s", "stability limit", "6.3690e-5"],
+        ),
+    ];
+    for (text, needles) in cases {
+        let p = write(dir.path(), &text);
+        let p = p.to_str().unwrap();
+        fails_with(&["modes", p], needles);
+        let out = dir.path().join("out");
+        fails_with(
+            &["simulate", p, "--speed-km-h", "60", "--out", out.to_str().unwrap()],
+            needles,
+        );
+    }
+}
+
+#[test]
+fn modes_prints_the_loaded_first_frequency() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/lowspeed-tongji-5span.toml");
+    let out = maglev(&["modes", p.to_str().unwrap()]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("loaded first frequency: 6.6"), "{text}");
+}
