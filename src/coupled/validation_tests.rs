@@ -267,3 +267,19 @@ fn slow_sprung_mass_gives_the_static_deflection() {
     );
     assert!(res.events.is_empty(), "no loss of contact expected");
 }
+
+/// §2.9: the coupled nonlinear run is stable just below Δt_crit (0.98·Δt_crit).
+#[test]
+fn coupled_run_is_stable_just_below_the_limit() {
+    let p = one_span(1.0, 0.035);
+    let dt = choose_time_step_s(&p, None, 0.98).unwrap();
+    let mut g = Guideway::new(p, dt).unwrap();
+    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+    let cfg = PassageConfig {
+        free_vibration_s: 0.5,
+        ..PassageConfig::standard(100.0 / 3.6, 1e-3)
+    };
+    let r = run_passage(&mut g, &mut car, &Smooth, &cfg).unwrap();
+    let u = min_of(r.channel("span1_mid_disp_m").unwrap());
+    assert!(u > -2.0e-3 && u < -1.5e-3, "{u}");
+}
