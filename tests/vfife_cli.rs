@@ -45,11 +45,22 @@ fn bad_scenarios_exit_with_code_2_naming_file_key_and_range() {
         ),
         (
             shipped().replace("type = \"maglev_car\"", "type = \"monorail\""),
-            &["bad.toml", "vehicle.type", "maglev_car", "moving_force", "sprung_mass"],
+            &[
+                "bad.toml",
+                "vehicle.type",
+                "maglev_car",
+                "moving_force",
+                "sprung_mass",
+            ],
         ),
         (
             shipped().replace("time_step_safety_factor = 0.8", "time_step_s = 1.0e-4"),
-            &["bad.toml", "simulation.time_step_s", "stability limit", "6.3690e-5"],
+            &[
+                "bad.toml",
+                "simulation.time_step_s",
+                "stability limit",
+                "6.3690e-5",
+            ],
         ),
     ];
     for (text, needles) in cases {
@@ -58,7 +69,14 @@ fn bad_scenarios_exit_with_code_2_naming_file_key_and_range() {
         fails_with(&["modes", p], needles);
         let out = dir.path().join("out");
         fails_with(
-            &["simulate", p, "--speed-km-h", "60", "--out", out.to_str().unwrap()],
+            &[
+                "simulate",
+                p,
+                "--speed-km-h",
+                "60",
+                "--out",
+                out.to_str().unwrap(),
+            ],
             needles,
         );
     }

@@ -438,3 +438,45 @@ mod tests {
         assert!(e.to_string().contains("irregularity"), "{e}");
     }
 }
+
+#[cfg(test)]
+mod rough_tests {
+    use super::*;
+
+    /// A rough one-span passage: the same seed reproduces the run bit for bit, another seed
+    /// changes it, and the profile reaches the magnets.
+    #[test]
+    fn rough_passage_is_reproducible_per_seed() {
+        let base =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/lowspeed-tongji-5span.toml");
+        let text = std::fs::read_to_string(base)
+            .unwrap()
+            .replace("spans = 5", "spans = 1")
+            .replace("lambda_max_m = 80.0", "lambda_max_m = 10.0")
+            .replace("free_vibration_s = 1.0", "free_vibration_s = 0.1");
+        let dir = tempfile::tempdir().unwrap();
+        let scen = dir.path().join("rough.toml");
+        std::fs::write(&scen, text).unwrap();
+        let cat = Catalogue::discover(None).unwrap();
+        let run = |seed: u64, sub: &str| {
+            SimulateRequest {
+                scenario: scen.clone(),
+                speed_m_s: 100.0 / 3.6,
+                irregularity_seed: Some(seed),
+                out_dir: dir.path().join(sub),
+                force: false,
+            }
+            .run(&cat)
+            .unwrap()
+        };
+        let (a, b, c) = (run(7, "a"), run(7, "b"), run(8, "c"));
+        assert_eq!(a.result, b.result);
+        assert_ne!(a.result.data, c.result.data);
+        // The profile acts on the gaps (on a smooth guideway they move only by the deflection).
+        let gap = a.result.channel("magnet1_gap_dev_m").unwrap();
+        assert!(gap.iter().any(|g| g.abs() > 1e-6));
+        let rec =
+            crate::output::read_record(&dir.path().join("a/timeseries.parquet"), &["t_s"]).unwrap();
+        assert_eq!(rec.columns[0].len(), a.result.t_s.len());
+    }
+}
