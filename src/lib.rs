@@ -13,19 +13,30 @@
 #![deny(clippy::float_cmp)]
 #![warn(missing_docs)]
 
-pub mod coupled;
+// foundations
 pub mod error;
-pub mod guideway;
+pub mod numerics;
 pub mod rng;
-pub mod scenario;
 pub mod units;
+
+// data flow: spectra → excitation → models → analysis → output
+pub mod spectra;
+
+pub mod excitation;
+
+pub mod coupled;
+pub mod curved;
+pub mod guideway;
+pub mod scenario;
 pub mod vehicle;
 
-pub use error::{Error, Result};
 pub mod analysis;
-pub mod cli;
-pub mod excitation;
-pub mod numerics;
+
 pub mod output;
-pub mod spectra;
+pub mod plot;
+
+// commands
+pub mod cli;
 pub mod tasks;
+
+pub use error::{Error, Result};

@@ -115,6 +115,40 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Plot any output of the tool (PNG or SVG), by its kind.
+    Plot(PlotArgs),
+    /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
+    Stability {
+        /// Scenario file (TOML, see `curved::scenario`).
+        scenario: PathBuf,
+        /// Output folder for eigenvalues.parquet and critical_speeds.parquet.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Curved-track model: Lyapunov vs Monte Carlo covariance and response PSDs at one speed.
+    #[command(allow_negative_numbers = true)]
+    CurveResponse {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Vehicle speed, km/h.
+        #[arg(long)]
+        speed_km_h: f64,
+        /// Monte Carlo paths (default: the scenario's simulation.paths).
+        #[arg(long)]
+        paths: Option<u64>,
+        /// Base seed (default: the scenario's simulation.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output folder for covariance.parquet, psd.parquet and target_psd.parquet.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
     /// Natural frequencies of the bare spans and of the car–guideway system frozen at a position.
     #[command(allow_negative_numbers = true)]
     Modes {
@@ -198,6 +232,16 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+}
+
+/// Plot arguments.
+#[derive(Debug, clap::Args)]
+pub struct PlotArgs {
+    /// A Parquet file written by this tool.
+    pub file: PathBuf,
+    /// Output image (.png or .svg; default: the input with .png).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
@@ -304,6 +348,31 @@ pub fn run(cli: Cli) -> Result<String> {
                 .run(&catalogue()?, &Bar::new("realizations"))?
                 .render())
         }
+        Command::Plot(PlotArgs { file, out }) => {
+            let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
+            crate::plot::plot_file(&file, &out)?;
+            Ok(format!("wrote {}\n", out.display()))
+        }
+        Command::Stability {
+            scenario,
+            out,
+            force,
+        } => crate::curved::commands::run_stability(&scenario, out.as_deref(), force),
+        Command::CurveResponse {
+            scenario,
+            speed_km_h,
+            paths,
+            seed,
+            out,
+            force,
+        } => crate::curved::commands::run_curve_response(
+            &scenario,
+            speed_km_h,
+            paths,
+            seed,
+            out.as_deref(),
+            force,
+        ),
         Command::Modes {
             scenario,
             car_position_m,
