@@ -302,6 +302,41 @@ impl PsdEstimate {
     }
 }
 
+/// A Welch cross-spectral matrix G(f_k) of C channels (analysis.md §3): Hermitian, positive
+/// semi-definite; its diagonal is the Welch PSD of each channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsdMatrix {
+    /// f_k = k fs/nfft.
+    pub frequency: Vec<f64>,
+    /// Number of channels C.
+    pub n_channels: usize,
+    /// G_cd[k] at index (k·C + c)·C + d.
+    values: Vec<Complex64>,
+    /// Parameters used.
+    pub config: WelchConfig,
+    /// Sampling rate, Hz.
+    pub fs: f64,
+    /// Segments K.
+    pub n_segments: usize,
+    /// ν of interior bins (§4).
+    pub edof: f64,
+}
+
+impl CsdMatrix {
+    /// The C×C matrix of bin k, row-major (element (c, d) at c·C + d).
+    pub fn at(&self, k: usize) -> &[Complex64] {
+        let cc = self.n_channels * self.n_channels;
+        &self.values[k * cc..(k + 1) * cc]
+    }
+
+    /// P_cd over all bins (`scipy.signal.csd(x_c, x_d)`).
+    pub fn csd(&self, c: usize, d: usize) -> Vec<Complex64> {
+        (0..self.frequency.len())
+            .map(|k| self.at(k)[c * self.n_channels + d])
+            .collect()
+    }
+}
+
 /// A planned Welch estimator: window, FFT plan and buffers are made once and reused.
 pub struct WelchPlan {
     cfg: WelchConfig,
@@ -429,6 +464,87 @@ impl WelchPlan {
             ));
         }
         Ok(self.cfg.n_segments(x.len()))
+    }
+
+    /// Calls `visit(j, z)` for every segment j = 0 … K−1 of the equally long `channels`, with the
+    /// scaled one-sided coefficients z[c][k] = Y_{j,c}[k] √(s_k/(fs Σw²)) (s_k = 2 inside, 1 at DC
+    /// and an even-nfft Nyquist bin), so that |z[c][k]|² is the segment periodogram P_j[k] of §2.2
+    /// and conj(z[c][k]) z[d][k] its cross-periodogram (analysis.md §3). Returns K.
+    pub fn for_each_segment(
+        &mut self,
+        channels: &[&[f64]],
+        fs: f64,
+        mut visit: impl FnMut(usize, &[Vec<Complex64>]),
+    ) -> Result<usize> {
+        let Some(first) = channels.first() else {
+            return Err(Error::invalid("channels", 0, "give at least one channel"));
+        };
+        if let Some(c) = channels.iter().position(|x| x.len() != first.len()) {
+            return Err(Error::invalid(
+                format!("channel {c}"),
+                format!("{} samples", channels[c].len()),
+                format!(
+                    "all channels must have {} samples like the first",
+                    first.len()
+                ),
+            ));
+        }
+        let mut k_seg = 0;
+        for x in channels {
+            k_seg = self.check_record(x, fs)?;
+        }
+        let amp: Vec<f64> = (0..self.cfg.n_bins())
+            .map(|k| self.scale(k, fs).sqrt())
+            .collect();
+        let mut z = vec![vec![Complex64::default(); self.cfg.n_bins()]; channels.len()];
+        for j in 0..k_seg {
+            for (x, zc) in channels.iter().zip(z.iter_mut()) {
+                self.transform_segment(x, j * self.cfg.step());
+                for ((o, y), a) in zc.iter_mut().zip(&self.spec).zip(&amp) {
+                    *o = y * a;
+                }
+            }
+            visit(j, &z);
+        }
+        Ok(k_seg)
+    }
+
+    /// The averaged cross-spectral matrix of `channels` (mean averaging only; a median of complex
+    /// spectra is an error): G_cd[k] = (1/K) Σ_j conj(z_c[k]) z_d[k], element (c, d) equal to
+    /// `scipy.signal.csd(x_c, x_d)` with the same parameters (analysis.md §3).
+    pub fn csd_matrix(&mut self, channels: &[&[f64]], fs: f64) -> Result<CsdMatrix> {
+        if self.cfg.average != Average::Mean {
+            return Err(Error::invalid(
+                "average",
+                self.cfg.average.as_str(),
+                "cross-spectra are averaged by the mean only (a median of complex spectra is undefined)",
+            ));
+        }
+        let n_ch = channels.len();
+        let n_bins = self.cfg.n_bins();
+        let mut values = vec![Complex64::default(); n_bins * n_ch * n_ch];
+        let k_seg = self.for_each_segment(channels, fs, |_, z| {
+            for (k, g) in values.chunks_exact_mut(n_ch * n_ch).enumerate() {
+                for (c, row) in g.chunks_exact_mut(n_ch).enumerate() {
+                    let zc = z[c][k].conj();
+                    for (o, zd) in row.iter_mut().zip(z) {
+                        *o += zc * zd[k];
+                    }
+                }
+            }
+        })?;
+        values.iter_mut().for_each(|v| *v /= k_seg as f64);
+        Ok(CsdMatrix {
+            frequency: (0..n_bins)
+                .map(|k| k as f64 * fs / self.cfg.nfft as f64)
+                .collect(),
+            n_channels: n_ch,
+            values,
+            config: self.cfg,
+            fs,
+            n_segments: k_seg,
+            edof: edof(&self.cfg, k_seg),
+        })
     }
 
     /// The Welch estimate of one record.

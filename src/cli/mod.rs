@@ -163,6 +163,75 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// First vertical mode frequency of a measured record (Parquet, CSV or .npy), with its
+    /// resolution and confidence interval (analysis.md §13).
+    Frequency {
+        /// Input record.
+        file: PathBuf,
+        /// Channels, comma-separated (for .npy: col0, col1, … or 0, 1, …).
+        #[arg(long, value_delimiter = ',', required = true)]
+        columns: Vec<String>,
+        /// Sampling rate, Hz.
+        #[arg(long, group = "sampling")]
+        fs: Option<f64>,
+        /// Uniform time column, s.
+        #[arg(long, group = "sampling")]
+        time_column: Option<String>,
+        /// Search band LO,HI in Hz (default 5·fs/nperseg to 0.8·fs/2).
+        #[arg(long, value_parser = parse_band)]
+        band: Option<(f64, f64)>,
+        /// Method: lowest prominent ANPSD peak, frequency domain decomposition.
+        #[arg(long, value_enum, default_value = "peak")]
+        method: FrequencyMethodArg,
+        /// Welch segment length (default: largest power of 2 ≤ 2N/9).
+        #[arg(long)]
+        nperseg: Option<usize>,
+        /// Prominence floor, dB (the χ² band width is used when larger).
+        #[arg(long, default_value_t = 3.0)]
+        prominence_db: f64,
+        /// Confidence level of the interval.
+        #[arg(long, default_value_t = 0.95)]
+        confidence: f64,
+        /// Bootstrap resamples.
+        #[arg(long, default_value_t = 999)]
+        bootstrap: usize,
+        /// Seed of the bootstrap stream.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Reference value stored with the result (published or FE eigenvalue), Hz.
+        #[arg(long)]
+        reference_hz: Option<f64>,
+        /// Compare with the model of this scenario (bare, loaded, free vibration).
+        #[arg(long)]
+        compare: Option<String>,
+        /// Output Parquet file (modal table).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite an existing output.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+fn parse_band(s: &str) -> std::result::Result<(f64, f64), String> {
+    let (lo, hi) = s
+        .split_once(',')
+        .ok_or_else(|| format!("'{s}' is not LO,HI (two frequencies in Hz)"))?;
+    let num = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("'{v}' is not a number"))
+    };
+    Ok((num(lo)?, num(hi)?))
+}
+
+/// `--method` of `maglev frequency`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum FrequencyMethodArg {
+    /// Lowest prominent peak of the averaged normalised PSD.
+    Peak,
+    /// Frequency domain decomposition across channels.
+    Fdd,
 }
 
 fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
@@ -322,6 +391,57 @@ pub fn run(cli: Cli) -> Result<String> {
                 },
                 confidence_level: confidence,
                 quantity_unit: unit,
+                out,
+                force,
+            };
+            Ok(request.run()?.render())
+        }
+        Command::Frequency {
+            file,
+            columns,
+            fs,
+            time_column,
+            band,
+            method,
+            nperseg,
+            prominence_db,
+            confidence,
+            bootstrap,
+            seed,
+            reference_hz,
+            compare,
+            out,
+            force,
+        } => {
+            use tasks::frequency::{FrequencyMethod, FrequencyRequest};
+            use tasks::psd::Sampling;
+            let sampling = match (fs, time_column) {
+                (Some(f), None) => Sampling::RateHz(f),
+                (None, Some(t)) => Sampling::TimeColumn(t),
+                _ => {
+                    return Err(Error::invalid(
+                        "sampling",
+                        "none given",
+                        "give --fs HZ or --time-column NAME",
+                    ));
+                }
+            };
+            let request = FrequencyRequest {
+                input: file,
+                columns,
+                sampling,
+                band_hz: band,
+                method: match method {
+                    FrequencyMethodArg::Peak => FrequencyMethod::Peak,
+                    FrequencyMethodArg::Fdd => FrequencyMethod::Fdd,
+                },
+                nperseg,
+                prominence_db,
+                confidence_level: confidence,
+                n_bootstrap: bootstrap,
+                seed,
+                reference_hz,
+                compare,
                 out,
                 force,
             };

@@ -53,6 +53,14 @@ impl ColumnSpec {
         }
     }
 
+    /// The same column with nulls allowed.
+    pub fn nullable(self) -> Self {
+        Self {
+            nullable: true,
+            ..self
+        }
+    }
+
     /// An integer column (counts, indices; unit optional).
     pub fn i64(name: &str) -> Self {
         Self {
@@ -102,10 +110,16 @@ pub enum ColumnData {
     F64Opt(Vec<Option<f64>>),
     /// Int64 values.
     I64(Vec<i64>),
+    /// Nullable Int64 values.
+    I64Opt(Vec<Option<i64>>),
     /// Text values.
     Utf8(Vec<String>),
+    /// Nullable text values.
+    Utf8Opt(Vec<Option<String>>),
     /// Boolean values.
     Bool(Vec<bool>),
+    /// Nullable boolean values.
+    BoolOpt(Vec<Option<bool>>),
 }
 
 impl ColumnData {
@@ -114,8 +128,11 @@ impl ColumnData {
             ColumnData::F64(v) => v.len(),
             ColumnData::F64Opt(v) => v.len(),
             ColumnData::I64(v) => v.len(),
+            ColumnData::I64Opt(v) => v.len(),
             ColumnData::Utf8(v) => v.len(),
+            ColumnData::Utf8Opt(v) => v.len(),
             ColumnData::Bool(v) => v.len(),
+            ColumnData::BoolOpt(v) => v.len(),
         }
     }
 
@@ -124,8 +141,11 @@ impl ColumnData {
             ColumnData::F64(v) => Arc::new(Float64Array::from(v)),
             ColumnData::F64Opt(v) => Arc::new(Float64Array::from(v)),
             ColumnData::I64(v) => Arc::new(Int64Array::from(v)),
+            ColumnData::I64Opt(v) => Arc::new(Int64Array::from(v)),
             ColumnData::Utf8(v) => Arc::new(StringArray::from(v)),
+            ColumnData::Utf8Opt(v) => Arc::new(StringArray::from(v)),
             ColumnData::Bool(v) => Arc::new(BooleanArray::from(v)),
+            ColumnData::BoolOpt(v) => Arc::new(BooleanArray::from(v)),
         }
     }
 

@@ -7,8 +7,8 @@ use approx::assert_relative_eq;
 
 use super::*;
 use crate::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
-use crate::rng::realization_rng;
 use crate::numerics::next_5_smooth;
+use crate::rng::realization_rng;
 use crate::spectra::Catalogue;
 
 fn spectrum(id: &str) -> Spectrum {
@@ -295,7 +295,12 @@ fn taper_ramps_from_zero() {
 
 /// Fraction of bins whose target lies inside the estimate's χ² interval, and the median ratio
 /// estimate/target, over bins from `lo` to `hi` (both exclusive of 2 resolution widths).
-fn chi2_band_check(est: &crate::analysis::PsdEstimate, target: impl Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, f64, usize) {
+fn chi2_band_check(
+    est: &crate::analysis::PsdEstimate,
+    target: impl Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+) -> (f64, f64, usize) {
     let (cl, ch) = est.confidence_intervals(0.95).unwrap();
     let guard = 2.0 * est.resolution();
     let mut inside = 0;
@@ -336,13 +341,24 @@ fn welch_of_generated_sample_matches_target_g5() {
         let nperseg = next_5_smooth((2.0 * band.1 / dx).max(bins_300) as usize);
         let mut syn = synth(id, band, 30.0 * nperseg as f64 * dx, dx, Amplitudes::Random);
         let p = syn.generate(&mut realization_rng(2024, 0).unwrap());
-        let cfg = WelchConfig::new(p.values().len(), nperseg, 0.5, None, Window::HannPeriodic, Detrend::Constant, Average::Mean)
-            .unwrap();
+        let cfg = WelchConfig::new(
+            p.values().len(),
+            nperseg,
+            0.5,
+            None,
+            Window::HannPeriodic,
+            Detrend::Constant,
+            Average::Mean,
+        )
+        .unwrap();
         let est = WelchPlan::new(cfg).estimate(p.values(), 1.0 / dx).unwrap();
         let s = spectrum(id);
         let (frac, median, n) = chi2_band_check(&est, |n| s.s_n(n), 1.0 / band.1, 1.0 / band.0);
         assert!(n >= 250, "{id}: only {n} bins");
-        assert!(frac >= 0.93, "{id}: {frac} of {n} bins inside the 95 % interval");
+        assert!(
+            frac >= 0.93,
+            "{id}: {frac} of {n} bins inside the 95 % interval"
+        );
         assert!((median - 1.0).abs() <= 0.05, "{id}: median ratio {median}");
     }
 }
@@ -353,15 +369,35 @@ fn welch_of_generated_sample_matches_target_g5() {
 fn moving_point_series_has_time_domain_target_g6() {
     use crate::excitation::MovingPointSampler;
     let band = (1.0, 80.0);
-    let mut syn = synth("german_low_vertical", band, 60_000.0, 0.125, Amplitudes::Random);
+    let mut syn = synth(
+        "german_low_vertical",
+        band,
+        60_000.0,
+        0.125,
+        Amplitudes::Random,
+    );
     let p = syn.generate(&mut realization_rng(5, 1).unwrap());
     let v = 100.0 / 3.6;
     let dt = 0.003;
     let n_steps = ((p.grid().length_m() - 1.0) / v / dt) as usize;
-    let series = MovingPointSampler::new(&p, &[0.0], v, 0.0).unwrap().sample(dt, n_steps).unwrap();
+    let series = MovingPointSampler::new(&p, &[0.0], v, 0.0)
+        .unwrap()
+        .sample(dt, n_steps)
+        .unwrap();
     let nperseg = 8192; // resolution 0.041 Hz against a band of 0.35–27.8 Hz
-    let cfg = WelchConfig::new(n_steps, nperseg, 0.5, None, Window::HannPeriodic, Detrend::Constant, Average::Mean).unwrap();
-    let est = WelchPlan::new(cfg).estimate(&series.values[0], 1.0 / dt).unwrap();
+    let cfg = WelchConfig::new(
+        n_steps,
+        nperseg,
+        0.5,
+        None,
+        Window::HannPeriodic,
+        Detrend::Constant,
+        Average::Mean,
+    )
+    .unwrap();
+    let est = WelchPlan::new(cfg)
+        .estimate(&series.values[0], 1.0 / dt)
+        .unwrap();
     let s = spectrum("german_low_vertical");
     let (frac, median, n) = chi2_band_check(&est, |f| s.w_f(f, v), v / band.1, v / band.0);
     assert!(n >= 20);

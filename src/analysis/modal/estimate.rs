@@ -1,0 +1,242 @@
+//! What Methods A and B share (analysis.md §13.2–§13.4): the band, the settings, the lowest
+//! prominent peak of a spectrum, its resolution check and its bootstrap interval.
+
+use std::ops::Range;
+
+use super::peak::{Peak, half_power_bandwidth, interpolated_max, lowest_prominent_peak};
+use super::uncertainty::{block_length, bootstrap_interval};
+use crate::analysis::WelchConfig;
+use crate::error::{Error, Result};
+
+/// Frequency band [f_min, f_max] of the search and of the normalisation, Hz.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Band {
+    /// Lower edge f_min, Hz (must exclude DC and drift).
+    pub f_min_hz: f64,
+    /// Upper edge f_max, Hz.
+    pub f_max_hz: f64,
+}
+
+impl Band {
+    /// The default band of §13.2 step 2: f_min = 5 fs/nperseg, f_max = 0.8 fs/2.
+    pub fn default_for(fs: f64, nperseg: usize) -> Self {
+        Self {
+            f_min_hz: 5.0 * fs / nperseg as f64,
+            f_max_hz: 0.4 * fs,
+        }
+    }
+
+    /// Bins k with f_min ≤ k·`bin_hz` ≤ f_max among 0 … `n_bins`−1.
+    pub fn bins(&self, bin_hz: f64, n_bins: usize) -> Range<usize> {
+        let lo = (self.f_min_hz / bin_hz).ceil().max(0.0) as usize;
+        let hi = ((self.f_max_hz / bin_hz).floor() as usize + 1).min(n_bins);
+        lo.min(hi)..hi
+    }
+}
+
+/// Settings of a peak-based identification.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PeakSettings {
+    /// Search and normalisation band.
+    pub band: Band,
+    /// User prominence floor p_user, dB (default 3).
+    pub prominence_user_db: f64,
+    /// Level of the PSD band in the threshold and of the bootstrap interval (default 0.95).
+    pub confidence_level: f64,
+    /// Bootstrap resamples B (default 999).
+    pub n_bootstrap: usize,
+    /// Seed of the analysis stream used by the bootstrap.
+    pub seed: u64,
+}
+
+/// Mode check of FDD (analysis.md §13.3 step 5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeCheck {
+    /// min over ±1 bin of MAC(u1(f_peak), u1(f_peak ± 1 bin)); ≥ 0.9 means one dominant mode.
+    pub mac: f64,
+    /// s2/s1 at the peak bin (close modes when not small).
+    pub s2_over_s1: f64,
+}
+
+/// A first-mode estimate from the lowest prominent peak of a spectrum (Methods A and B).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeakEstimate {
+    /// Interpolated frequency f̂1 = (k + δ) fs/nfft, Hz.
+    pub frequency_hz: f64,
+    /// Frequency of the peak bin k, Hz.
+    pub f_bin_hz: f64,
+    /// Prominence of the peak, dB.
+    pub prominence_db: f64,
+    /// Threshold p_min it passed, dB.
+    pub prominence_threshold_db: f64,
+    /// Resolution fs/nperseg, Hz.
+    pub resolution_hz: f64,
+    /// Bootstrap percentile interval of f̂1, Hz.
+    pub ci_hz: (f64, f64),
+    /// Level of `ci_hz`.
+    pub confidence_level: f64,
+    /// Welch segments K.
+    pub n_segments: usize,
+    /// ν of interior bins.
+    pub edof: f64,
+    /// Interpolated half-power bandwidth B̂_r, Hz, when both half-power points exist.
+    pub half_power_bandwidth_hz: Option<f64>,
+    /// Δf ≤ B̂_r/4 (analysis.md §5); false when B̂_r is unknown.
+    pub resolution_ok: bool,
+    /// ζ = B̂_r/(2 f̂1), only when `resolution_ok` and ν ≥ 50 (analysis.md §5).
+    pub damping_ratio: Option<f64>,
+    /// FDD mode check (Method B only).
+    pub mode_check: Option<ModeCheck>,
+    /// Bootstrap block length b.
+    pub bootstrap_block: usize,
+}
+
+/// Half-width in bins of the bootstrap search around the full-record peak (analysis.md §13.4).
+const TRACK_BINS: usize = 3;
+
+/// The lowest prominent peak of `spectrum` (all bins) within `band`; its absolute bin and the
+/// peak. `what` names the spectrum in the error.
+pub(super) fn pick(
+    spectrum: &[f64],
+    band: &Range<usize>,
+    settings: &PeakSettings,
+    min_prominence_db: f64,
+    what: &str,
+) -> Result<(usize, Peak)> {
+    lowest_prominent_peak(&spectrum[band.clone()], min_prominence_db)
+        .map(|p| (band.start + p.bin, p))
+        .ok_or_else(|| {
+            Error::invalid(
+                "--band",
+                format!(
+                    "{},{} Hz",
+                    settings.band.f_min_hz, settings.band.f_max_hz
+                ),
+                format!(
+                    "the {what} has no peak with prominence ≥ {min_prominence_db:.2} dB in this band; \
+                     widen the band, lengthen the record or lower --prominence-db"
+                ),
+            )
+        })
+}
+
+/// Bins kept for the bootstrap: the peak bin ± (3 + 1), clipped to the spectrum.
+pub(super) fn window_bins(k0: usize, n_bins: usize) -> Range<usize> {
+    k0.saturating_sub(TRACK_BINS + 1)..(k0 + TRACK_BINS + 2).min(n_bins)
+}
+
+/// The local minima of `s` nearest to the local maximum `k0` on either side (the bins where the
+/// descent from the peak ends; the ends of `s` if it never turns).
+fn lobe(s: &[f64], k0: usize) -> (usize, usize) {
+    let mut left = k0;
+    while left > 0 && s[left - 1] < s[left] {
+        left -= 1;
+    }
+    let mut right = k0;
+    while right + 1 < s.len() && s[right + 1] < s[right] {
+        right += 1;
+    }
+    (left, right)
+}
+
+/// Assembles the estimate: interpolated frequency, resolution check, and the moving-block
+/// bootstrap interval, where `resampled(counts, out)` writes the resampled spectrum on
+/// `window` and the resample's peak is searched within ±3 bins of `k0` (analysis.md §13.4) and
+/// within the full-record peak's lobe.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn assemble(
+    spectrum: &[f64],
+    band: &Range<usize>,
+    k0: usize,
+    peak: &Peak,
+    cfg: &WelchConfig,
+    fs: f64,
+    n_segments: usize,
+    nu: f64,
+    settings: &PeakSettings,
+    min_prominence_db: f64,
+    window: Range<usize>,
+    mut resampled: impl FnMut(&[f64], &mut [f64]),
+) -> Result<PeakEstimate> {
+    let bin_hz = fs / cfg.nfft as f64;
+    let resolution_hz = fs / cfg.nperseg as f64;
+    let frequency_hz = (k0 as f64 + peak.delta) * bin_hz;
+    let half_power_bandwidth_hz =
+        half_power_bandwidth(&spectrum[band.clone()], peak.bin, peak.peak_value, bin_hz);
+    let resolution_ok = half_power_bandwidth_hz.is_some_and(|b| resolution_hz <= b / 4.0);
+    let damping_ratio = half_power_bandwidth_hz
+        .filter(|_| resolution_ok && nu >= 50.0)
+        .map(|b| b / (2.0 * frequency_hz));
+    let block = block_length(cfg.nperseg, cfg.noverlap);
+    let mut rng = crate::rng::analysis_rng(settings.seed, 0)?;
+    // The ±3-bin search is also kept inside the full-record peak's own lobe (between the local
+    // minima either side of k0): at coarse resolution a neighbouring mode can lie within 3 bins.
+    let (valley_left, valley_right) = lobe(spectrum, k0);
+    let lo = k0
+        .saturating_sub(TRACK_BINS)
+        .max(valley_left + 1)
+        .max(window.start + 1)
+        - window.start;
+    let hi = (k0 + TRACK_BINS).min(valley_right - 1).min(window.end - 2) - window.start;
+    let mut local = vec![0.0; window.len()];
+    let ci_hz = bootstrap_interval(
+        n_segments,
+        block,
+        settings.n_bootstrap,
+        settings.confidence_level,
+        &mut rng,
+        |counts| {
+            resampled(counts, &mut local);
+            (window.start as f64 + interpolated_max(&local, lo, hi)) * bin_hz
+        },
+    );
+    Ok(PeakEstimate {
+        frequency_hz,
+        f_bin_hz: k0 as f64 * bin_hz,
+        prominence_db: peak.prominence_db,
+        prominence_threshold_db: min_prominence_db,
+        resolution_hz,
+        ci_hz,
+        confidence_level: settings.confidence_level,
+        n_segments,
+        edof: nu,
+        half_power_bandwidth_hz,
+        resolution_ok,
+        damping_ratio,
+        mode_check: None,
+        bootstrap_block: block,
+    })
+}
+
+impl PeakSettings {
+    /// Checks the settings against a spectrum of `n_bins` bins of spacing `bin_hz` and returns the
+    /// band's bins (at least 3, so that a peak has two neighbours).
+    pub(super) fn band_bins(&self, bin_hz: f64, n_bins: usize) -> Result<Range<usize>> {
+        if !(self.confidence_level > 0.0 && self.confidence_level < 1.0) {
+            return Err(Error::invalid(
+                "confidence level",
+                self.confidence_level,
+                "must lie strictly between 0 and 1",
+            ));
+        }
+        if self.n_bootstrap == 0 {
+            return Err(Error::invalid(
+                "bootstrap resamples",
+                0,
+                "need at least 1 (999 recommended)",
+            ));
+        }
+        let bins = self.band.bins(bin_hz, n_bins);
+        if bins.len() < 3 || bins.start == 0 {
+            return Err(Error::invalid(
+                "--band",
+                format!("{},{} Hz", self.band.f_min_hz, self.band.f_max_hz),
+                format!(
+                    "must exclude DC and hold at least 3 bins of {bin_hz} Hz below the Nyquist frequency {} Hz",
+                    bin_hz * (n_bins - 1) as f64
+                ),
+            ));
+        }
+        Ok(bins)
+    }
+}

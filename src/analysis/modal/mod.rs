@@ -1,0 +1,24 @@
+//! First-mode frequency identification from response records (analysis.md §13).
+//!
+//! - [`peak`]: scipy-style prominence, lowest prominent peak, parabolic sub-bin interpolation,
+//!   half-power bandwidth.
+//! - [`anpsd`]: Method A, lowest prominent peak of the averaged normalised PSD (§13.2).
+//! - [`fdd`]: Method B, frequency domain decomposition across channels with MAC (§13.3).
+//! - [`uncertainty`]: moving-block bootstrap over Welch segments (§13.4).
+//! - [`estimate`]: band, settings and the estimate shared by Methods A and B.
+//! - [`table`]: rows of `modal.parquet` (§16), measured and model, and their comparison.
+//!
+//! The trap these avoid (§13.1): the largest peak of one channel is often a higher mode; f1 is the
+//! *lowest* clearly prominent peak.
+
+pub mod anpsd;
+pub mod estimate;
+pub mod fdd;
+pub mod peak;
+pub mod table;
+pub mod uncertainty;
+
+pub use anpsd::identify_anpsd;
+pub use estimate::{Band, ModeCheck, PeakEstimate, PeakSettings};
+pub use fdd::identify_fdd;
+pub use table::{ModalMethod, ModalRow, Source};

@@ -1,0 +1,409 @@
+//! Rows of `modal.parquet` (analysis.md §16): the measured estimate and, side by side, model
+//! values (bare guideway, frozen loaded, free vibration after a passage) with their relative
+//! differences, as in seed 002's Table 3.
+//!
+//! Model rows are built from plain (source, frequency) values by [`ModalRow::model`], so the model
+//! side only has to supply numbers; [`compare_to_measured`] fills the relative differences.
+
+use super::estimate::PeakEstimate;
+use crate::error::{Error, Result};
+use crate::output::{ColumnData, ColumnSpec};
+use crate::units::unit;
+
+/// Where a frequency comes from (`source` column).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// Identified from a measured (or simulated-as-measured) record.
+    Measured,
+    /// Eigenvalue of the bare guideway model.
+    ModelBare,
+    /// Eigenvalue of the frozen loaded configuration.
+    ModelLoaded,
+    /// Free vibration of the model after a simulated passage.
+    ModelFreeVibration,
+}
+
+impl Source {
+    /// The column value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Source::Measured => "measured",
+            Source::ModelBare => "model_bare",
+            Source::ModelLoaded => "model_loaded",
+            Source::ModelFreeVibration => "model_free_vibration",
+        }
+    }
+}
+
+/// How a frequency was obtained (`method` column).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModalMethod {
+    /// Method A, `--method peak` (§13.2).
+    AnpsdPeak,
+    /// Method B, `--method fdd` (§13.3).
+    Fdd,
+    /// Method C, `--method decay` (§13.5).
+    FreeDecay,
+    /// Model eigen-analysis.
+    Eigen,
+}
+
+impl ModalMethod {
+    /// The column value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModalMethod::AnpsdPeak => "anpsd_peak",
+            ModalMethod::Fdd => "fdd",
+            ModalMethod::FreeDecay => "free_decay",
+            ModalMethod::Eigen => "eigen",
+        }
+    }
+}
+
+/// One row of `modal.parquet`; `None` is written as null (not applicable).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalRow {
+    /// Source of the value.
+    pub source: Source,
+    /// The record or model the value comes from.
+    pub record_id: String,
+    /// Estimator.
+    pub method: ModalMethod,
+    /// Mode number (1 = first vertical mode).
+    pub mode_index: i64,
+    /// Frequency (interpolated for peak methods, undamped f_n for free decay), Hz.
+    pub frequency_hz: f64,
+    /// Peak-bin frequency, Hz.
+    pub f_bin_hz: Option<f64>,
+    /// Resolution fs/nperseg (1/T_fit for a free-decay fit), Hz.
+    pub resolution_hz: Option<f64>,
+    /// Lower confidence limit, Hz.
+    pub ci_lower_hz: Option<f64>,
+    /// Upper confidence limit, Hz.
+    pub ci_upper_hz: Option<f64>,
+    /// How the interval was obtained.
+    pub ci_method: Option<String>,
+    /// Its level.
+    pub confidence_level: Option<f64>,
+    /// Peak prominence, dB.
+    pub prominence_db: Option<f64>,
+    /// Damping ratio ζ.
+    pub damping_ratio: Option<f64>,
+    /// Lower confidence limit of ζ.
+    pub damping_ci_lower: Option<f64>,
+    /// Upper confidence limit of ζ.
+    pub damping_ci_upper: Option<f64>,
+    /// FDD mode check MAC.
+    pub mac: Option<f64>,
+    /// FDD s2/s1 at the peak.
+    pub s2_over_s1: Option<f64>,
+    /// Channels used, comma-separated.
+    pub channels: String,
+    /// Welch segments K.
+    pub n_segments: Option<i64>,
+    /// ν of interior bins.
+    pub edof: Option<f64>,
+    /// Δf ≤ B̂_r/4 (§5).
+    pub resolution_ok: Option<bool>,
+    /// Peak within ±2Δf of a load-passing line k·v/d (§13.1 trap 2).
+    pub forcing_line_suspect: Option<bool>,
+    /// Start of the analysed window, s.
+    pub t_start_s: Option<f64>,
+    /// End of the analysed window, s.
+    pub t_end_s: Option<f64>,
+    /// Reference value (FE eigenvalue or published value), Hz.
+    pub reference_f_hz: Option<f64>,
+    /// (f − f_measured)/f_measured for model rows, filled by [`compare_to_measured`].
+    pub rel_diff_to_measured: Option<f64>,
+    /// Free-text notes.
+    pub notes: String,
+}
+
+impl ModalRow {
+    /// A row with only the identity and the frequency set.
+    fn bare(source: Source, record_id: &str, method: ModalMethod, frequency_hz: f64) -> Self {
+        Self {
+            source,
+            record_id: record_id.to_string(),
+            method,
+            mode_index: 1,
+            frequency_hz,
+            f_bin_hz: None,
+            resolution_hz: None,
+            ci_lower_hz: None,
+            ci_upper_hz: None,
+            ci_method: None,
+            confidence_level: None,
+            prominence_db: None,
+            damping_ratio: None,
+            damping_ci_lower: None,
+            damping_ci_upper: None,
+            mac: None,
+            s2_over_s1: None,
+            channels: String::new(),
+            n_segments: None,
+            edof: None,
+            resolution_ok: None,
+            forcing_line_suspect: None,
+            t_start_s: None,
+            t_end_s: None,
+            reference_f_hz: None,
+            rel_diff_to_measured: None,
+            notes: String::new(),
+        }
+    }
+
+    /// The measured row of a peak-based estimate (Method A or B) over `channels` of `record_id`
+    /// in the window [t_start_s, t_end_s].
+    pub fn from_peak(
+        est: &PeakEstimate,
+        method: ModalMethod,
+        record_id: &str,
+        channels: &[String],
+        window_s: (f64, f64),
+    ) -> Self {
+        let mut notes = Vec::new();
+        if est.half_power_bandwidth_hz.is_none() {
+            notes.push("half-power points not reached on both sides: resolution unchecked");
+        }
+        if est.damping_ratio.is_none() {
+            notes.push("no half-power damping (needs resolution_ok and edof >= 50)");
+        }
+        if est.mode_check.is_some_and(|m| m.mac < 0.9) {
+            notes.push("MAC < 0.9: no single dominant mode at the peak");
+        }
+        Self {
+            f_bin_hz: Some(est.f_bin_hz),
+            resolution_hz: Some(est.resolution_hz),
+            ci_lower_hz: Some(est.ci_hz.0),
+            ci_upper_hz: Some(est.ci_hz.1),
+            ci_method: Some("moving_block_bootstrap".into()),
+            confidence_level: Some(est.confidence_level),
+            prominence_db: Some(est.prominence_db),
+            damping_ratio: est.damping_ratio,
+            mac: est.mode_check.map(|m| m.mac),
+            s2_over_s1: est.mode_check.map(|m| m.s2_over_s1),
+            channels: channels.join(","),
+            n_segments: Some(est.n_segments as i64),
+            edof: Some(est.edof),
+            resolution_ok: Some(est.resolution_ok),
+            forcing_line_suspect: Some(false),
+            t_start_s: Some(window_s.0),
+            t_end_s: Some(window_s.1),
+            notes: notes.join("; "),
+            ..Self::bare(Source::Measured, record_id, method, est.frequency_hz)
+        }
+    }
+
+    /// A model row from a plain value: `eigen` for the bare and loaded models, `free_decay` for the
+    /// free vibration after a passage.
+    pub fn model(source: Source, frequency_hz: f64, record_id: &str) -> Result<Self> {
+        let method = match source {
+            Source::ModelBare | Source::ModelLoaded => ModalMethod::Eigen,
+            Source::ModelFreeVibration => ModalMethod::FreeDecay,
+            Source::Measured => {
+                return Err(Error::invalid(
+                    "source",
+                    source.as_str(),
+                    "model rows are model_bare, model_loaded or model_free_vibration",
+                ));
+            }
+        };
+        if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
+            return Err(Error::invalid(
+                format!("{} frequency", source.as_str()),
+                frequency_hz,
+                "must be a positive number of Hz",
+            ));
+        }
+        Ok(Self::bare(source, record_id, method, frequency_hz))
+    }
+}
+
+/// Fills `rel_diff_to_measured` = (f − f_m)/f_m of every model row, f_m the measured row of the
+/// same `mode_index`; errors if a model row has no measured counterpart.
+pub fn compare_to_measured(rows: &mut [ModalRow]) -> Result<()> {
+    let measured: Vec<(i64, f64)> = rows
+        .iter()
+        .filter(|r| r.source == Source::Measured)
+        .map(|r| (r.mode_index, r.frequency_hz))
+        .collect();
+    for r in rows.iter_mut().filter(|r| r.source != Source::Measured) {
+        let f_m = measured
+            .iter()
+            .find(|(m, _)| *m == r.mode_index)
+            .map(|(_, f)| *f)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "comparison",
+                    format!("{} mode {}", r.source.as_str(), r.mode_index),
+                    "has no measured row of the same mode to compare with",
+                )
+            })?;
+        r.rel_diff_to_measured = Some((r.frequency_hz - f_m) / f_m);
+    }
+    Ok(())
+}
+
+/// A printable table: source, method, frequency, interval, relative difference, channels.
+pub fn render(rows: &[ModalRow]) -> String {
+    let opt =
+        |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
+    let mut out = format!(
+        "{:<22} {:<11} {:>4} {:>12} {:>25} {:>12} {:>9}  {}\n",
+        "source", "method", "mode", "f [Hz]", "CI [Hz]", "resol. [Hz]", "rel.diff", "channels"
+    );
+    for r in rows {
+        let ci = match (r.ci_lower_hz, r.ci_upper_hz) {
+            (Some(lo), Some(hi)) => format!("[{lo:.5}, {hi:.5}]"),
+            _ => "-".into(),
+        };
+        let rel = r
+            .rel_diff_to_measured
+            .map_or("-".to_string(), |d| format!("{:+.2} %", 100.0 * d));
+        out.push_str(&format!(
+            "{:<22} {:<11} {:>4} {:>12.5} {:>25} {:>12} {:>9}  {}\n",
+            r.source.as_str(),
+            r.method.as_str(),
+            r.mode_index,
+            r.frequency_hz,
+            ci,
+            opt(r.resolution_hz, 5),
+            rel,
+            r.channels
+        ));
+    }
+    out
+}
+
+/// The schema of `modal.parquet` (analysis.md §16, plus `rel_diff_to_measured`).
+pub fn columns() -> Vec<ColumnSpec> {
+    let f = |n: &str, u: &str| ColumnSpec::f64(n, u).nullable();
+    vec![
+        ColumnSpec::utf8("source"),
+        ColumnSpec::utf8("record_id"),
+        ColumnSpec::utf8("method"),
+        ColumnSpec::i64("mode_index"),
+        ColumnSpec::f64("frequency_hz", unit::HZ),
+        f("f_bin_hz", unit::HZ),
+        f("resolution_hz", unit::HZ),
+        f("ci_lower_hz", unit::HZ),
+        f("ci_upper_hz", unit::HZ),
+        ColumnSpec::utf8("ci_method").nullable(),
+        f("confidence_level", unit::ONE),
+        f("prominence_db", "dB"),
+        f("damping_ratio", unit::ONE),
+        f("damping_ci_lower", unit::ONE),
+        f("damping_ci_upper", unit::ONE),
+        f("mac", unit::ONE),
+        f("s2_over_s1", unit::ONE),
+        ColumnSpec::utf8("channels"),
+        ColumnSpec::i64("n_segments").nullable(),
+        f("edof", unit::ONE),
+        ColumnSpec::bool("resolution_ok").nullable(),
+        ColumnSpec::bool("forcing_line_suspect").nullable(),
+        f("t_start_s", unit::S),
+        f("t_end_s", unit::S),
+        f("reference_f_hz", unit::HZ),
+        f("rel_diff_to_measured", unit::ONE),
+        ColumnSpec::utf8("notes"),
+    ]
+}
+
+/// The rows as columns in the order of [`columns`].
+pub fn column_data(rows: &[ModalRow]) -> Vec<ColumnData> {
+    let f = |g: fn(&ModalRow) -> Option<f64>| ColumnData::F64Opt(rows.iter().map(g).collect());
+    let s = |g: fn(&ModalRow) -> String| ColumnData::Utf8(rows.iter().map(g).collect());
+    vec![
+        s(|r| r.source.as_str().into()),
+        s(|r| r.record_id.clone()),
+        s(|r| r.method.as_str().into()),
+        ColumnData::I64(rows.iter().map(|r| r.mode_index).collect()),
+        ColumnData::F64(rows.iter().map(|r| r.frequency_hz).collect()),
+        f(|r| r.f_bin_hz),
+        f(|r| r.resolution_hz),
+        f(|r| r.ci_lower_hz),
+        f(|r| r.ci_upper_hz),
+        ColumnData::Utf8Opt(rows.iter().map(|r| r.ci_method.clone()).collect()),
+        f(|r| r.confidence_level),
+        f(|r| r.prominence_db),
+        f(|r| r.damping_ratio),
+        f(|r| r.damping_ci_lower),
+        f(|r| r.damping_ci_upper),
+        f(|r| r.mac),
+        f(|r| r.s2_over_s1),
+        s(|r| r.channels.clone()),
+        ColumnData::I64Opt(rows.iter().map(|r| r.n_segments).collect()),
+        f(|r| r.edof),
+        ColumnData::BoolOpt(rows.iter().map(|r| r.resolution_ok).collect()),
+        ColumnData::BoolOpt(rows.iter().map(|r| r.forcing_line_suspect).collect()),
+        f(|r| r.t_start_s),
+        f(|r| r.t_end_s),
+        f(|r| r.reference_f_hz),
+        f(|r| r.rel_diff_to_measured),
+        s(|r| r.notes.clone()),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn measured(f: f64) -> ModalRow {
+        ModalRow::bare(Source::Measured, "rec", ModalMethod::AnpsdPeak, f)
+    }
+
+    #[test]
+    fn relative_differences_against_the_measured_row() {
+        // seed-002-like numbers: measured 6.20 Hz; bare 7.136, loaded 6.05, free vibration 7.10
+        let mut rows = vec![
+            measured(6.20),
+            ModalRow::model(Source::ModelBare, 7.136, "span").unwrap(),
+            ModalRow::model(Source::ModelLoaded, 6.05, "span").unwrap(),
+            ModalRow::model(Source::ModelFreeVibration, 7.10, "span").unwrap(),
+        ];
+        compare_to_measured(&mut rows).unwrap();
+        assert_eq!(rows[0].rel_diff_to_measured, None);
+        assert_relative_eq!(
+            rows[1].rel_diff_to_measured.unwrap(),
+            0.936 / 6.20,
+            epsilon = 1e-15
+        );
+        assert_relative_eq!(
+            rows[2].rel_diff_to_measured.unwrap(),
+            -0.15 / 6.20,
+            epsilon = 1e-15
+        );
+        assert_relative_eq!(
+            rows[3].rel_diff_to_measured.unwrap(),
+            0.90 / 6.20,
+            epsilon = 1e-15
+        );
+        assert_eq!(rows[1].method, ModalMethod::Eigen);
+        assert_eq!(rows[3].method, ModalMethod::FreeDecay);
+        let text = render(&rows);
+        assert!(
+            text.contains("model_loaded") && text.contains("-2.42 %"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn model_rows_need_a_measured_counterpart_and_valid_values() {
+        let mut rows = vec![ModalRow::model(Source::ModelBare, 7.1, "span").unwrap()];
+        assert!(compare_to_measured(&mut rows).is_err());
+        assert!(ModalRow::model(Source::Measured, 7.1, "x").is_err());
+        assert!(ModalRow::model(Source::ModelBare, f64::NAN, "x").is_err());
+        assert!(ModalRow::model(Source::ModelBare, -1.0, "x").is_err());
+    }
+
+    #[test]
+    fn columns_and_data_agree() {
+        let rows = vec![
+            measured(1.0),
+            ModalRow::model(Source::ModelBare, 2.0, "m").unwrap(),
+        ];
+        assert_eq!(columns().len(), column_data(&rows).len());
+    }
+}

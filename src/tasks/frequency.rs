@@ -1,0 +1,299 @@
+//! `maglev frequency`: first vertical mode frequency of a measured record (analysis.md §13), with
+//! its resolution and confidence interval and the channels used, written as `modal.parquet`.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::analysis::modal::table::{self, ModalRow};
+use crate::analysis::modal::{Band, ModalMethod, PeakSettings, identify_anpsd, identify_fdd};
+use crate::analysis::record::uniform_rate;
+use crate::analysis::{Average, Detrend, WelchConfig, Window};
+use crate::error::{Error, Result};
+use crate::output::parquet::{check_output_path, write_table};
+use crate::output::{Metadata, RunInfo, read_record};
+use crate::tasks::psd::Sampling;
+
+/// Identification method (`--method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrequencyMethod {
+    /// Lowest prominent peak of the averaged normalised PSD (§13.2).
+    Peak,
+    /// Frequency domain decomposition (§13.3).
+    Fdd,
+}
+
+/// A resolved `maglev frequency` request.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrequencyRequest {
+    /// Input record (.parquet, .csv or .npy).
+    pub input: PathBuf,
+    /// Channels to use.
+    pub columns: Vec<String>,
+    /// Sampling (rate or uniform time column; a station column is refused).
+    pub sampling: Sampling,
+    /// Search band [LO, HI], Hz (default 5 fs/nperseg … 0.8 fs/2).
+    pub band_hz: Option<(f64, f64)>,
+    /// Method.
+    pub method: FrequencyMethod,
+    /// Welch segment length (default: largest power of 2 ≤ 2N/9, so K ≥ 8).
+    pub nperseg: Option<usize>,
+    /// Prominence floor p_user, dB.
+    pub prominence_db: f64,
+    /// Confidence level of the interval.
+    pub confidence_level: f64,
+    /// Bootstrap resamples.
+    pub n_bootstrap: usize,
+    /// Seed of the bootstrap stream.
+    pub seed: u64,
+    /// Published or FE reference value stored in `reference_f_hz`, Hz.
+    pub reference_hz: Option<f64>,
+    /// Scenario for the model comparison.
+    pub compare: Option<String>,
+    /// Output file (not hashed).
+    #[serde(skip)]
+    pub out: Option<PathBuf>,
+    /// Overwrite an existing output.
+    #[serde(skip)]
+    pub force: bool,
+}
+
+/// The result: the rows written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrequencyReport {
+    /// Rows of `modal.parquet`.
+    pub rows: Vec<ModalRow>,
+}
+
+impl FrequencyReport {
+    /// The table as text.
+    pub fn render(&self) -> String {
+        table::render(&self.rows)
+    }
+}
+
+/// A record read for identification: the channels, the sampling rate and the time window.
+struct Channels {
+    data: Vec<Vec<f64>>,
+    fs: f64,
+    t_start_s: f64,
+    t_end_s: f64,
+}
+
+fn read_channels(input: &Path, columns: &[String], sampling: &Sampling) -> Result<Channels> {
+    if columns.is_empty() {
+        return Err(Error::invalid(
+            "--columns",
+            "''",
+            "give at least one column, e.g. --columns vib_l,vib_r",
+        ));
+    }
+    let mut names: Vec<&str> = columns.iter().map(String::as_str).collect();
+    let time = match sampling {
+        Sampling::TimeColumn(c) => Some(c.as_str()),
+        Sampling::RateHz(_) => None,
+        Sampling::StationColumn(c) => {
+            return Err(Error::invalid(
+                "--x-column",
+                c,
+                "a modal identification needs a time record: give --fs or --time-column",
+            ));
+        }
+    };
+    names.extend(time);
+    let mut record = read_record(input, &names)?;
+    for (c, x) in columns.iter().zip(&record.columns) {
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(Error::bad_file(
+                input,
+                format!("column '{c}'"),
+                format!(
+                    "value {} at row {i} is not finite; every sample must be a number",
+                    x[i]
+                ),
+            ));
+        }
+    }
+    let (fs, t_start_s) = match (sampling, time) {
+        (Sampling::RateHz(fs), _) => {
+            if !(fs.is_finite() && *fs > 0.0) {
+                return Err(Error::invalid(
+                    "--fs",
+                    fs,
+                    "the sampling rate must be positive (Hz)",
+                ));
+            }
+            (*fs, 0.0)
+        }
+        (_, Some(t)) => {
+            let tc = record.columns.pop().expect("time column read last");
+            let fs = uniform_rate(&tc, t).map_err(|e| match e {
+                Error::InvalidInput {
+                    what,
+                    value,
+                    allowed,
+                } => Error::bad_file(input, what, format!("{value}: {allowed}")),
+                other => other,
+            })?;
+            (fs, tc[0])
+        }
+        _ => unreachable!("station columns refused above"),
+    };
+    let n = record.columns[0].len();
+    Ok(Channels {
+        data: record.columns,
+        fs,
+        t_start_s,
+        t_end_s: t_start_s + (n.max(1) - 1) as f64 / fs,
+    })
+}
+
+impl FrequencyRequest {
+    /// Reads the record, identifies the first mode and writes `modal.parquet` if `out` is given.
+    pub fn run(&self) -> Result<FrequencyReport> {
+        if let Some(scenario) = &self.compare {
+            return Err(Error::invalid(
+                "--compare",
+                scenario,
+                "the model comparison needs the VFIFE guideway model, which this build does not \
+                 have yet; run without --compare",
+            ));
+        }
+        if let Some(out) = &self.out {
+            check_output_path(out, self.force)?;
+        }
+        if !(self.confidence_level > 0.0 && self.confidence_level < 1.0) {
+            return Err(Error::invalid(
+                "--confidence",
+                self.confidence_level,
+                "must lie strictly between 0 and 1",
+            ));
+        }
+        if self.n_bootstrap == 0 {
+            return Err(Error::invalid(
+                "--bootstrap",
+                0,
+                "need at least 1 resample (999 recommended)",
+            ));
+        }
+        if let Some(r) = self.reference_hz.filter(|r| !(r.is_finite() && *r > 0.0)) {
+            return Err(Error::invalid(
+                "--reference-hz",
+                r,
+                "must be a positive frequency in Hz",
+            ));
+        }
+        let rec = read_channels(&self.input, &self.columns, &self.sampling)?;
+        let n = rec.data[0].len();
+        let cfg = match self.nperseg {
+            None => WelchConfig::default_for(n)?,
+            Some(m) => WelchConfig::new(
+                n,
+                m,
+                0.5,
+                None,
+                Window::HannPeriodic,
+                Detrend::Constant,
+                Average::Mean,
+            )
+            .map_err(|e| match e {
+                Error::InvalidInput { value, allowed, .. } => Error::invalid(
+                    "--nperseg",
+                    value,
+                    format!("{allowed} (record {})", self.input.display()),
+                ),
+                other => other,
+            })?,
+        };
+        let band = self.band(rec.fs, cfg.nperseg)?;
+        let settings = PeakSettings {
+            band,
+            prominence_user_db: self.prominence_db,
+            confidence_level: self.confidence_level,
+            n_bootstrap: self.n_bootstrap,
+            seed: self.seed,
+        };
+        let channels: Vec<&[f64]> = rec.data.iter().map(Vec::as_slice).collect();
+        let (est, method) = match self.method {
+            FrequencyMethod::Peak => (
+                identify_anpsd(&channels, rec.fs, cfg, &settings)?,
+                ModalMethod::AnpsdPeak,
+            ),
+            FrequencyMethod::Fdd => (
+                identify_fdd(&channels, rec.fs, cfg, &settings)?,
+                ModalMethod::Fdd,
+            ),
+        };
+        let mut row = ModalRow::from_peak(
+            &est,
+            method,
+            &self.input.display().to_string(),
+            &self.columns,
+            (rec.t_start_s, rec.t_end_s),
+        );
+        row.reference_f_hz = self.reference_hz;
+        let rows = vec![row];
+        if let Some(out) = &self.out {
+            let run = RunInfo::new(
+                &format!("frequency:{}", self.input.display()),
+                self,
+                Some(self.seed),
+                1,
+            );
+            let mut md = Metadata::for_run("modal", &run);
+            md.set_f64("fs_hz", Some(rec.fs))
+                .set_usize("n_samples", Some(n))
+                .set_f64("analysis_t_start_s", Some(rec.t_start_s))
+                .set_f64("analysis_t_end_s", Some(rec.t_end_s))
+                .set("window", cfg.window.as_str())
+                .set_usize("nperseg", Some(cfg.nperseg))
+                .set_usize("noverlap", Some(cfg.noverlap))
+                .set_usize("nfft", Some(cfg.nfft))
+                .set("detrend", cfg.detrend.as_str())
+                .set("average", cfg.average.as_str())
+                .set_usize("n_segments", Some(est.n_segments))
+                .set_f64("frequency_resolution", Some(est.resolution_hz))
+                .set_f64("edof", Some(est.edof))
+                .set("edof_method", "welch1967_overlap_corrected")
+                .set_f64("band_f_min_hz", Some(band.f_min_hz))
+                .set_f64("band_f_max_hz", Some(band.f_max_hz))
+                .set_f64("prominence_user_db", Some(self.prominence_db))
+                .set_f64("prominence_threshold_db", Some(est.prominence_threshold_db))
+                .set_f64("confidence_level", Some(self.confidence_level))
+                .set("ci_method", "moving_block_bootstrap")
+                .set_usize("n_bootstrap", Some(self.n_bootstrap))
+                .set_usize("bootstrap_block", Some(est.bootstrap_block));
+            write_table(
+                out,
+                &table::columns(),
+                table::column_data(&rows),
+                &md,
+                self.force,
+            )?;
+        }
+        Ok(FrequencyReport { rows })
+    }
+
+    /// The band, checked against the record: 0 < LO < HI ≤ fs/2.
+    fn band(&self, fs: f64, nperseg: usize) -> Result<Band> {
+        let Some((lo, hi)) = self.band_hz else {
+            return Ok(Band::default_for(fs, nperseg));
+        };
+        let nyquist = fs / 2.0;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi && hi <= nyquist) {
+            return Err(Error::invalid(
+                "--band",
+                format!("{lo},{hi}"),
+                format!(
+                    "must satisfy 0 < LO < HI ≤ fs/2 = {nyquist} Hz (the Nyquist frequency of {})",
+                    self.input.display()
+                ),
+            ));
+        }
+        Ok(Band {
+            f_min_hz: lo,
+            f_max_hz: hi,
+        })
+    }
+}
