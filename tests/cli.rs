@@ -293,3 +293,185 @@ fn psd_of_a_profile_recovers_its_variance() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("cycle/m"));
 }
+
+const STEEL_FRAME: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/data/steel-frame-weimar/measurement_1.parquet"
+);
+
+/// Done-means of issue 5: the steel-frame record gives the published f1 = 1.229 Hz within the
+/// reported uncertainty, not the larger 1.44 or 2.09 Hz peaks; the table has the required columns.
+#[test]
+fn frequency_of_the_steel_frame_is_the_published_first_mode() {
+    if !Path::new(STEEL_FRAME).exists() {
+        eprintln!("skipped: {STEEL_FRAME} is absent");
+        return;
+    }
+    let (_d, dir) = tmp();
+    for method in ["peak", "fdd"] {
+        let out = format!("{method}.parquet");
+        let o = maglev(
+            &[
+                "frequency",
+                STEEL_FRAME,
+                "--columns",
+                "vib_l,vib_r,vib_t,ref_x,ref_y",
+                "--time-column",
+                "t_s",
+                "--method",
+                method,
+                "--reference-hz",
+                "1.229",
+                "--out",
+                &out,
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        eprintln!("{text}");
+        let file = std::fs::File::open(dir.join(&out)).unwrap();
+        let reader =
+            parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
+        maglev_stochastic::output::validate_metadata(reader.schema()).unwrap();
+        assert_eq!(reader.schema().metadata()["file_kind"], "modal");
+        let batch = reader.build().unwrap().next().unwrap().unwrap();
+        let f64col = |name: &str| {
+            use arrow_array::cast::AsArray;
+            batch
+                .column_by_name(name)
+                .unwrap_or_else(|| panic!("column {name}"))
+                .as_primitive::<arrow_array::types::Float64Type>()
+                .value(0)
+        };
+        let text_col = |name: &str| {
+            use arrow_array::cast::AsArray;
+            batch
+                .column_by_name(name)
+                .unwrap_or_else(|| panic!("column {name}"))
+                .as_string::<i32>()
+                .value(0)
+                .to_string()
+        };
+        let (f, lo, hi, res) = (
+            f64col("frequency_hz"),
+            f64col("ci_lower_hz"),
+            f64col("ci_upper_hz"),
+            f64col("resolution_hz"),
+        );
+        assert!(lo <= 1.229 && 1.229 <= hi, "{lo} … {hi}");
+        assert!((f - 1.229).abs() <= (0.5 * (hi - lo)).max(res / 2.0), "{f}");
+        assert!(hi < 1.436, "not the 1.44 Hz mode");
+        assert_eq!(text_col("source"), "measured");
+        assert_eq!(
+            text_col("method"),
+            if method == "peak" {
+                "anpsd_peak"
+            } else {
+                "fdd"
+            }
+        );
+        assert_eq!(text_col("channels"), "vib_l,vib_r,vib_t,ref_x,ref_y");
+        assert_eq!(f64col("reference_f_hz"), 1.229);
+        assert!(f64col("prominence_db") > 10.0);
+        assert!(
+            text.contains("measured") && text.contains("1.231"),
+            "{text}"
+        );
+    }
+}
+
+fn frequency_err(args: &[&str], dir: &Path) -> String {
+    let o = maglev(&[&["frequency"], args].concat(), dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!dir.join("m.parquet").exists());
+    stderr(&o)
+}
+
+#[test]
+fn frequency_bad_input_exits_2_with_a_clear_message() {
+    let (_d, dir) = tmp();
+    let t: Vec<String> = (0..400).map(|k| format!("{}", k as f64 * 0.01)).collect();
+    let csv: String = std::iter::once("t_s,a,b".to_string())
+        .chain(t.iter().enumerate().map(|(k, t)| {
+            let b = if k == 7 {
+                "n/a".to_string()
+            } else {
+                format!("{}", (k as f64).sin())
+            };
+            format!("{t},{},{b}", (0.3 * k as f64).cos())
+        }))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("r.csv"), &csv).unwrap();
+    let common = ["--time-column", "t_s", "--out", "m.parquet"];
+    // a missing column: names it and lists the available ones
+    let e = frequency_err(
+        &[&["r.csv", "--columns", "a,c"], &common[..]].concat(),
+        &dir,
+    );
+    assert!(
+        e.contains("r.csv") && e.contains("'c'") && e.contains("t_s, a, b"),
+        "{e}"
+    );
+    // a non-numeric value: names the column, the line and the value
+    let e = frequency_err(
+        &[&["r.csv", "--columns", "a,b"], &common[..]].concat(),
+        &dir,
+    );
+    assert!(
+        e.contains("r.csv") && e.contains("column 'b'") && e.contains("'n/a' is not a number"),
+        "{e}"
+    );
+    // a non-uniform time column: names the file, the column and the first bad index
+    let bumped = csv.replacen("\n0.05,", "\n0.056,", 1);
+    std::fs::write(dir.join("u.csv"), bumped).unwrap();
+    let e = frequency_err(&[&["u.csv", "--columns", "a"], &common[..]].concat(), &dir);
+    assert!(
+        e.contains("u.csv") && e.contains("t_s") && e.contains("index 4"),
+        "{e}"
+    );
+    // a band beyond Nyquist (fs = 100 Hz): names the flag, the value and the limit
+    let e = frequency_err(
+        &[&["r.csv", "--columns", "a", "--band", "1,60"], &common[..]].concat(),
+        &dir,
+    );
+    assert!(
+        e.contains("--band") && e.contains("1,60") && e.contains("fs/2 = 50 Hz"),
+        "{e}"
+    );
+    // a non-numeric Parquet column
+    use maglev_stochastic::output::{ColumnData, ColumnSpec, Metadata, RunInfo};
+    let md = Metadata::for_run("summary", &RunInfo::new("t", &1, None, 1));
+    maglev_stochastic::output::parquet::write_table(
+        &dir.join("s.parquet"),
+        &[ColumnSpec::f64("a", "m"), ColumnSpec::utf8("label")],
+        vec![
+            ColumnData::F64(vec![1.0; 50]),
+            ColumnData::Utf8(vec!["x".into(); 50]),
+        ],
+        &md,
+        false,
+    )
+    .unwrap();
+    let e = frequency_err(&["s.parquet", "--columns", "a,label", "--fs", "8"], &dir);
+    assert!(
+        e.contains("s.parquet")
+            && e.contains("column 'label'")
+            && e.contains("expected a numeric column"),
+        "{e}"
+    );
+    // --compare needs the model
+    let e = frequency_err(
+        &[
+            &["r.csv", "--columns", "a", "--compare", "span24"],
+            &common[..],
+        ]
+        .concat(),
+        &dir,
+    );
+    assert!(
+        e.contains("--compare") && e.contains("span24") && e.contains("model"),
+        "{e}"
+    );
+}

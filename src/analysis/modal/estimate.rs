@@ -125,15 +125,15 @@ pub(super) fn window_bins(k0: usize, n_bins: usize) -> Range<usize> {
     k0.saturating_sub(TRACK_BINS + 1)..(k0 + TRACK_BINS + 2).min(n_bins)
 }
 
-/// The local minima of `s` nearest to the local maximum `k0` on either side (the bins where the
-/// descent from the peak ends; the ends of `s` if it never turns).
-fn lobe(s: &[f64], k0: usize) -> (usize, usize) {
+/// Bins within ±`reach` of the peak `k0` that belong to it in the sense of prominence: the walk
+/// from k0 stops before the first bin higher than s[k0] (a stronger neighbouring mode).
+fn own_range(s: &[f64], k0: usize, reach: usize) -> (usize, usize) {
     let mut left = k0;
-    while left > 0 && s[left - 1] < s[left] {
+    while left > k0.saturating_sub(reach) && left > 0 && s[left - 1] <= s[k0] {
         left -= 1;
     }
     let mut right = k0;
-    while right + 1 < s.len() && s[right + 1] < s[right] {
+    while right < k0 + reach && right + 1 < s.len() && s[right + 1] <= s[k0] {
         right += 1;
     }
     (left, right)
@@ -141,8 +141,8 @@ fn lobe(s: &[f64], k0: usize) -> (usize, usize) {
 
 /// Assembles the estimate: interpolated frequency, resolution check, and the moving-block
 /// bootstrap interval, where `resampled(counts, out)` writes the resampled spectrum on
-/// `window` and the resample's peak is searched within ±3 bins of `k0` (analysis.md §13.4) and
-/// within the full-record peak's lobe.
+/// `window` and the resample's peak is searched within ±3 bins of `k0` (analysis.md §13.4), short
+/// of any bin higher than the full-record peak.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn assemble(
     spectrum: &[f64],
@@ -169,15 +169,11 @@ pub(super) fn assemble(
         .map(|b| b / (2.0 * frequency_hz));
     let block = block_length(cfg.nperseg, cfg.noverlap);
     let mut rng = crate::rng::analysis_rng(settings.seed, 0)?;
-    // The ±3-bin search is also kept inside the full-record peak's own lobe (between the local
-    // minima either side of k0): at coarse resolution a neighbouring mode can lie within 3 bins.
-    let (valley_left, valley_right) = lobe(spectrum, k0);
-    let lo = k0
-        .saturating_sub(TRACK_BINS)
-        .max(valley_left + 1)
-        .max(window.start + 1)
-        - window.start;
-    let hi = (k0 + TRACK_BINS).min(valley_right - 1).min(window.end - 2) - window.start;
+    // The ±3-bin search stops before any bin higher than the full-record peak: at coarse
+    // resolution a stronger neighbouring mode can lie within 3 bins.
+    let (left, right) = own_range(spectrum, k0, TRACK_BINS);
+    let lo = left.max(window.start + 1) - window.start;
+    let hi = right.min(window.end - 2) - window.start;
     let mut local = vec![0.0; window.len()];
     let ci_hz = bootstrap_interval(
         n_segments,

@@ -123,9 +123,10 @@ pub fn interpolated_max(s: &[f64], lo: usize, hi: usize) -> f64 {
 }
 
 /// Half-power bandwidth B̂_r around peak bin `p` with interpolated peak value `peak_value`: the
-/// distance between the points, linearly interpolated between bins, where S falls to
-/// `peak_value`/2 on each side (analysis.md §5). `None` when S turns upward (a neighbouring mode or
-/// the band edge) before falling to half on either side.
+/// distance between the points, linearly interpolated between bins, where S first falls to
+/// `peak_value`/2 on each side (analysis.md §5). Random wiggles on the flanks are passed over;
+/// `None` when S rises above the peak value (a stronger neighbouring mode) or the end of `s` is
+/// reached before falling to half on either side.
 pub fn half_power_bandwidth(s: &[f64], p: usize, peak_value: f64, bin_hz: f64) -> Option<f64> {
     let half = 0.5 * peak_value;
     let crossing = |step: isize| -> Option<f64> {
@@ -137,7 +138,7 @@ pub fn half_power_bandwidth(s: &[f64], p: usize, peak_value: f64, bin_hz: f64) -
                 let frac = (s[i] - half) / (s[i] - s[next]);
                 return Some(i as f64 + step as f64 * frac);
             }
-            if s[next] > s[i] {
+            if s[next] > peak_value {
                 return None;
             }
             i = next;
@@ -202,7 +203,14 @@ mod tests {
             1.0,
             epsilon = 1e-14
         );
-        // an upturn before half power
+        // a wiggle on the flank is passed over
+        let s = [0.0, 1.0, 3.0, 2.5, 2.8, 4.0, 2.0, 0.0];
+        assert_relative_eq!(
+            half_power_bandwidth(&s, 5, 4.0, 1.0).unwrap(),
+            6.0 - 1.5,
+            epsilon = 1e-14
+        );
+        // a stronger neighbour before half power
         let s = [5.0, 3.0, 4.0, 3.0, 1.0];
         assert!(half_power_bandwidth(&s, 2, 4.0, 1.0).is_none());
     }

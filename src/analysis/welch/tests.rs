@@ -318,3 +318,77 @@ fn plan_reuse_is_stateless() {
     let b = plan.estimate(&y, 3.0).unwrap();
     assert_eq!(a, b);
 }
+
+/// CSD (analysis.md §3): G_cd = (1/K) Σ_j conj(X_j) Y_j / (fs Σw²), doubled inside, against an
+/// O(N²) DFT; its diagonal is the Welch PSD; Hermitian.
+#[test]
+fn csd_matrix_matches_naive_dft_and_psd() {
+    let fs = 10.0;
+    let x = noise(300, 11);
+    let y: Vec<f64> = x
+        .iter()
+        .zip(noise(300, 12))
+        .enumerate()
+        .map(|(n, (a, b))| 0.7 * a + b + (0.3 * n as f64).sin())
+        .collect();
+    for (nfft, detrend) in [(64, Detrend::Constant), (81, Detrend::Linear)] {
+        let cfg = WelchConfig::new(
+            300,
+            64,
+            0.5,
+            Some(nfft),
+            Window::HannPeriodic,
+            detrend,
+            Average::Mean,
+        )
+        .unwrap();
+        let mut plan = WelchPlan::new(cfg);
+        let g = plan.csd_matrix(&[&x, &y], fs).unwrap();
+        let w = cfg.window.coefficients(64);
+        let sw2: f64 = w.iter().map(|v| v * v).sum();
+        let dft = |s: &[f64], k: usize| -> Complex64 {
+            let m = 64.0;
+            let mean = s.iter().sum::<f64>() / m;
+            let nbar = (m - 1.0) / 2.0;
+            let slope = s
+                .iter()
+                .enumerate()
+                .map(|(n, v)| (n as f64 - nbar) * (v - mean))
+                .sum::<f64>()
+                / (0..64).map(|n| (n as f64 - nbar).powi(2)).sum::<f64>();
+            (0..64)
+                .map(|n| {
+                    let d = match detrend {
+                        Detrend::Linear => s[n] - mean - slope * (n as f64 - nbar),
+                        _ => s[n] - mean,
+                    };
+                    Complex64::from_polar(w[n] * d, -2.0 * PI * (k * n) as f64 / nfft as f64)
+                })
+                .sum()
+        };
+        let k_seg = cfg.n_segments(300);
+        let pxy = g.csd(0, 1);
+        let scale = pxy.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for (k, pk) in pxy.iter().enumerate() {
+            let mut acc = Complex64::default();
+            for j in 0..k_seg {
+                let s = j * cfg.step();
+                acc += dft(&x[s..s + 64], k).conj() * dft(&y[s..s + 64], k);
+            }
+            let dbl = if cfg.is_edge_bin(k) { 1.0 } else { 2.0 };
+            let naive = acc * dbl / (fs * sw2 * k_seg as f64);
+            assert!((pk - naive).norm() <= 1e-12 * scale, "bin {k}");
+            assert!((g.at(k)[2] - pk.conj()).norm() <= 1e-15 * scale);
+        }
+        let psd = plan.estimate(&y, fs).unwrap().psd;
+        for (k, p) in psd.iter().enumerate() {
+            assert_relative_eq!(g.at(k)[3].re, *p, max_relative = 1e-12);
+            assert!(g.at(k)[3].im.abs() <= 1e-15 * p);
+        }
+    }
+    let median = WelchConfig {
+        average: Average::Median,
+        ..WelchConfig::default_for(300).unwrap()
+    };
+    assert!(WelchPlan::new(median).csd_matrix(&[&x, &y], fs).is_err());
+}
