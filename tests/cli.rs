@@ -475,3 +475,79 @@ fn frequency_bad_input_exits_2_with_a_clear_message() {
         "{e}"
     );
 }
+
+/// `--method decay` on a CSV whose free decay starts at t = 5 s (before it, a forced, non-decaying
+/// signal): f_n = 2.5 Hz, ζ = 0.015 lie in the reported intervals. A weak 22.3 Hz tone (amplitude
+/// 1e-3, below the fit's mode threshold) stands in for noise, so the residual is not zero.
+#[test]
+fn frequency_decay_fits_the_free_vibration_after_t_start() {
+    let (_d, dir) = tmp();
+    let (fs, f, z) = (200.0, 2.5, 0.015);
+    let w = 2.0 * std::f64::consts::PI * f;
+    let mut csv = String::from("t_s,w_mid_m,other\n");
+    for k in 0..(20.0 * fs) as usize {
+        let t = k as f64 / fs;
+        let y = if t < 5.0 {
+            (2.0 * std::f64::consts::PI * 3.7 * t).sin()
+        } else {
+            let tau = t - 5.0;
+            (-z * w * tau).exp() * (w * (1.0 - z * z).sqrt() * tau + 0.3).cos()
+                + 1e-3 * (37.0 * k as f64).sin()
+        };
+        csv.push_str(&format!("{t},{y},0\n"));
+    }
+    std::fs::write(dir.join("d.csv"), csv).unwrap();
+    let base = [
+        "frequency",
+        "d.csv",
+        "--time-column",
+        "t_s",
+        "--method",
+        "decay",
+        "--t-start",
+        "5",
+    ];
+    let o = maglev(
+        &[&base[..], &["--columns", "w_mid_m", "--out", "m.parquet"]].concat(),
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.contains("free_decay") && text.contains("2.500"),
+        "{text}"
+    );
+    let file = std::fs::File::open(dir.join("m.parquet")).unwrap();
+    let batch = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .unwrap()
+        .build()
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap();
+    let col = |name: &str| {
+        use arrow_array::cast::AsArray;
+        batch
+            .column_by_name(name)
+            .unwrap()
+            .as_primitive::<arrow_array::types::Float64Type>()
+            .value(0)
+    };
+    assert!(col("ci_lower_hz") <= f && f <= col("ci_upper_hz"));
+    assert!(col("damping_ci_lower") <= z && z <= col("damping_ci_upper"));
+    assert!((col("t_start_s") - 5.0).abs() < 1e-12);
+    std::fs::remove_file(dir.join("m.parquet")).unwrap();
+    // two columns, or a window outside the record: exit 2
+    let e = frequency_err(
+        &[&base[1..], &["--columns", "w_mid_m,other"]].concat(),
+        &dir,
+    );
+    assert!(e.contains("--columns") && e.contains("exactly one"), "{e}");
+    let mut late = base.to_vec();
+    late[7] = "25";
+    let e = frequency_err(&[&late[1..], &["--columns", "w_mid_m"]].concat(), &dir);
+    assert!(
+        e.contains("--t-start") && e.contains("25") && e.contains("d.csv"),
+        "{e}"
+    );
+}

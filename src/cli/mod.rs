@@ -180,9 +180,18 @@ pub enum Command {
         /// Search band LO,HI in Hz (default 5·fs/nperseg to 0.8·fs/2).
         #[arg(long, value_parser = parse_band)]
         band: Option<(f64, f64)>,
-        /// Method: lowest prominent ANPSD peak, frequency domain decomposition.
+        /// Method: lowest prominent ANPSD peak, frequency domain decomposition, free-decay fit.
         #[arg(long, value_enum, default_value = "peak")]
         method: FrequencyMethodArg,
+        /// Start of the analysed window, s of record time (decay: t_exit + t_settle).
+        #[arg(long)]
+        t_start: Option<f64>,
+        /// End of the analysed window, s of record time.
+        #[arg(long)]
+        t_end: Option<f64>,
+        /// Modes fitted together by --method decay (1–3).
+        #[arg(long, default_value_t = 2)]
+        modes: usize,
         /// Welch segment length (default: largest power of 2 ≤ 2N/9).
         #[arg(long)]
         nperseg: Option<usize>,
@@ -232,6 +241,8 @@ pub enum FrequencyMethodArg {
     Peak,
     /// Frequency domain decomposition across channels.
     Fdd,
+    /// Free-decay fit of one channel.
+    Decay,
 }
 
 fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
@@ -403,6 +414,9 @@ pub fn run(cli: Cli) -> Result<String> {
             time_column,
             band,
             method,
+            t_start,
+            t_end,
+            modes,
             nperseg,
             prominence_db,
             confidence,
@@ -434,7 +448,11 @@ pub fn run(cli: Cli) -> Result<String> {
                 method: match method {
                     FrequencyMethodArg::Peak => FrequencyMethod::Peak,
                     FrequencyMethodArg::Fdd => FrequencyMethod::Fdd,
+                    FrequencyMethodArg::Decay => FrequencyMethod::Decay,
                 },
+                t_start_s: t_start,
+                t_end_s: t_end,
+                decay_modes: modes,
                 nperseg,
                 prominence_db,
                 confidence_level: confidence,

@@ -1,5 +1,7 @@
-//! Small numerical building blocks shared by the physics: quadrature and FFT-friendly sizes.
+//! Small numerical building blocks shared by the physics: quadrature, Levenberg–Marquardt and
+//! FFT-friendly sizes.
 
+pub mod lm;
 pub mod quadrature;
 
 /// The smallest 5-smooth integer (2^a·3^b·5^c) ≥ `n` (spectra.md §5.2, analysis.md §15).

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::analysis::modal::table::{self, ModalRow};
-use crate::analysis::modal::{Band, ModalMethod, PeakSettings, identify_anpsd, identify_fdd};
+use crate::analysis::modal::{
+    Band, DecaySettings, ModalMethod, PeakSettings, fit_free_decay, identify_anpsd, identify_fdd,
+};
 use crate::analysis::record::uniform_rate;
 use crate::analysis::{Average, Detrend, WelchConfig, Window};
 use crate::error::{Error, Result};
@@ -22,6 +24,8 @@ pub enum FrequencyMethod {
     Peak,
     /// Frequency domain decomposition (§13.3).
     Fdd,
+    /// Free-decay fit (§13.5) of one channel from `t_start_s`.
+    Decay,
 }
 
 /// A resolved `maglev frequency` request.
@@ -37,6 +41,13 @@ pub struct FrequencyRequest {
     pub band_hz: Option<(f64, f64)>,
     /// Method.
     pub method: FrequencyMethod,
+    /// Start of the analysed window, s (record time; default the first sample). For `decay`,
+    /// t_exit + t_settle.
+    pub t_start_s: Option<f64>,
+    /// End of the analysed window, s (default the last sample).
+    pub t_end_s: Option<f64>,
+    /// Modes fitted together by `decay` (1–3).
+    pub decay_modes: usize,
     /// Welch segment length (default: largest power of 2 ≤ 2N/9, so K ≥ 8).
     pub nperseg: Option<usize>,
     /// Prominence floor p_user, dB.
@@ -184,7 +195,10 @@ impl FrequencyRequest {
                 "must be a positive frequency in Hz",
             ));
         }
-        let rec = read_channels(&self.input, &self.columns, &self.sampling)?;
+        let rec = self.window(read_channels(&self.input, &self.columns, &self.sampling)?)?;
+        if self.method == FrequencyMethod::Decay {
+            return self.run_decay(&rec);
+        }
         let n = rec.data[0].len();
         let cfg = match self.nperseg {
             None => WelchConfig::default_for(n)?,
@@ -224,6 +238,7 @@ impl FrequencyRequest {
                 identify_fdd(&channels, rec.fs, cfg, &settings)?,
                 ModalMethod::Fdd,
             ),
+            FrequencyMethod::Decay => unreachable!("handled above"),
         };
         let mut row = ModalRow::from_peak(
             &est,
@@ -235,17 +250,8 @@ impl FrequencyRequest {
         row.reference_f_hz = self.reference_hz;
         let rows = vec![row];
         if let Some(out) = &self.out {
-            let run = RunInfo::new(
-                &format!("frequency:{}", self.input.display()),
-                self,
-                Some(self.seed),
-                1,
-            );
-            let mut md = Metadata::for_run("modal", &run);
-            md.set_f64("fs_hz", Some(rec.fs))
-                .set_usize("n_samples", Some(n))
-                .set_f64("analysis_t_start_s", Some(rec.t_start_s))
-                .set_f64("analysis_t_end_s", Some(rec.t_end_s))
+            let mut md = self.metadata(&rec, Some(self.seed));
+            md.set_usize("n_samples", Some(n))
                 .set("window", cfg.window.as_str())
                 .set_usize("nperseg", Some(cfg.nperseg))
                 .set_usize("noverlap", Some(cfg.noverlap))
@@ -264,6 +270,87 @@ impl FrequencyRequest {
                 .set("ci_method", "moving_block_bootstrap")
                 .set_usize("n_bootstrap", Some(self.n_bootstrap))
                 .set_usize("bootstrap_block", Some(est.bootstrap_block));
+            write_table(
+                out,
+                &table::columns(),
+                table::column_data(&rows),
+                &md,
+                self.force,
+            )?;
+        }
+        Ok(FrequencyReport { rows })
+    }
+
+    /// The required keys and the record's sampling and window.
+    fn metadata(&self, rec: &Channels, seed: Option<u64>) -> Metadata {
+        let run = RunInfo::new(
+            &format!("frequency:{}", self.input.display()),
+            self,
+            seed,
+            1,
+        );
+        let mut md = Metadata::for_run("modal", &run);
+        md.set_f64("fs_hz", Some(rec.fs))
+            .set_f64("analysis_t_start_s", Some(rec.t_start_s))
+            .set_f64("analysis_t_end_s", Some(rec.t_end_s));
+        md
+    }
+
+    /// The samples with t_start ≤ t ≤ t_end (record time).
+    fn window(&self, rec: Channels) -> Result<Channels> {
+        let (t0, t1) = (rec.t_start_s, rec.t_end_s);
+        let start = self.t_start_s.unwrap_or(t0);
+        let end = self.t_end_s.unwrap_or(t1);
+        if !(start.is_finite() && end.is_finite() && t0 <= start && start < end && end <= t1) {
+            return Err(Error::invalid(
+                "--t-start/--t-end",
+                format!("{start},{end} s"),
+                format!(
+                    "the window must satisfy {t0} ≤ start < end ≤ {t1} s (the record {})",
+                    self.input.display()
+                ),
+            ));
+        }
+        let i0 = ((start - t0) * rec.fs - 1e-9).ceil() as usize;
+        let i1 = (((end - t0) * rec.fs + 1e-9).floor() as usize + 1).min(rec.data[0].len());
+        Ok(Channels {
+            data: rec.data.into_iter().map(|c| c[i0..i1].to_vec()).collect(),
+            fs: rec.fs,
+            t_start_s: t0 + i0 as f64 / rec.fs,
+            t_end_s: t0 + (i1 - 1) as f64 / rec.fs,
+        })
+    }
+
+    /// Method C on the single channel of `rec`.
+    fn run_decay(&self, rec: &Channels) -> Result<FrequencyReport> {
+        if self.columns.len() != 1 {
+            return Err(Error::invalid(
+                "--columns",
+                self.columns.join(","),
+                "--method decay fits one channel; give exactly one column",
+            ));
+        }
+        let settings = DecaySettings {
+            n_modes: self.decay_modes,
+            confidence_level: self.confidence_level,
+        };
+        let fit = fit_free_decay(&rec.data[0], rec.fs, &settings)?;
+        let mut row = ModalRow::from_decay(
+            &fit,
+            &self.input.display().to_string(),
+            &self.columns[0],
+            rec.t_start_s,
+        );
+        row.reference_f_hz = self.reference_hz;
+        let rows = vec![row];
+        if let Some(out) = &self.out {
+            let mut md = self.metadata(rec, None);
+            md.set_usize("n_samples", Some(fit.n_samples))
+                .set_f64("t_fit_s", Some(fit.t_fit_s))
+                .set_usize("decay_modes_requested", Some(self.decay_modes))
+                .set_usize("decay_modes_fitted", Some(fit.modes.len()))
+                .set_f64("confidence_level", Some(self.confidence_level))
+                .set("ci_method", "t_inflated_standard_error");
             write_table(
                 out,
                 &table::columns(),

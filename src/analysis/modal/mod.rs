@@ -3,6 +3,7 @@
 //! - [`peak`]: scipy-style prominence, lowest prominent peak, parabolic sub-bin interpolation,
 //!   half-power bandwidth.
 //! - [`anpsd`]: Method A, lowest prominent peak of the averaged normalised PSD (§13.2).
+//! - [`decay`]: Method C, free-decay fit by Levenberg–Marquardt (§13.5).
 //! - [`fdd`]: Method B, frequency domain decomposition across channels with MAC (§13.3).
 //! - [`uncertainty`]: moving-block bootstrap over Welch segments (§13.4).
 //! - [`estimate`]: band, settings and the estimate shared by Methods A and B.
@@ -12,6 +13,7 @@
 //! *lowest* clearly prominent peak.
 
 pub mod anpsd;
+pub mod decay;
 pub mod estimate;
 pub mod fdd;
 pub mod peak;
@@ -19,6 +21,7 @@ pub mod table;
 pub mod uncertainty;
 
 pub use anpsd::identify_anpsd;
+pub use decay::{DecayFit, DecayMode, DecaySettings, fit_free_decay};
 pub use estimate::{Band, ModeCheck, PeakEstimate, PeakSettings};
 pub use fdd::identify_fdd;
 pub use table::{ModalMethod, ModalRow, Source};

@@ -5,6 +5,7 @@
 //! Model rows are built from plain (source, frequency) values by [`ModalRow::model`], so the model
 //! side only has to supply numbers; [`compare_to_measured`] fills the relative differences.
 
+use super::decay::DecayFit;
 use super::estimate::PeakEstimate;
 use crate::error::{Error, Result};
 use crate::output::{ColumnData, ColumnSpec};
@@ -192,6 +193,54 @@ impl ModalRow {
             t_end_s: Some(window_s.1),
             notes: notes.join("; "),
             ..Self::bare(Source::Measured, record_id, method, est.frequency_hz)
+        }
+    }
+
+    /// The measured row of a free-decay fit of `channel` of `record_id`, the fit window starting
+    /// at `t_start_s`; resolution_hz is the Fourier resolution 1/T_fit of that window.
+    pub fn from_decay(fit: &DecayFit, record_id: &str, channel: &str, t_start_s: f64) -> Self {
+        let m = fit.modes[0];
+        let others: Vec<String> = fit.modes[1..]
+            .iter()
+            .map(|o| format!("{:.4} Hz (zeta {:.4})", o.f_n_hz, o.zeta))
+            .collect();
+        let notes = format!(
+            "f_d = {:.6} Hz (se {:.2e}); se f_n {:.2e} Hz, se zeta {:.2e} (inflated x{:.3}, \
+             residual rho1 {:.3}); T_fit = {:.3} s, {:.1} cycles; {} mode(s) fitted{}{}",
+            m.f_d_hz,
+            m.se_f_d_hz,
+            m.se_f_n_hz,
+            m.se_zeta,
+            fit.inflation,
+            fit.residual_rho1,
+            fit.t_fit_s,
+            fit.n_cycles,
+            fit.modes.len(),
+            if others.is_empty() { "" } else { ": also " },
+            others.join(", ")
+        );
+        Self {
+            resolution_hz: Some(1.0 / fit.t_fit_s),
+            ci_lower_hz: Some(fit.ci_f_n_hz.0),
+            ci_upper_hz: Some(fit.ci_f_n_hz.1),
+            ci_method: Some("t_inflated_standard_error".into()),
+            confidence_level: Some(fit.confidence_level),
+            damping_ratio: Some(m.zeta),
+            damping_ci_lower: Some(fit.ci_zeta.0),
+            damping_ci_upper: Some(fit.ci_zeta.1),
+            channels: channel.to_string(),
+            forcing_line_suspect: Some(false),
+            t_start_s: Some(t_start_s),
+            t_end_s: Some(
+                t_start_s + (fit.n_samples - 1) as f64 * fit.t_fit_s / fit.n_samples as f64,
+            ),
+            notes,
+            ..Self::bare(
+                Source::Measured,
+                record_id,
+                ModalMethod::FreeDecay,
+                m.f_n_hz,
+            )
         }
     }
 
