@@ -2,6 +2,7 @@
 //!
 //! - [`welch`]: Welch PSD exactly as `scipy.signal.welch(scaling='density')`, with the
 //!   overlap-corrected degrees of freedom and χ² confidence intervals (§2, §4).
+//! - [`modal`]: first-mode frequency identification (§13).
 //! - [`record`]: checks of measured or simulated records (uniform time columns, §1).
 //! - [`moments`]: spectral moments with stored cut-offs and bandwidth parameters (§6).
 //! - [`crossings`]: Rice's formula, counted crossings, per-cycle and local maxima (§7–8).
@@ -15,8 +16,9 @@ pub mod ensemble;
 pub mod extremes;
 pub mod first_passage;
 pub mod intervals;
+pub mod modal;
 pub mod moments;
 pub mod record;
 pub mod welch;
 
-pub use welch::{Average, Detrend, PsdEstimate, WelchConfig, WelchPlan, Window};
+pub use welch::{Average, CsdMatrix, Detrend, PsdEstimate, WelchConfig, WelchPlan, Window};

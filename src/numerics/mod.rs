@@ -1,6 +1,8 @@
-//! Small numerical building blocks shared by the physics: quadrature and FFT-friendly sizes.
+//! Small numerical building blocks shared by the physics: quadrature, Levenberg–Marquardt and
+//! FFT-friendly sizes.
 
 pub mod linear_sde;
+pub mod lm;
 pub mod optimize;
 pub mod quadrature;
 
