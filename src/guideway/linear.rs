@@ -247,6 +247,10 @@ mod tests {
         for j in 1..=3 {
             let exact = p.omega_bare_rad_s(j) / (2.0 * std::f64::consts::PI);
             let err = (f[j - 1] - exact).abs() / exact;
+            eprintln!(
+                "bare f{j}: {} Hz vs {exact} Hz, rel. error {err:.2e}",
+                f[j - 1]
+            );
             assert!(
                 err < 3e-3,
                 "mode {j}: {} Hz vs {exact} Hz ({err:e})",
