@@ -194,6 +194,9 @@ pub enum Command {
         /// Seed of the irregularity realisation (needs an [irregularity] section).
         #[arg(long, conflicts_with = "smooth")]
         irregularity_seed: Option<u64>,
+        /// Realisation index of the seed (reproduces realisation i of `maglev run`).
+        #[arg(long, default_value_t = 0, requires = "irregularity_seed")]
+        realization: u64,
         /// Smooth guideway (the default).
         #[arg(long)]
         smooth: bool,
@@ -508,6 +511,7 @@ pub fn run(cli: Cli) -> Result<String> {
             scenario,
             speed_km_h,
             irregularity_seed,
+            realization,
             smooth: _,
             out,
             force,
@@ -515,6 +519,7 @@ pub fn run(cli: Cli) -> Result<String> {
             scenario,
             speed_m_s: crate::units::km_h_to_m_s(speed_km_h),
             irregularity_seed,
+            realization,
             out_dir: out,
             force,
         }

@@ -13,18 +13,17 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::Progress;
-use super::simulate::{mass_excited_car, synthesize_profile};
+use super::simulate::PreparedPassage;
 use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
 use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
 use crate::analysis::first_passage::{poisson_single, vanmarcke_single};
 use crate::analysis::intervals::{clopper_pearson, wilson};
 use crate::analysis::moments::SpectralMoments;
 use crate::analysis::{WelchConfig, WelchPlan};
-use crate::coupled::{GuidewayIrregularity, PassageResult, run_passage};
+use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
 use crate::output::parquet::{ColumnData, ColumnSpec, check_output_path};
 use crate::output::{Metadata, RunInfo};
-use crate::rng::realization_rng;
 use crate::scenario::Scenario;
 use crate::spectra::Catalogue;
 use crate::units::{m_s_to_km_h, psd_unit, unit};
@@ -133,7 +132,8 @@ fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
     .collect()
 }
 
-/// One passage of realisation `i` at `speed_m_s`.
+/// One passage of realisation `i` at `speed_m_s` (the same set-up as `maglev simulate
+/// --irregularity-seed S --realization i`).
 fn passage(
     scenario: &Scenario,
     catalogue: &Catalogue,
@@ -141,25 +141,14 @@ fn passage(
     i: u64,
     speed_m_s: f64,
 ) -> Result<PassageResult> {
-    let mut guideway = scenario.build_guideway()?;
-    let mut vehicle = scenario.build_vehicle()?;
-    let mut cfg = scenario.passage_config(speed_m_s);
-    let irr_cfg = scenario.irregularity.as_ref().ok_or_else(|| {
-        Error::bad_file(
+    if scenario.irregularity.is_none() {
+        return Err(Error::bad_file(
             &scenario.path,
             "irregularity",
             "maglev run needs an [irregularity] section (the random input)",
-        )
-    })?;
-    cfg.lead_in_m = 2.0 * irr_cfg.lambda_max_m;
-    let tl = cfg.timeline(vehicle.point_offsets_m(), guideway.length_m());
-    let mut rng = realization_rng(seed, i)?;
-    let (profile, ..) = synthesize_profile(scenario, catalogue, &mut rng, tl.x_min_m, tl.x_max_m)?;
-    if let Some(me) = &scenario.mass_excitation {
-        vehicle = mass_excited_car(scenario, me, Some(&mut rng), tl.t_end_s + guideway.dt_s())?;
+        ));
     }
-    let irr: &dyn GuidewayIrregularity = &profile;
-    run_passage(&mut guideway, vehicle.as_mut(), irr, &cfg)
+    PreparedPassage::new(scenario, catalogue, speed_m_s, Some((seed, i)))?.run()
 }
 
 fn classify(e: Error) -> Result<PassageStatus> {

@@ -6,9 +6,10 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::coupled::{GuidewayIrregularity, PassageResult, Smooth, run_passage};
+use crate::coupled::{GuidewayIrregularity, PassageConfig, PassageResult, Smooth, run_passage};
 use crate::error::{Error, Result};
 use crate::excitation::{Amplitudes, Profile, ProfileGrid, ProfileSynthesizer};
+use crate::guideway::Guideway;
 use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
 use crate::output::{Metadata, RunInfo};
 use crate::rng::realization_rng;
@@ -26,6 +27,8 @@ pub struct SimulateRequest {
     pub speed_m_s: f64,
     /// Seed of the irregularity realisation (realisation 0); `None` = smooth guideway.
     pub irregularity_seed: Option<u64>,
+    /// Realisation index of that seed (reproduces realisation i of a `maglev run`).
+    pub realization: u64,
     /// Output folder (created if missing).
     pub out_dir: PathBuf,
     /// Overwrite existing outputs.
@@ -57,7 +60,7 @@ struct Resolved<'a> {
 
 /// The irregularity profile for a passage covering [x_min, x_max]: one realisation of the
 /// scenario's spectrum, Δx = λ_min/8 (spectra.md §5.6), lead-in taper 2λ_max starting at x_min.
-pub(crate) fn synthesize_profile<R: rand::Rng>(
+fn synthesize_profile<R: rand::Rng>(
     scenario: &Scenario,
     catalogue: &Catalogue,
     rng: &mut R,
@@ -94,7 +97,7 @@ pub(crate) fn synthesize_profile<R: rand::Rng>(
 
 /// The scenario's car with band-limited white-noise body forces (model-vfife.md §3.8), drawn
 /// after the irregularity coefficients in the order carriage, bogie 1…n (conventions.md §6).
-pub(crate) fn mass_excited_car(
+fn mass_excited_car(
     scenario: &Scenario,
     me: &MassExcitationConfig,
     rng: Option<&mut rand::rngs::ChaCha8Rng>,
@@ -132,49 +135,60 @@ pub(crate) fn mass_excited_car(
     ))
 }
 
-impl SimulateRequest {
-    /// Runs the passage and writes the two files.
-    pub fn run(&self, catalogue: &Catalogue) -> Result<SimulateReport> {
-        let scenario = Scenario::load(&self.scenario)?;
-        if !(self.speed_m_s.is_finite() && self.speed_m_s > 0.0) {
-            return Err(Error::invalid(
-                "--speed-km-h",
-                m_s_to_km_h(self.speed_m_s),
-                "must be > 0",
-            ));
-        }
-        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
-        let ts_path = self.out_dir.join("timeseries.parquet");
-        let sum_path = self.out_dir.join("summary.parquet");
-        check_output_path(&ts_path, self.force)?;
-        check_output_path(&sum_path, self.force)?;
-        let mut guideway = scenario.build_guideway()?;
+/// One passage set up from a scenario: the models, the passage configuration and the random
+/// inputs of realisation `realization` of `seed` — its irregularity profile, then its mass
+/// excitation, drawn in that order from `realization_rng(seed, realization)` (conventions.md §6).
+/// Without a seed the guideway is smooth. `maglev simulate` and `maglev run` share it, so a
+/// simulated passage reproduces realisation i of a run exactly.
+pub(crate) struct PreparedPassage {
+    guideway: Guideway,
+    vehicle: Box<dyn Vehicle>,
+    cfg: PassageConfig,
+    /// The irregularity profile, if random.
+    pub profile: Option<Profile>,
+    /// Its sample spacing, m.
+    pub profile_dx_m: Option<f64>,
+    /// Its lead-in taper, m.
+    pub taper_length_m: Option<f64>,
+    /// Metadata describing the random inputs.
+    pub metadata: Vec<(&'static str, String)>,
+}
+
+impl PreparedPassage {
+    /// Sets up the passage at `speed_m_s`; `random` = (seed, realisation) or `None` for smooth.
+    pub(crate) fn new(
+        scenario: &Scenario,
+        catalogue: &Catalogue,
+        speed_m_s: f64,
+        random: Option<(u64, u64)>,
+    ) -> Result<Self> {
+        let guideway = scenario.build_guideway()?;
         let mut vehicle = scenario.build_vehicle()?;
-        let mut cfg = scenario.passage_config(self.speed_m_s);
+        let mut cfg = scenario.passage_config(speed_m_s);
         let taper = scenario
             .irregularity
             .as_ref()
-            .filter(|_| self.irregularity_seed.is_some())
+            .filter(|_| random.is_some())
             .map(|c| 2.0 * c.lambda_max_m);
         cfg.lead_in_m = taper.unwrap_or(0.0);
         let tl = cfg.timeline(vehicle.point_offsets_m(), guideway.length_m());
-        let mut md_extra: Vec<(&str, String)> = Vec::new();
-        let mut rng = match self.irregularity_seed {
-            Some(seed) => Some(realization_rng(seed, 0)?),
+        let mut md_extra: Vec<(&'static str, String)> = Vec::new();
+        let mut rng = match random {
+            Some((seed, realization)) => Some(realization_rng(seed, realization)?),
             None => None,
         };
         let (profile, dx) = match &mut rng {
             None => (None, None),
             Some(rng) => {
                 let (p, id, status, dx) =
-                    synthesize_profile(&scenario, catalogue, rng, tl.x_min_m, tl.x_max_m)?;
+                    synthesize_profile(scenario, catalogue, rng, tl.x_min_m, tl.x_max_m)?;
                 md_extra.push(("spectrum_id", id));
                 md_extra.push(("spectrum_status", status));
                 (Some(p), Some(dx))
             }
         };
         if let Some(me) = &scenario.mass_excitation {
-            vehicle = mass_excited_car(&scenario, me, rng.as_mut(), tl.t_end_s + guideway.dt_s())?;
+            vehicle = mass_excited_car(scenario, me, rng.as_mut(), tl.t_end_s + guideway.dt_s())?;
             md_extra.push((
                 "mass_excitation_band_max_hz",
                 format!("{:?}", me.band_max_hz),
@@ -192,11 +206,52 @@ impl SimulateRequest {
                 format!("{:?}", me.bogie_q_w_n2_s.unwrap_or(0.0)),
             ));
         }
-        let irr: &dyn GuidewayIrregularity = match &profile {
+        Ok(Self {
+            guideway,
+            vehicle,
+            cfg,
+            profile,
+            profile_dx_m: dx,
+            taper_length_m: taper,
+            metadata: md_extra,
+        })
+    }
+
+    /// Runs the passage.
+    pub(crate) fn run(&mut self) -> Result<PassageResult> {
+        let irr: &dyn GuidewayIrregularity = match &self.profile {
             Some(p) => p,
             None => &Smooth,
         };
-        let result = run_passage(&mut guideway, vehicle.as_mut(), irr, &cfg)?;
+        run_passage(&mut self.guideway, self.vehicle.as_mut(), irr, &self.cfg)
+    }
+}
+
+impl SimulateRequest {
+    /// Runs the passage and writes the two files.
+    pub fn run(&self, catalogue: &Catalogue) -> Result<SimulateReport> {
+        let scenario = Scenario::load(&self.scenario)?;
+        if !(self.speed_m_s.is_finite() && self.speed_m_s > 0.0) {
+            return Err(Error::invalid(
+                "--speed-km-h",
+                m_s_to_km_h(self.speed_m_s),
+                "must be > 0",
+            ));
+        }
+        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
+        let ts_path = self.out_dir.join("timeseries.parquet");
+        let sum_path = self.out_dir.join("summary.parquet");
+        check_output_path(&ts_path, self.force)?;
+        check_output_path(&sum_path, self.force)?;
+        let random = self.irregularity_seed.map(|seed| (seed, self.realization));
+        let mut prepared = PreparedPassage::new(&scenario, catalogue, self.speed_m_s, random)?;
+        let result = prepared.run()?;
+        let (profile, dx, taper, md_extra) = (
+            &prepared.profile,
+            prepared.profile_dx_m,
+            prepared.taper_length_m,
+            &prepared.metadata,
+        );
 
         let resolved = Resolved {
             scenario: &scenario,
@@ -246,7 +301,7 @@ impl SimulateRequest {
                         events.clone()
                     },
                 );
-            for (k, v) in &md_extra {
+            for (k, v) in md_extra {
                 md.set(k, v.clone());
             }
         };
@@ -393,6 +448,7 @@ mod tests {
             scenario: scenario("validation-moving-force-1span.toml"),
             speed_m_s: 616.6 / 3.6,
             irregularity_seed: None,
+            realization: 0,
             out_dir: dir.path().to_path_buf(),
             force: false,
         };
@@ -430,6 +486,7 @@ mod tests {
             scenario: scenario("validation-moving-force-1span.toml"),
             speed_m_s: 100.0,
             irregularity_seed: Some(1),
+            realization: 0,
             out_dir: dir.path().to_path_buf(),
             force: false,
         };
@@ -463,6 +520,7 @@ mod rough_tests {
                 scenario: scen.clone(),
                 speed_m_s: 100.0 / 3.6,
                 irregularity_seed: Some(seed),
+                realization: 0,
                 out_dir: dir.path().join(sub),
                 force: false,
             }
