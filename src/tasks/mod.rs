@@ -3,7 +3,9 @@
 
 pub mod frequency;
 pub mod irregularity;
+pub mod modes;
 pub mod psd;
+pub mod simulate;
 pub mod spectra_list;
 
 /// Receives progress of long tasks (the CLI shows a progress bar; tests pass [`NoProgress`]).
