@@ -57,7 +57,7 @@ fn check(name: &str, est: &PeakEstimate) {
     let half_width = 0.5 * (est.ci_hz.1 - est.ci_hz.0);
     eprintln!(
         "{name}: f = {:.5} Hz (bin {:.5}), CI [{:.5}, {:.5}], Δf {}, prominence {:.2} dB \
-         (threshold {:.2}), K {}, ν {:.2}, {:?}",
+         (threshold {:.2}), K {}, ν {:.2}, B_r {:?}, resolution_ok {}, {:?}",
         est.frequency_hz,
         est.f_bin_hz,
         est.ci_hz.0,
@@ -67,6 +67,8 @@ fn check(name: &str, est: &PeakEstimate) {
         est.prominence_threshold_db,
         est.n_segments,
         est.edof,
+        est.half_power_bandwidth_hz,
+        est.resolution_ok,
         est.mode_check
     );
     assert!(est.resolution_hz <= 0.04);
