@@ -129,6 +129,46 @@ t, md, units = read("psd_sp.parquet")
 check(t.column_names[0] == "n_cyc_m" and units["psd"] == "m^2/(cycle/m)", f"spatial psd {t.column_names} {units}")
 check(md["psd_convention"] == "one-sided, per cycle/m" and md["dx_m"] == "0.05", "spatial metadata")
 
+# --- maglev frequency against a scipy re-implementation of analysis.md §13.2/§13.3 (real data) ---
+data = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "steel-frame-weimar" / "measurement_1.npy"
+if data.exists():
+    x = np.load(data)[:, :5]
+    fs, nper = 256.0, 8192
+    k_seg = (len(x) - nper // 2) // (nper // 2)
+    nu = 2 * k_seg / (1 + (1 - 1 / k_seg) / 18)
+    from scipy.stats import chi2
+    p_min = max(3.0, 10 * np.log10(chi2.ppf(0.975, nu) / chi2.ppf(0.025, nu)))
+
+    def lowest_peak(spec, f):
+        band = (f >= 5 * fs / nper) & (f <= 0.4 * fs)
+        fb, L = f[band], 10 * np.log10(spec[band])
+        peaks, props = signal.find_peaks(L, prominence=p_min)
+        k = peaks[0]
+        d = 0.5 * (L[k - 1] - L[k + 1]) / (L[k - 1] - 2 * L[k] + L[k + 1])
+        return fb[k] + d * fs / nper, props["prominences"][0], band
+
+    f, P = signal.welch(x.T, fs=fs, nperseg=nper)
+    band = (f >= 5 * fs / nper) & (f <= 0.4 * fs)
+    A = (P[:, band] / np.trapezoid(P[:, band], f[band], axis=1)[:, None]).mean(0)
+    A_full = np.zeros_like(f)
+    A_full[band] = A
+    f_a, prom_a, _ = lowest_peak(np.where(band, A_full, 1.0), f)
+    xs = x / np.sqrt(np.trapezoid(P[:, band], f[band], axis=1))
+    G = np.zeros((len(f), 5, 5), complex)
+    for i in range(5):
+        for j in range(5):
+            G[:, i, j] = signal.csd(xs[:, i], xs[:, j], fs=fs, nperseg=nper)[1]
+    f_b, prom_b, _ = lowest_peak(np.linalg.eigvalsh(G)[:, -1], f)
+    for method, f_ref, prom_ref in [("peak", f_a, prom_a), ("fdd", f_b, prom_b)]:
+        run("frequency", str(data), "--columns", "0,1,2,3,4", "--fs", "256", "--nperseg", str(nper),
+            "--method", method, "--out", f"modal_{method}.parquet")
+        t, md, units = read(f"modal_{method}.parquet")
+        row = t.to_pylist()[0]
+        check(md["file_kind"] == "modal" and units["frequency_hz"] == "Hz", f"modal {method} metadata")
+        check(abs(row["frequency_hz"] - f_ref) <= 1e-9, f"modal {method}: {row['frequency_hz']} vs scipy {f_ref}")
+        check(abs(row["prominence_db"] - prom_ref) <= 1e-9, f"modal {method}: prominence vs scipy")
+        check(row["ci_lower_hz"] <= 1.229 <= row["ci_upper_hz"], f"modal {method}: CI misses 1.229 Hz")
+
 if failures:
     print("\n".join(failures))
     raise SystemExit(1)
