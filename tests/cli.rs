@@ -294,6 +294,112 @@ fn psd_of_a_profile_recovers_its_variance() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("cycle/m"));
 }
 
+#[test]
+fn plots_are_valid_png_and_svg() {
+    let (_d, dir) = tmp();
+    assert!(
+        maglev(
+            &irregularity_args("p.parquet", &["--realizations", "2"]),
+            &dir
+        )
+        .status
+        .success()
+    );
+    let o = maglev(
+        &[
+            "psd",
+            "p.parquet",
+            "--column",
+            "irregularity_m",
+            "--x-column",
+            "x_m",
+            "--out",
+            "s.parquet",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (input, out) in [
+        ("s.parquet", "s.png"),
+        ("p.parquet", "p.svg"),
+        ("s.parquet", "s.svg"),
+    ] {
+        let o = maglev(&["plot", input, "--out", out], &dir);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let bytes = std::fs::read(dir.join(out)).unwrap();
+        if out.ends_with(".png") {
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+            assert!(bytes.len() > 10_000, "a real picture, not an empty canvas");
+        } else {
+            let text = String::from_utf8(bytes).unwrap();
+            assert!(
+                text.contains("<svg") && text.contains("</svg>") && text.contains("<polyline"),
+                "{out}"
+            );
+        }
+    }
+    let o = maglev(&["plot", "missing.parquet"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing.parquet"));
+}
+
+/// A small Monte Carlo run (coarse mesh, one speed, 3 passages): every output exists, is read
+/// back, and is byte-identical with 1 and 2 threads.
+#[test]
+fn small_monte_carlo_run_is_reproducible_across_threads() {
+    let (_d, dir) = tmp();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/lowspeed-tongji-5span.toml"
+    ))
+    .unwrap();
+    let small = text
+        .replace("spans = 5", "spans = 2")
+        .replace("element_length_m = 1.0", "element_length_m = 2.0")
+        .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
+        .replace("lambda_min_m = 1.0", "lambda_min_m = 4.0")
+        .replace("lambda_max_m = 80.0", "lambda_max_m = 20.0");
+    assert_ne!(small, text);
+    std::fs::write(dir.join("small.toml"), small).unwrap();
+    let run = |threads: &str, out: &str| {
+        let o = maglev(
+            &[
+                "--threads",
+                threads,
+                "run",
+                "small.toml",
+                "--realizations",
+                "3",
+                "--seed",
+                "5",
+                "--out",
+                out,
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let printed = run("1", "a");
+    assert!(
+        printed.contains("car_accel_m_s2") && printed.contains("80.0"),
+        "{printed}"
+    );
+    run("2", "b");
+    for f in [
+        "psd.parquet",
+        "maxima.parquet",
+        "exceedance.parquet",
+        "summary.parquet",
+        "psd.png",
+        "exceedance.png",
+    ] {
+        let a = std::fs::read(dir.join("a").join(f)).unwrap();
+        let b = std::fs::read(dir.join("b").join(f)).unwrap();
+        assert_eq!(a, b, "{f} differs between 1 and 2 threads");
+    }
+}
+
 const STEEL_FRAME: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../shared/data/steel-frame-weimar/measurement_1.parquet"
@@ -550,53 +656,4 @@ fn frequency_decay_fits_the_free_vibration_after_t_start() {
         e.contains("--t-start") && e.contains("25") && e.contains("d.csv"),
         "{e}"
     );
-}
-
-#[test]
-fn plots_are_valid_png_and_svg() {
-    let (_d, dir) = tmp();
-    assert!(
-        maglev(
-            &irregularity_args("p.parquet", &["--realizations", "2"]),
-            &dir
-        )
-        .status
-        .success()
-    );
-    let o = maglev(
-        &[
-            "psd",
-            "p.parquet",
-            "--column",
-            "irregularity_m",
-            "--x-column",
-            "x_m",
-            "--out",
-            "s.parquet",
-        ],
-        &dir,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    for (input, out) in [
-        ("s.parquet", "s.png"),
-        ("p.parquet", "p.svg"),
-        ("s.parquet", "s.svg"),
-    ] {
-        let o = maglev(&["plot", input, "--out", out], &dir);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let bytes = std::fs::read(dir.join(out)).unwrap();
-        if out.ends_with(".png") {
-            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-            assert!(bytes.len() > 10_000, "a real picture, not an empty canvas");
-        } else {
-            let text = String::from_utf8(bytes).unwrap();
-            assert!(
-                text.contains("<svg") && text.contains("</svg>") && text.contains("<polyline"),
-                "{out}"
-            );
-        }
-    }
-    let o = maglev(&["plot", "missing.parquet"], &dir);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("missing.parquet"));
 }

@@ -5,6 +5,7 @@ pub mod frequency;
 pub mod irregularity;
 pub mod modes;
 pub mod psd;
+pub mod run;
 pub mod simulate;
 pub mod spectra_list;
 

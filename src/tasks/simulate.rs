@@ -57,7 +57,7 @@ struct Resolved<'a> {
 
 /// The irregularity profile for a passage covering [x_min, x_max]: one realisation of the
 /// scenario's spectrum, Δx = λ_min/8 (spectra.md §5.6), lead-in taper 2λ_max starting at x_min.
-fn synthesize_profile<R: rand::Rng>(
+pub(crate) fn synthesize_profile<R: rand::Rng>(
     scenario: &Scenario,
     catalogue: &Catalogue,
     rng: &mut R,
@@ -94,7 +94,7 @@ fn synthesize_profile<R: rand::Rng>(
 
 /// The scenario's car with band-limited white-noise body forces (model-vfife.md §3.8), drawn
 /// after the irregularity coefficients in the order carriage, bogie 1…n (conventions.md §6).
-fn mass_excited_car(
+pub(crate) fn mass_excited_car(
     scenario: &Scenario,
     me: &MassExcitationConfig,
     rng: Option<&mut rand::rngs::ChaCha8Rng>,
@@ -143,6 +143,7 @@ impl SimulateRequest {
                 "must be > 0",
             ));
         }
+        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         let ts_path = self.out_dir.join("timeseries.parquet");
         let sum_path = self.out_dir.join("summary.parquet");
         check_output_path(&ts_path, self.force)?;
@@ -197,7 +198,6 @@ impl SimulateRequest {
         };
         let result = run_passage(&mut guideway, vehicle.as_mut(), irr, &cfg)?;
 
-        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         let resolved = Resolved {
             scenario: &scenario,
             speed_m_s: self.speed_m_s,
@@ -436,5 +436,47 @@ mod tests {
         let e = req.run(&Catalogue::discover(None).unwrap()).unwrap_err();
         assert_eq!(e.exit_code(), 2);
         assert!(e.to_string().contains("irregularity"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod rough_tests {
+    use super::*;
+
+    /// A rough one-span passage: the same seed reproduces the run bit for bit, another seed
+    /// changes it, and the profile reaches the magnets.
+    #[test]
+    fn rough_passage_is_reproducible_per_seed() {
+        let base =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/lowspeed-tongji-5span.toml");
+        let text = std::fs::read_to_string(base)
+            .unwrap()
+            .replace("spans = 5", "spans = 1")
+            .replace("lambda_max_m = 80.0", "lambda_max_m = 10.0")
+            .replace("free_vibration_s = 1.0", "free_vibration_s = 0.1");
+        let dir = tempfile::tempdir().unwrap();
+        let scen = dir.path().join("rough.toml");
+        std::fs::write(&scen, text).unwrap();
+        let cat = Catalogue::discover(None).unwrap();
+        let run = |seed: u64, sub: &str| {
+            SimulateRequest {
+                scenario: scen.clone(),
+                speed_m_s: 100.0 / 3.6,
+                irregularity_seed: Some(seed),
+                out_dir: dir.path().join(sub),
+                force: false,
+            }
+            .run(&cat)
+            .unwrap()
+        };
+        let (a, b, c) = (run(7, "a"), run(7, "b"), run(8, "c"));
+        assert_eq!(a.result, b.result);
+        assert_ne!(a.result.data, c.result.data);
+        // The profile acts on the gaps (on a smooth guideway they move only by the deflection).
+        let gap = a.result.channel("magnet1_gap_dev_m").unwrap();
+        assert!(gap.iter().any(|g| g.abs() > 1e-6));
+        let rec =
+            crate::output::read_record(&dir.path().join("a/timeseries.parquet"), &["t_s"]).unwrap();
+        assert_eq!(rec.columns[0].len(), a.result.t_s.len());
     }
 }
