@@ -359,6 +359,33 @@ impl RunRequest {
     }
 }
 
+impl SpeedResult {
+    /// Frequencies of the Welch bins, Hz.
+    fn frequencies_hz(&self) -> Vec<f64> {
+        let (cfg, fs) = self.welch;
+        (0..cfg.n_bins())
+            .map(|k| k as f64 * fs / cfg.nfft as f64)
+            .collect()
+    }
+
+    /// Passages that ended early.
+    fn n_failed(&self) -> usize {
+        self.status
+            .iter()
+            .filter(|(_, st)| *st != PassageStatus::Ok)
+            .count()
+    }
+}
+
+/// Window maxima of the complete passages, with their mean and sample standard deviation.
+fn maxima_mean_sd(ens: &EnsembleChannel) -> (Vec<f64>, f64, f64) {
+    let maxima: Vec<f64> = ens.passages().iter().map(|p| p.1.max).collect();
+    let r = maxima.len() as f64;
+    let mean = maxima.iter().sum::<f64>() / r;
+    let sd = (maxima.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0).max(1.0)).sqrt();
+    (maxima, mean, sd)
+}
+
 /// Ensemble PSD of one channel: the random part when two or more passages completed, with
 /// ν = (R − 1)·ν_Welch; `(psd, edof, mean_handling)`.
 fn ensemble_psd(s: &SpeedResult, ens: &EnsembleChannel) -> Result<(Vec<f64>, f64, &'static str)> {
@@ -452,7 +479,7 @@ fn write_psd(
             let n = psd.len();
             let n_samples = ens.mean_series().len();
             let est = crate::analysis::PsdEstimate {
-                frequency: (0..n).map(|k| k as f64 * fs / cfg.nfft as f64).collect(),
+                frequency: s.frequencies_hz(),
                 psd,
                 config: cfg,
                 fs,
@@ -584,11 +611,9 @@ fn write_maxima(
 /// Ensemble moments of the random part over [first bin, 0.8·fs/2] (analysis.md §6 default for a
 /// white-noise-like upper limit; the irregularity band limit is applied by the spectrum itself).
 fn moments(s: &SpeedResult, ens: &EnsembleChannel) -> Result<SpectralMoments> {
-    let (cfg, fs) = s.welch;
+    let fs = s.welch.1;
     let (psd, _, _) = ensemble_psd(s, ens)?;
-    let f: Vec<f64> = (0..psd.len())
-        .map(|k| k as f64 * fs / cfg.nfft as f64)
-        .collect();
+    let f = s.frequencies_hz();
     Ok(SpectralMoments::from_estimate(
         &f,
         &psd,
@@ -648,11 +673,7 @@ fn write_exceedance(
     let mut blocks = Vec::new();
     for s in results {
         // a passage that ended early exceeds every level (analysis.md §11)
-        let failed = s
-            .status
-            .iter()
-            .filter(|(_, st)| *st != PassageStatus::Ok)
-            .count() as u64;
+        let failed = s.n_failed() as u64;
         for (name, u, ens) in &s.channels {
             let m = moments(s, ens)?;
             let (mu, sigma) = (ensemble_mean(ens), m.sigma());
@@ -778,19 +799,12 @@ fn write_summary(
     ];
     let mut blocks = Vec::new();
     for s in results {
-        let failed = s
-            .status
-            .iter()
-            .filter(|(_, st)| *st != PassageStatus::Ok)
-            .count() as u64;
+        let failed = s.n_failed() as u64;
         let total = s.status.len() as u64;
         let (fl, fh) = clopper_pearson(failed, total, CONFIDENCE);
         for (name, u, ens) in &s.channels {
-            let mut maxima: Vec<f64> = ens.passages().iter().map(|p| p.1.max).collect();
+            let (mut maxima, mean, sd) = maxima_mean_sd(ens);
             let r = maxima.len() as f64;
-            let mean = maxima.iter().sum::<f64>() / r;
-            let sd = (maxima.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0).max(1.0))
-                .sqrt();
             let (design, method) = match (maxima.len() >= MIN_FIT_SAMPLES)
                 .then(|| ExtremeFit::fit(&maxima).ok())
                 .flatten()
@@ -805,11 +819,8 @@ fn write_summary(
             };
             let (wz, aw) = if name == "car_accel_m_s2" {
                 // comfort concerns the total response (analysis.md §12.1)
-                let (cfg, fs) = s.welch;
                 let psd = ens.total_psd();
-                let f: Vec<f64> = (0..psd.len())
-                    .map(|k| k as f64 * fs / cfg.nfft as f64)
-                    .collect();
+                let f = s.frequencies_hz();
                 (
                     Some(sperling_index(&f, &psd, 0.5, 30.0, Direction::Vertical)),
                     Some(iso2631_aw(&f, &psd, Direction::Vertical)),
@@ -852,17 +863,9 @@ impl RunReport {
             "km/h", "channel", "ok", "failed", "mean max", "std max"
         );
         for s in &self.speeds {
-            let failed = s
-                .status
-                .iter()
-                .filter(|(_, st)| *st != PassageStatus::Ok)
-                .count();
+            let failed = s.n_failed();
             for (name, _, ens) in &s.channels {
-                let m: Vec<f64> = ens.passages().iter().map(|p| p.1.max).collect();
-                let r = m.len() as f64;
-                let mean = m.iter().sum::<f64>() / r;
-                let sd =
-                    (m.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0).max(1.0)).sqrt();
+                let (_, mean, sd) = maxima_mean_sd(ens);
                 out += &format!(
                     "{:>8.1} {:<22} {:>5} {:>6} {:>14.5e} {:>14.5e}\n",
                     m_s_to_km_h(s.speed_m_s),
