@@ -156,8 +156,11 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
         t.metadata.get("scenario_name").cloned().unwrap_or_default(),
         kind
     );
-    if matches!(kind.as_str(), "psd" | "target_psd") {
-        return draw::render_grid(&psd_figures(&t, &title)?, out);
+    match kind.as_str() {
+        "psd" | "target_psd" => return draw::render_grid(&psd_figures(&t, &title)?, out),
+        "exceedance" => return draw::render_grid(&exceedance_figures(&t)?, out),
+        "maxima" => return draw::render_grid(&maxima_figures(&t)?, out),
+        _ => {}
     }
     let fig = match kind.as_str() {
         "irregularity" => xy_figure(&t, title, "x_m", &["irregularity_m"], &["realization"], 2)?,
@@ -284,4 +287,93 @@ fn xy_figure(
         }
     }
     Ok(fig)
+}
+
+fn column<'a>(t: &'a Table, name: &str) -> Result<&'a [f64]> {
+    t.numeric
+        .get(name)
+        .map(Vec::as_slice)
+        .ok_or_else(|| Error::invalid("plot input", name, "the file lacks this column"))
+}
+
+/// Exceedance probability against the level in σ, one panel per channel (log scale): Monte Carlo
+/// with its Wilson band and the Vanmarcke estimate, per speed.
+fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
+    let (x, p, lo, hi, vm) = (
+        column(t, "level_sigma")?,
+        column(t, "p_mc")?,
+        column(t, "wilson_low")?,
+        column(t, "wilson_high")?,
+        column(t, "p_vanmarcke")?,
+    );
+    let mut figures = Vec::new();
+    for (channel, rows) in groups(t, &["channel"]) {
+        let mut fig = Figure::new(
+            format!("{channel}: P(passage maximum > mean + kσ)"),
+            "level k [σ]".into(),
+            "exceedance probability".into(),
+            Scale::Linear,
+            Scale::Log,
+        );
+        for (speed, rows) in groups_of(t, &rows, &["speed_km_h"]) {
+            let band = Some((pick(lo, &rows), pick(hi, &rows)));
+            fig.add(Series {
+                name: format!("Monte Carlo, {speed}"),
+                x: pick(x, &rows),
+                y: pick(p, &rows),
+                band,
+            });
+            fig.add(Series {
+                name: format!("Vanmarcke, {speed}"),
+                x: pick(x, &rows),
+                y: pick(vm, &rows),
+                band: None,
+            });
+        }
+        figures.push(fig);
+    }
+    Ok(figures)
+}
+
+/// Passage maxima against speed, one panel per channel: the mean over passages, with the range
+/// of the passages' maxima shaded.
+fn maxima_figures(t: &Table) -> Result<Vec<Figure>> {
+    let (v, max) = (column(t, "speed_km_h")?, column(t, "max")?);
+    let mut figures = Vec::new();
+    for (channel, rows) in groups(t, &["channel"]) {
+        let unit = t
+            .text
+            .get("quantity_unit")
+            .and_then(|u| rows.first().map(|&i| u[i].clone()))
+            .unwrap_or_default();
+        let mut fig = Figure::new(
+            format!("{channel}: passage maxima"),
+            "speed [km/h]".into(),
+            format!("maximum [{unit}]"),
+            Scale::Linear,
+            Scale::Linear,
+        );
+        let (mut xs, mut mean, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (_, rows) in groups_of(t, &rows, &["speed_km_h"]) {
+            let m: Vec<f64> = pick(max, &rows)
+                .into_iter()
+                .filter(|x| x.is_finite())
+                .collect();
+            if m.is_empty() {
+                continue;
+            }
+            xs.push(v[rows[0]]);
+            mean.push(m.iter().sum::<f64>() / m.len() as f64);
+            lo.push(m.iter().cloned().fold(f64::INFINITY, f64::min));
+            hi.push(m.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        }
+        fig.add(Series {
+            name: "mean over passages (shaded: range)".into(),
+            x: xs,
+            y: mean,
+            band: Some((lo, hi)),
+        });
+        figures.push(fig);
+    }
+    Ok(figures)
 }

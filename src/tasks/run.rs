@@ -177,11 +177,9 @@ impl RunRequest {
             .iter()
             .map(|f| self.out_dir.join(format!("{f}.parquet")))
             .collect();
+        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         for f in &files {
-            check_output_path(f, self.force).or_else(|e| match e {
-                Error::InvalidInput { .. } => Ok(()), // the folder is created below
-                other => Err(other),
-            })?;
+            check_output_path(f, self.force)?;
         }
         let speeds = scenario.simulation.speeds_m_s.clone();
         progress.start(self.realizations * speeds.len() as u64);
@@ -190,7 +188,6 @@ impl RunRequest {
             results.push(self.run_speed(&scenario, catalogue, v, progress)?);
         }
         progress.finish();
-        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         let channels: Vec<String> = results[0].channels.iter().map(|c| c.0.clone()).collect();
         let resolved = Resolved {
             scenario: &scenario,
