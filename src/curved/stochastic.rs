@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use super::params::{Axis, CurvedModel};
 use super::state_matrix::{AxisBlock, balance};
 use crate::error::{Error, Result};
-use crate::numerics::linear_sde::van_loan;
+use crate::numerics::linear_sde::{psd_factor, van_loan};
 use crate::rng::realization_rng;
 
 /// Largest per-axis state dimension (coil-mode opposed pair).
@@ -401,26 +401,6 @@ impl PathStepper {
             )))
         }
     }
-}
-
-/// Lower factor L with L Lᵀ = Q of a symmetric positive semi-definite Q: Cholesky that zeroes a
-/// column whose pivot is ≤ 1e-14·max diag (Q_d may be singular, §8.4).
-pub fn psd_factor(q: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = q.nrows();
-    let tol = 1e-14 * q.diagonal().max().max(0.0);
-    let mut l = DMatrix::zeros(n, n);
-    for j in 0..n {
-        let pivot = q[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
-        if pivot <= tol {
-            continue;
-        }
-        let d = pivot.sqrt();
-        l[(j, j)] = d;
-        for i in j + 1..n {
-            l[(i, j)] = (q[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)]).sum::<f64>()) / d;
-        }
-    }
-    l
 }
 
 /// Final states of `n_paths` paths (from rest, `n_steps` steps each), in path order. Paths run in

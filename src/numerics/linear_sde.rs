@@ -27,7 +27,7 @@ pub fn van_loan(a: &DMatrix<f64>, q_c: &DMatrix<f64>, dt_s: f64) -> (DMatrix<f64
 }
 
 /// Simulates x_{k+1} = Φ x_k + η_k with η_k ~ N(0, Q_d) from `x0`, calling `record(k, x_k)` for
-/// k = 0 … n_steps − 1. Q_d is factored once (Cholesky, with a zero-row fallback for singular noise).
+/// k = 0 … n_steps − 1. Q_d is factored once by [`psd_factor`].
 pub struct DiscreteLinearSde {
     phi: DMatrix<f64>,
     chol: DMatrix<f64>,
@@ -39,7 +39,7 @@ impl DiscreteLinearSde {
         let (phi, q_d) = van_loan(a, q_c, dt_s);
         Self {
             phi,
-            chol: lower_factor(&q_d),
+            chol: psd_factor(&q_d),
         }
     }
 
@@ -72,14 +72,25 @@ impl DiscreteLinearSde {
     }
 }
 
-/// Lower factor L with L Lᵀ = Q (Cholesky; an LDLᵀ-style fallback for positive semidefinite Q).
-fn lower_factor(q: &DMatrix<f64>) -> DMatrix<f64> {
-    if let Some(c) = q.clone().cholesky() {
-        return c.l();
+/// Lower factor L with L Lᵀ = Q of a symmetric positive semi-definite Q: Cholesky that zeroes a
+/// column whose pivot is ≤ 1e-14·max diag (Q_d may be singular: noise on some states only,
+/// model-curved.md §8.4).
+pub fn psd_factor(q: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = q.nrows();
+    let tol = 1e-14 * q.diagonal().max().max(0.0);
+    let mut l = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let pivot = q[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
+        if pivot <= tol {
+            continue;
+        }
+        let d = pivot.sqrt();
+        l[(j, j)] = d;
+        for i in j + 1..n {
+            l[(i, j)] = (q[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)]).sum::<f64>()) / d;
+        }
     }
-    let eig = q.clone().symmetric_eigen();
-    let sqrt_vals = eig.eigenvalues.map(|v| v.max(0.0).sqrt());
-    &eig.eigenvectors * DMatrix::from_diagonal(&sqrt_vals)
+    l
 }
 
 #[cfg(test)]
