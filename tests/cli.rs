@@ -657,3 +657,27 @@ fn frequency_decay_fits_the_free_vibration_after_t_start() {
         "{e}"
     );
 }
+
+#[test]
+fn run_refuses_one_passage_and_a_scenario_without_irregularity() {
+    let (_d, dir) = tmp();
+    let o = maglev(&["run", "--realizations", "1", "--out", "r"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--realizations") && stderr(&o).contains("at least 2"),
+        "{}",
+        stderr(&o)
+    );
+    let smooth = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/validation-moving-force-1span.toml"
+    );
+    let o = maglev(&["run", smooth, "--realizations", "2", "--out", "r2"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("validation-moving-force-1span.toml")
+            && stderr(&o).contains("irregularity"),
+        "{}",
+        stderr(&o)
+    );
+}
