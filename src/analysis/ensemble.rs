@@ -4,9 +4,11 @@
 //! and two sums kept per channel: Σ_r Welch(x_r) and Σ_r x_r(t). Since detrend, window and FFT
 //! are linear, the Welch average of the mean-subtracted records is
 //! R/(R − 1) · [mean_r Welch(x_r) − Welch(x̄)], x̄ = (1/R) Σ_r x_r (analysis.md §1), so memory does
-//! not grow with R. Adding passages in realisation order makes the sums independent of the
-//! thread count; accumulators over disjoint realisation ranges merge by adding their sums.
+//! not grow with R. The sums are pairwise on the dyadic tree of realisation indices
+//! ([`DyadicSum`]), so they are independent of the thread count and of the order of arrival, and
+//! accumulators over disjoint realisation ranges merge bit-identically.
 
+use super::dyadic::DyadicSum;
 use super::welch::WelchPlan;
 use crate::error::{Error, Result};
 
@@ -65,13 +67,15 @@ impl WindowStats {
 }
 
 /// Ensemble sums of one channel: Welch sums, the summed record, and per-passage statistics.
+///
+/// The two sums are one [`DyadicSum`] of the concatenation [x_r(t) | Welch(x_r)], so runs over
+/// disjoint realisation ranges merge bit-identically into the run over their union.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnsembleChannel {
-    /// Σ_r of the per-passage Welch estimates (mean over segments).
-    psd_sum: Vec<f64>,
-    /// Σ_r x_r(t) over the common analysis window.
-    series_sum: Vec<f64>,
-    /// (realisation, statistics), in realisation order.
+    n_samples: usize,
+    /// Σ_r [x_r(t) | Welch(x_r)] over complete passages; failed ones cover their index only.
+    sums: DyadicSum,
+    /// (realisation, statistics) of complete passages, in realisation order.
     passages: Vec<(u64, WindowStats)>,
 }
 
@@ -79,14 +83,39 @@ impl EnsembleChannel {
     /// An empty accumulator for records of `n_samples` and Welch estimates of `n_bins`.
     pub fn new(n_samples: usize, n_bins: usize) -> Self {
         Self {
-            psd_sum: vec![0.0; n_bins],
-            series_sum: vec![0.0; n_samples],
+            n_samples,
+            sums: DyadicSum::new(n_samples + n_bins),
             passages: Vec::new(),
         }
     }
 
+    /// Rebuilds an accumulator from stored sums and statistics (the inverse of
+    /// [`sums`](Self::sums) and [`passages`](Self::passages)).
+    pub fn from_parts(
+        n_samples: usize,
+        sums: DyadicSum,
+        mut passages: Vec<(u64, WindowStats)>,
+    ) -> Result<Self> {
+        passages.sort_by_key(|p| p.0);
+        if sums.width() < n_samples || sums.n_contributed() != passages.len() as u64 {
+            return Err(Error::invalid(
+                "stored ensemble",
+                format!(
+                    "{} contributed passages, {} statistics rows",
+                    sums.n_contributed(),
+                    passages.len()
+                ),
+                "the sums and the per-passage rows must describe the same passages",
+            ));
+        }
+        Ok(Self {
+            n_samples,
+            sums,
+            passages,
+        })
+    }
+
     /// Adds one passage: its record `x` (analysis window), its Welch estimate and statistics.
-    /// Realisations must arrive in ascending order.
     pub fn add(
         &mut self,
         realization: u64,
@@ -94,56 +123,52 @@ impl EnsembleChannel {
         psd: &[f64],
         stats: WindowStats,
     ) -> Result<()> {
-        if x.len() != self.series_sum.len() || psd.len() != self.psd_sum.len() {
+        if x.len() != self.n_samples || psd.len() + x.len() != self.sums.width() {
             return Err(Error::Numerical(format!(
                 "passage {realization}: {} samples / {} bins, the ensemble has {} / {}",
                 x.len(),
                 psd.len(),
-                self.series_sum.len(),
-                self.psd_sum.len()
+                self.n_samples,
+                self.sums.width() - self.n_samples
             )));
         }
-        if self.passages.last().is_some_and(|(r, _)| *r >= realization) {
-            return Err(Error::Numerical(format!(
-                "passage {realization} added out of order"
-            )));
-        }
-        self.series_sum.iter_mut().zip(x).for_each(|(s, v)| *s += v);
-        self.psd_sum.iter_mut().zip(psd).for_each(|(s, v)| *s += v);
-        self.passages.push((realization, stats));
+        let mut leaf = Vec::with_capacity(self.sums.width());
+        leaf.extend_from_slice(x);
+        leaf.extend_from_slice(psd);
+        self.sums.add(realization, Some(&leaf))?;
+        let at = self.passages.partition_point(|p| p.0 < realization);
+        self.passages.insert(at, (realization, stats));
         Ok(())
     }
 
-    /// Adds the sums of an accumulator over a later, disjoint realisation range.
-    pub fn merge(&mut self, later: &EnsembleChannel) -> Result<()> {
-        if let (Some((a, _)), Some((b, _))) = (self.passages.last(), later.passages.first())
-            && a >= b
-        {
-            return Err(Error::invalid(
-                "realisation ranges",
-                format!("{a} ≥ {b}"),
-                "merged runs must cover disjoint, ascending ranges",
-            ));
-        }
-        if later.series_sum.len() != self.series_sum.len()
-            || later.psd_sum.len() != self.psd_sum.len()
-        {
+    /// Records that realisation `realization` ended early: it covers its index, adds nothing.
+    pub fn add_failed(&mut self, realization: u64) -> Result<()> {
+        self.sums.add(realization, None)
+    }
+
+    /// Adds the sums of an accumulator over a disjoint realisation range.
+    pub fn merge(&mut self, other: &EnsembleChannel) -> Result<()> {
+        if other.n_samples != self.n_samples {
             return Err(Error::invalid(
                 "merged runs",
                 "different windows",
                 "runs merge only with the same analysis window and Welch settings",
             ));
         }
-        self.series_sum
-            .iter_mut()
-            .zip(&later.series_sum)
-            .for_each(|(s, v)| *s += v);
-        self.psd_sum
-            .iter_mut()
-            .zip(&later.psd_sum)
-            .for_each(|(s, v)| *s += v);
-        self.passages.extend_from_slice(&later.passages);
+        self.sums.merge(&other.sums)?;
+        self.passages.extend_from_slice(&other.passages);
+        self.passages.sort_by_key(|p| p.0);
         Ok(())
+    }
+
+    /// The stored sums.
+    pub fn sums(&self) -> &DyadicSum {
+        &self.sums
+    }
+
+    /// Samples per record.
+    pub fn n_samples(&self) -> usize {
+        self.n_samples
     }
 
     /// Number of passages R.
@@ -159,13 +184,19 @@ impl EnsembleChannel {
     /// Ensemble mean record x̄(t).
     pub fn mean_series(&self) -> Vec<f64> {
         let r = self.count().max(1) as f64;
-        self.series_sum.iter().map(|s| s / r).collect()
+        let mut t = self.sums.total();
+        t.truncate(self.n_samples);
+        t.iter_mut().for_each(|s| *s /= r);
+        t
     }
 
     /// Welch average of the total response, mean_r Welch(x_r).
     pub fn total_psd(&self) -> Vec<f64> {
         let r = self.count().max(1) as f64;
-        self.psd_sum.iter().map(|s| s / r).collect()
+        self.sums.total()[self.n_samples..]
+            .iter()
+            .map(|s| s / r)
+            .collect()
     }
 
     /// Welch average of the random part (ensemble mean subtracted), unbiased:
@@ -268,9 +299,14 @@ mod tests {
         .unwrap();
         let mut plan = WelchPlan::new(cfg);
         let t: Vec<f64> = (0..n).map(|k| k as f64).collect();
+        // realisation 7 ended early: it covers its index and adds nothing
         let run = |range: std::ops::Range<u64>, plan: &mut WelchPlan| {
             let mut acc = EnsembleChannel::new(n, cfg.n_bins());
             for i in range {
+                if i == 7 {
+                    acc.add_failed(i).unwrap();
+                    continue;
+                }
                 let x = record(i, n);
                 let psd = plan.estimate(&x, 1.0).unwrap().psd;
                 acc.add(i, &x, &psd, WindowStats::of(&t, &x).unwrap())
@@ -282,14 +318,18 @@ mod tests {
         let mut first = run(0..5, &mut plan);
         let second = run(5..12, &mut plan);
         first.merge(&second).unwrap();
-        assert_eq!(first.passages(), whole.passages());
-        for (a, b) in first.total_psd().iter().zip(whole.total_psd()) {
-            assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-300));
-        }
+        assert_eq!(first, whole, "bit-identical");
+        assert_eq!(whole.count(), 11);
+        let mut reversed = second.clone();
+        reversed.merge(&run(0..5, &mut plan)).unwrap();
+        assert_eq!(reversed, whole, "order of merging does not matter");
         assert!(
-            second.clone().merge(&run(0..5, &mut plan)).is_err(),
-            "ranges must ascend"
+            second.clone().merge(&run(4..6, &mut plan)).is_err(),
+            "ranges must be disjoint"
         );
+        let back = EnsembleChannel::from_parts(n, whole.sums().clone(), whole.passages().to_vec());
+        assert_eq!(back.unwrap(), whole);
+        assert!(EnsembleChannel::from_parts(n, whole.sums().clone(), vec![]).is_err());
     }
 
     #[test]

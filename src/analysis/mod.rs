@@ -6,12 +6,14 @@
 //! - [`record`]: checks of measured or simulated records (uniform time columns, §1).
 //! - [`moments`]: spectral moments with stored cut-offs and bandwidth parameters (§6).
 //! - [`crossings`]: Rice's formula, counted crossings, per-cycle and local maxima (§7–8).
+//! - [`dyadic`]: exactly mergeable pairwise sums over realisations (merge of runs).
 //! - [`first_passage`]: Poisson, Vanmarcke and Davenport (§9).
 //! - [`intervals`]: Wilson and Clopper–Pearson intervals (§11).
 //! - [`comfort`]: Sperling W_z and ISO 2631-1 weighted RMS (§12).
 
 pub mod comfort;
 pub mod crossings;
+pub mod dyadic;
 pub mod ensemble;
 pub mod extremes;
 pub mod first_passage;
