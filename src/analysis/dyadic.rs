@@ -104,7 +104,7 @@ impl DyadicSum {
 
     /// Inserts a complete block, then combines it with its sibling while the sibling is present.
     pub fn insert(&mut self, mut block: Block) -> Result<()> {
-        if block.level > MAX_LEVEL || block.start % block.len() != 0 {
+        if block.level > MAX_LEVEL || !block.start.is_multiple_of(block.len()) {
             return Err(Error::Numerical(format!(
                 "block at {} of level {} is not an aligned dyadic block",
                 block.start, block.level
