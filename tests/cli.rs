@@ -343,11 +343,9 @@ fn plots_are_valid_png_and_svg() {
     assert!(stderr(&o).contains("missing.parquet"));
 }
 
-/// A small Monte Carlo run (coarse mesh, one speed, 3 passages): every output exists, is read
-/// back, and is byte-identical with 1 and 2 threads.
-#[test]
-fn small_monte_carlo_run_is_reproducible_across_threads() {
-    let (_d, dir) = tmp();
+/// The bundled scenario made small (2 spans, 2 m elements, one speed, short wavelengths) plus
+/// `extra` TOML, written to `dir/small.toml`.
+fn small_scenario(dir: &Path, extra: &str) {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/lowspeed-tongji-5span.toml"
@@ -360,44 +358,189 @@ fn small_monte_carlo_run_is_reproducible_across_threads() {
         .replace("lambda_min_m = 1.0", "lambda_min_m = 4.0")
         .replace("lambda_max_m = 80.0", "lambda_max_m = 20.0");
     assert_ne!(small, text);
-    std::fs::write(dir.join("small.toml"), small).unwrap();
-    let run = |threads: &str, out: &str| {
-        let o = maglev(
-            &[
-                "--threads",
-                threads,
-                "run",
-                "small.toml",
-                "--realizations",
-                "3",
-                "--seed",
-                "5",
-                "--out",
-                out,
-            ],
-            &dir,
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
-        String::from_utf8_lossy(&o.stdout).into_owned()
-    };
-    let printed = run("1", "a");
+    std::fs::write(dir.join("small.toml"), small + extra).unwrap();
+}
+
+/// `maglev run small.toml` over `count` realisations from `first`, into `out`.
+fn small_run(dir: &Path, threads: &str, first: u64, count: u64, out: &str) -> String {
+    let o = maglev(
+        &[
+            "--threads",
+            threads,
+            "run",
+            "small.toml",
+            "--realizations",
+            &count.to_string(),
+            "--first-realization",
+            &first.to_string(),
+            "--seed",
+            "5",
+            "--out",
+            out,
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+const RUN_TABLES: [&str; 5] = [
+    "psd.parquet",
+    "maxima.parquet",
+    "exceedance.parquet",
+    "summary.parquet",
+    "state.parquet",
+];
+
+/// A small Monte Carlo run (coarse mesh, one speed, 3 passages): every output exists and is
+/// byte-identical with 1 and 2 threads.
+#[test]
+fn small_monte_carlo_run_is_reproducible_across_threads() {
+    let (_d, dir) = tmp();
+    small_scenario(&dir, "");
+    let printed = small_run(&dir, "1", 0, 3, "a");
     assert!(
         printed.contains("car_accel_m_s2") && printed.contains("80.0"),
         "{printed}"
     );
-    run("2", "b");
-    for f in [
-        "psd.parquet",
-        "maxima.parquet",
-        "exceedance.parquet",
-        "summary.parquet",
-        "psd.png",
-        "exceedance.png",
-    ] {
+    small_run(&dir, "2", 0, 3, "b");
+    for f in RUN_TABLES
+        .iter()
+        .chain(&["psd.png", "exceedance.png", "maxima.png"])
+    {
         let a = std::fs::read(dir.join("a").join(f)).unwrap();
         let b = std::fs::read(dir.join("b").join(f)).unwrap();
         assert_eq!(a, b, "{f} differs between 1 and 2 threads");
     }
+}
+
+/// Done-means of issue 5: merge(run of 0..3, run of 3..5) is byte-identical to the run of 0..5,
+/// whatever the order of the inputs; overlapping ranges, other seeds and non-run folders are
+/// refused with exit code 2, naming the file and the reason.
+#[test]
+fn merged_runs_equal_the_run_over_the_union() {
+    let (_d, dir) = tmp();
+    small_scenario(&dir, "");
+    small_run(&dir, "2", 0, 5, "whole");
+    small_run(&dir, "2", 0, 3, "first");
+    small_run(&dir, "1", 3, 2, "second");
+    for (out, inputs) in [("m1", ["first", "second"]), ("m2", ["second", "first"])] {
+        let o = maglev(&["merge", inputs[0], inputs[1], "--out", out], &dir);
+        assert!(o.status.success(), "{}", stderr(&o));
+        for f in RUN_TABLES {
+            let a = std::fs::read(dir.join("whole").join(f)).unwrap();
+            let b = std::fs::read(dir.join(out).join(f)).unwrap();
+            assert!(a == b, "{out}/{f} differs from the single run");
+        }
+    }
+    let o = maglev(&["merge", "whole", "second", "--out", "bad"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("disjoint"), "{}", stderr(&o));
+    let o = maglev(
+        &[
+            "run",
+            "small.toml",
+            "--realizations",
+            "2",
+            "--first-realization",
+            "7",
+            "--seed",
+            "6",
+            "--out",
+            "other-seed",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = maglev(&["merge", "first", "other-seed", "--out", "bad"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("other-seed") && stderr(&o).contains("seed"),
+        "{}",
+        stderr(&o)
+    );
+    let o = maglev(&["merge", "first", "nowhere", "--out", "bad"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nowhere"), "{}", stderr(&o));
+    assert!(!dir.join("bad").join("psd.parquet").exists());
+}
+
+/// Scenario limits become exceedance rows (barrier, exact counted crossings); a channel that does
+/// not exist, a bad barrier and an out-of-range probability are exit code 2 naming the key.
+#[test]
+fn analysis_section_limits_and_bad_channels() {
+    let (_d, dir) = tmp();
+    small_scenario(
+        &dir,
+        r#"
+[analysis]
+channels = ["car_accel_m_s2"]
+levels_sigma = [1.0, 2.0]
+design_p_exceed = 0.1
+
+[[analysis.limits]]
+channel = "magnet1_gap_dev_m"
+barrier = "abs"
+threshold = 1.0e-5
+"#,
+    );
+    small_run(&dir, "2", 0, 3, "lim");
+    let file = std::fs::File::open(dir.join("lim/exceedance.parquet")).unwrap();
+    let reader =
+        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
+    let batch = reader.build().unwrap().next().unwrap().unwrap();
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    let text = |n: &str| -> Vec<String> {
+        let c = batch.column_by_name(n).unwrap().as_string::<i32>();
+        (0..c.len()).map(|i| c.value(i).to_string()).collect()
+    };
+    let channels = text("channel");
+    let barriers = text("barrier");
+    // 2 σ-levels for each of the two channels, then the limit
+    assert_eq!(channels.len(), 5, "{channels:?}");
+    let k = channels
+        .iter()
+        .zip(&barriers)
+        .position(|(c, b)| c == "magnet1_gap_dev_m" && b == "abs")
+        .expect("limit row");
+    let f = |n: &str| {
+        batch
+            .column_by_name(n)
+            .unwrap()
+            .as_primitive::<arrow_array::types::Float64Type>()
+            .clone()
+    };
+    assert_eq!(f("threshold").value(k), 1.0e-5);
+    assert!(f("level_sigma").is_null(k));
+    // a 10 µm gap band is left many times per passage by a response of tens of µm
+    assert!(f("upcrossing_rate_counted_hz").value(k) > 1.0);
+    assert_eq!(f("p_mc").value(k), 1.0);
+    for (extra, key) in [
+        (
+            "[analysis]\nchannels = [\"car_acel_m_s2\"]\n",
+            "analysis.channels",
+        ),
+        (
+            "[[analysis.limits]]\nchannel = \"gap\"\nbarrier = \"abs\"\nthreshold = 1.0\n",
+            "analysis.limits[0].channel",
+        ),
+        (
+            "[[analysis.limits]]\nchannel = \"car_disp_m\"\nbarrier = \"up\"\nthreshold = 1.0\n",
+            "barrier",
+        ),
+        (
+            "[analysis]\ndesign_p_exceed = 1.5\n",
+            "analysis.design_p_exceed",
+        ),
+    ] {
+        small_scenario(&dir, extra);
+        let o = maglev(&["run", "small.toml", "--out", "never"], &dir);
+        assert_eq!(o.status.code(), Some(2), "{extra}");
+        let e = stderr(&o);
+        assert!(e.contains("small.toml") && e.contains(key), "{extra}: {e}");
+    }
+    assert!(!dir.join("never").join("psd.parquet").exists());
 }
 
 const STEEL_FRAME: &str = concat!(

@@ -135,6 +135,19 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Merge runs of one scenario and seed over disjoint realisation ranges into the run over
+    /// their union (bit-identical to running the union at once).
+    Merge {
+        /// Output folders of `maglev run` (two or more).
+        #[arg(required = true, num_args = 2..)]
+        runs: Vec<PathBuf>,
+        /// Output folder of the merged run.
+        #[arg(long)]
+        out: PathBuf,
+        /// Overwrite existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
     /// Plot any output of the tool (PNG or SVG), by its kind.
     Plot(PlotArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
@@ -468,6 +481,14 @@ pub fn run(cli: Cli) -> Result<String> {
                 force,
             };
             Ok(request.run(&catalogue()?, &Bar::new("passages"))?.render())
+        }
+        Command::Merge { runs, out, force } => {
+            let request = tasks::run::MergeRequest {
+                inputs: runs,
+                out_dir: out,
+                force,
+            };
+            Ok(request.run()?.render())
         }
         Command::Plot(PlotArgs { file, out }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));

@@ -8,7 +8,9 @@ pub mod stats;
 
 pub use irregularity::{GuidewayIrregularity, Smooth};
 pub use modes::{FrozenMode, FrozenModeKind, FrozenModes, frozen_car_modes};
-pub use passage::{PassageConfig, PassageResult, Timeline, choose_time_step_s, run_passage};
+pub use passage::{
+    PassageConfig, PassageResult, Timeline, choose_time_step_s, guideway_channels, run_passage,
+};
 pub use stats::ChannelSummary;
 
 #[cfg(test)]

@@ -142,7 +142,9 @@ pub fn choose_time_step_s(
     }
 }
 
-fn guideway_channels(spans: usize) -> Vec<ChannelSpec> {
+/// The recorded guideway channels of `spans` spans: per span mid-span displacement and
+/// acceleration, start and end rotation (model-vfife.md §3.6).
+pub fn guideway_channels(spans: usize) -> Vec<ChannelSpec> {
     let mut c = Vec::with_capacity(4 * spans);
     for k in 1..=spans {
         c.push(ChannelSpec::new(format!("span{k}_mid_disp_m"), unit::M));

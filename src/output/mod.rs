@@ -5,6 +5,7 @@ pub mod metadata;
 pub mod parquet;
 pub mod read;
 pub mod scenario_hash;
+pub mod table;
 
 pub use metadata::{Metadata, RunInfo, validate_metadata};
 pub use parquet::{ColumnData, ColumnSpec, TableWriter};

@@ -297,17 +297,20 @@ fn column<'a>(t: &'a Table, name: &str) -> Result<&'a [f64]> {
 }
 
 /// Exceedance probability against the level in σ, one panel per channel (log scale): Monte Carlo
-/// with its Wilson band and the Vanmarcke estimate, per speed.
+/// with its Wilson band, the Vanmarcke and the Rice/Poisson estimates, per speed.
 fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
-    let (x, p, lo, hi, vm) = (
+    let (x, p, lo, hi, vm, po) = (
         column(t, "level_sigma")?,
         column(t, "p_mc")?,
         column(t, "wilson_low")?,
         column(t, "wilson_high")?,
         column(t, "p_vanmarcke")?,
+        column(t, "p_poisson")?,
     );
+    // the σ-levels (scenario limits have no level in σ)
+    let sigma_rows: Vec<usize> = (0..t.rows).filter(|&i| x[i].is_finite()).collect();
     let mut figures = Vec::new();
-    for (channel, rows) in groups(t, &["channel"]) {
+    for (channel, rows) in groups_of(t, &sigma_rows, &["channel"]) {
         let mut fig = Figure::new(
             format!("{channel}: P(passage maximum > mean + kσ)"),
             "level k [σ]".into(),
@@ -323,12 +326,14 @@ fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
                 y: pick(p, &rows),
                 band,
             });
-            fig.add(Series {
-                name: format!("Vanmarcke, {speed}"),
-                x: pick(x, &rows),
-                y: pick(vm, &rows),
-                band: None,
-            });
+            for (name, y) in [("Vanmarcke", vm), ("Rice/Poisson", po)] {
+                fig.add(Series {
+                    name: format!("{name}, {speed}"),
+                    x: pick(x, &rows),
+                    y: pick(y, &rows),
+                    band: None,
+                });
+            }
         }
         figures.push(fig);
     }

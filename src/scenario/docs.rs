@@ -300,6 +300,54 @@ pub const KEYS: &[KeyDoc] = &[
         "-",
         "none",
     ),
+    k(
+        "analysis.channels",
+        "channels `maglev run` reduces (names as in `maglev simulate`'s time series)",
+        "-",
+        "middle span mid-span disp/accel, car disp/accel, magnet 1 gap deviation and force",
+    ),
+    k(
+        "analysis.levels_sigma",
+        "default exceedance levels k·σ above the ensemble mean, ascending, each in (0, 8]",
+        "1",
+        "[1.0, 1.5, ..., 5.0]",
+    ),
+    k(
+        "analysis.design_p_exceed",
+        "exceedance probability of the design value in summary.parquet, in (0, 1)",
+        "1",
+        "0.05",
+    ),
+    k(
+        "analysis.confidence_level",
+        "confidence level of every interval (PSD, Wilson, Clopper-Pearson, GEV), in (0, 1)",
+        "1",
+        "0.95",
+    ),
+    k(
+        "analysis.limits",
+        "engineering limits: [[analysis.limits]] tables with channel, barrier, threshold (added to the levels; their channels are reduced too)",
+        "-",
+        "none",
+    ),
+    k(
+        "analysis.limits.channel",
+        "channel the limit applies to",
+        "-",
+        "required in [[analysis.limits]]",
+    ),
+    k(
+        "analysis.limits.barrier",
+        "\"upper\" (x > b), \"lower\" (x < b) or \"abs\" (|x| > b)",
+        "-",
+        "required in [[analysis.limits]]",
+    ),
+    k(
+        "analysis.limits.threshold",
+        "level b in the channel's SI unit (the suffix of its name); > 0 for abs",
+        "channel unit",
+        "required in [[analysis.limits]]",
+    ),
 ];
 
 /// "meaning [unit], default …" for a dotted key.

@@ -5,11 +5,14 @@
 //! converted to SI once, here (conventions.md §1.2). Errors are [`Error::BadFile`] naming the
 //! file, the dotted key and the allowed range (exit code 2).
 
+mod analysis;
 pub mod docs;
 mod raw;
 mod toml_error;
 
 use std::path::{Path, PathBuf};
+
+pub use analysis::{AnalysisConfig, Barrier, DEFAULT_LEVELS_SIGMA, Limit};
 
 use crate::coupled::{PassageConfig, choose_time_step_s};
 use crate::error::{Error, Result};
@@ -104,10 +107,12 @@ pub struct Scenario {
     pub irregularity: Option<IrregularityConfig>,
     /// Mass excitation, if any.
     pub mass_excitation: Option<MassExcitationConfig>,
+    /// What `maglev run` reduces (`[analysis]`, defaults if absent).
+    pub analysis: AnalysisConfig,
 }
 
 /// Re-labels an [`Error::InvalidInput`] from validation as a [`Error::BadFile`] of `path`.
-fn in_file(path: &Path, e: Error) -> Error {
+pub(crate) fn in_file(path: &Path, e: Error) -> Error {
     match e {
         Error::InvalidInput {
             what,
@@ -190,6 +195,13 @@ impl Scenario {
             VehicleConfig::MaglevCar(p) => Some(p),
             _ => None,
         }
+    }
+
+    /// Names and units of the channels a passage of this scenario records, guideway first.
+    pub fn channels(&self) -> Result<Vec<crate::vehicle::ChannelSpec>> {
+        let mut c = crate::coupled::guideway_channels(self.guideway.spans);
+        c.extend(self.build_vehicle()?.channels());
+        Ok(c)
     }
 }
 

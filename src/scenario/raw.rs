@@ -23,6 +23,7 @@ pub(super) struct RawScenario {
     simulation: RawSimulation,
     irregularity: Option<RawIrregularity>,
     mass_excitation: Option<RawMassExcitation>,
+    analysis: Option<super::analysis::RawAnalysis>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -221,6 +222,11 @@ impl RawScenario {
             simulation,
             irregularity,
             mass_excitation,
+            analysis: self
+                .analysis
+                .map(|a| a.into_config())
+                .transpose()?
+                .unwrap_or_default(),
         })
     }
 }

@@ -29,7 +29,8 @@ fn backticked(message: &str) -> Option<&str> {
 }
 
 /// Maps a parse error to `BadFile { path, key, message }`, with key = `section.field` when the
-/// message names a field (missing or unknown field), `section.type` for an unknown variant.
+/// message names a field (missing or unknown field), else the key on the offending line
+/// (`section.type` for an unknown variant without one).
 pub fn bad_toml(path: &Path, src: &str, err: &toml::de::Error) -> Error {
     let msg = err.message().trim().to_string();
     let pos = err.span().map_or(0, |s| s.start);
@@ -41,22 +42,20 @@ pub fn bad_toml(path: &Path, src: &str, err: &toml::de::Error) -> Error {
             format!("{section}.{k}")
         }
     };
-    let key = if msg.starts_with("unknown variant") {
-        join("type")
-    } else if msg.starts_with("missing field") || msg.starts_with("unknown field") {
-        backticked(&msg).map_or_else(|| join("-"), join)
-    } else if let Some(span) = err.span() {
-        // A wrong value: the key is the text before '=' on the offending line.
+    // the key written before '=' on the offending line, if any
+    let line_key = err.span().and_then(|span| {
         let line_start = src[..span.start.min(src.len())]
             .rfind('\n')
             .map_or(0, |i| i + 1);
-        let line = &src[line_start..];
-        let name = line.split('=').next().unwrap_or("").trim();
-        if name.is_empty() || name.starts_with('[') {
-            join("-")
-        } else {
-            join(name)
-        }
+        let name = src[line_start..].split('=').next().unwrap_or("").trim();
+        (!name.is_empty() && !name.starts_with('[')).then(|| join(name))
+    });
+    let key = if msg.starts_with("missing field") || msg.starts_with("unknown field") {
+        backticked(&msg).map_or_else(|| join("-"), join)
+    } else if msg.starts_with("unknown variant") {
+        line_key.unwrap_or_else(|| join("type"))
+    } else if err.span().is_some() {
+        line_key.unwrap_or_else(|| join("-"))
     } else {
         "-".to_string()
     };

@@ -1,0 +1,132 @@
+//! Reading back the tool's own Parquet tables (typed columns and metadata), e.g. to merge runs.
+//! Errors name the file and the column.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float64Type, Int64Type};
+use arrow_array::{Array, RecordBatch};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+use crate::error::{Error, Result};
+
+/// A whole table in memory: its schema metadata and its batches.
+#[derive(Debug, Clone)]
+pub struct Table {
+    path: PathBuf,
+    metadata: BTreeMap<String, String>,
+    batches: Vec<RecordBatch>,
+}
+
+impl Table {
+    /// Reads `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let file = File::open(path).map_err(|e| Error::io(path, e))?;
+        let bad = |e: &dyn std::fmt::Display| {
+            Error::bad_file(path, "-", format!("not a readable Parquet file: {e}"))
+        };
+        let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
+        let metadata = builder
+            .schema()
+            .metadata()
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        let batches = builder
+            .build()
+            .map_err(|e| bad(&e))?
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .map_err(|e| bad(&e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            metadata,
+            batches,
+        })
+    }
+
+    /// Schema metadata.
+    pub fn metadata(&self) -> &BTreeMap<String, String> {
+        &self.metadata
+    }
+
+    /// A metadata value, or an error naming the key.
+    pub fn meta(&self, key: &str) -> Result<&str> {
+        self.metadata
+            .get(key)
+            .map(String::as_str)
+            .ok_or_else(|| Error::bad_file(&self.path, key, "metadata key missing"))
+    }
+
+    fn columns(&self, name: &str) -> Result<Vec<&dyn Array>> {
+        self.batches
+            .iter()
+            .map(|b| {
+                b.column_by_name(name)
+                    .map(|c| c.as_ref())
+                    .ok_or_else(|| Error::bad_file(&self.path, name, "column missing"))
+            })
+            .collect()
+    }
+
+    fn wrong_type(&self, name: &str, want: &str) -> Error {
+        Error::bad_file(&self.path, name, format!("column is not {want}"))
+    }
+
+    /// A nullable float column.
+    pub fn f64_opt(&self, name: &str) -> Result<Vec<Option<f64>>> {
+        let mut out = Vec::new();
+        for c in self.columns(name)? {
+            let a = c
+                .as_primitive_opt::<Float64Type>()
+                .ok_or_else(|| self.wrong_type(name, "float64"))?;
+            out.extend(a.iter());
+        }
+        Ok(out)
+    }
+
+    /// A float column without nulls.
+    pub fn f64(&self, name: &str) -> Result<Vec<f64>> {
+        self.f64_opt(name)?
+            .into_iter()
+            .map(|v| v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null")))
+            .collect()
+    }
+
+    /// An integer column without nulls.
+    pub fn i64(&self, name: &str) -> Result<Vec<i64>> {
+        let mut out = Vec::new();
+        for c in self.columns(name)? {
+            let a = c
+                .as_primitive_opt::<Int64Type>()
+                .ok_or_else(|| self.wrong_type(name, "int64"))?;
+            for v in a.iter() {
+                out.push(v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null"))?);
+            }
+        }
+        Ok(out)
+    }
+
+    /// A text column without nulls.
+    pub fn utf8(&self, name: &str) -> Result<Vec<String>> {
+        let mut out = Vec::new();
+        for c in self.columns(name)? {
+            let a = c
+                .as_string_opt::<i32>()
+                .ok_or_else(|| self.wrong_type(name, "utf8"))?;
+            for v in a.iter() {
+                out.push(
+                    v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null"))?
+                        .to_string(),
+                );
+            }
+        }
+        Ok(out)
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}

@@ -1,0 +1,184 @@
+//! The `[analysis]` section: what `maglev run` reduces and against which levels
+//! (analysis.md §6–§11, §16). Every key is documented in [`super::docs::KEYS`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Barrier of an exceedance level (analysis.md §11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Barrier {
+    /// x > b (window maximum above b; up-crossings of b).
+    Upper,
+    /// x < b (window minimum below b; down-crossings of b).
+    Lower,
+    /// |x| > b (window absolute maximum above b; up-crossings of b and down-crossings of −b).
+    Abs,
+}
+
+impl Barrier {
+    /// Name in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Barrier::Upper => "upper",
+            Barrier::Lower => "lower",
+            Barrier::Abs => "abs",
+        }
+    }
+
+    /// Parses a name written by [`as_str`](Self::as_str).
+    pub fn parse(s: &str) -> Option<Self> {
+        [Barrier::Upper, Barrier::Lower, Barrier::Abs]
+            .into_iter()
+            .find(|b| b.as_str() == s)
+    }
+}
+
+/// An engineering limit: a threshold of one channel, in the channel's SI unit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limit {
+    /// Channel name, as in `maglev simulate`'s time series.
+    pub channel: String,
+    /// Barrier type.
+    pub barrier: Barrier,
+    /// Threshold b in the channel's unit (the suffix of its name); > 0 for `abs`.
+    pub threshold: f64,
+}
+
+/// Resolved analysis settings (defaults filled in).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnalysisConfig {
+    /// Channels to reduce; `None` = the default set (see `maglev run`).
+    pub channels: Option<Vec<String>>,
+    /// Default levels k (in σ of the random part, above the ensemble mean).
+    pub levels_sigma: Vec<f64>,
+    /// Exceedance probability of the design value.
+    pub design_p_exceed: f64,
+    /// Confidence level of every interval.
+    pub confidence_level: f64,
+    /// Scenario limits (absolute levels).
+    pub limits: Vec<Limit>,
+}
+
+/// Default σ-levels k = 1.0, 1.5, …, 5.0 (analysis.md §11).
+pub const DEFAULT_LEVELS_SIGMA: [f64; 9] = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0];
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        Self {
+            channels: None,
+            levels_sigma: DEFAULT_LEVELS_SIGMA.to_vec(),
+            design_p_exceed: 0.05,
+            confidence_level: 0.95,
+            limits: Vec::new(),
+        }
+    }
+}
+
+/// The TOML shape of `[analysis]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawAnalysis {
+    channels: Option<Vec<String>>,
+    levels_sigma: Option<Vec<f64>>,
+    design_p_exceed: Option<f64>,
+    confidence_level: Option<f64>,
+    #[serde(default)]
+    limits: Vec<Limit>,
+}
+
+fn open_unit(key: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(Error::invalid(key, v, "must be in (0, 1)"))
+    }
+}
+
+impl RawAnalysis {
+    pub(super) fn into_config(self) -> Result<AnalysisConfig> {
+        let d = AnalysisConfig::default();
+        if let Some(c) = &self.channels {
+            if c.is_empty() {
+                return Err(Error::invalid(
+                    "analysis.channels",
+                    "[]",
+                    "list at least one channel, or leave the key out for the default set",
+                ));
+            }
+            if let Some(dup) = c.iter().enumerate().find(|(i, n)| c[..*i].contains(n)) {
+                return Err(Error::invalid(
+                    "analysis.channels",
+                    dup.1,
+                    "each channel at most once",
+                ));
+            }
+        }
+        let levels = self.levels_sigma.unwrap_or(d.levels_sigma);
+        if levels
+            .iter()
+            .any(|k| !(k.is_finite() && *k > 0.0 && *k <= 8.0))
+            || levels.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Err(Error::invalid(
+                "analysis.levels_sigma",
+                format!("{levels:?}"),
+                "strictly ascending multiples of σ in (0, 8]",
+            ));
+        }
+        for (i, l) in self.limits.iter().enumerate() {
+            if !l.threshold.is_finite() || (l.barrier == Barrier::Abs && l.threshold <= 0.0) {
+                return Err(Error::invalid(
+                    format!("analysis.limits[{i}].threshold"),
+                    l.threshold,
+                    "a finite level in the channel's unit; > 0 for barrier = \"abs\"",
+                ));
+            }
+        }
+        Ok(AnalysisConfig {
+            channels: self.channels,
+            levels_sigma: levels,
+            design_p_exceed: open_unit(
+                "analysis.design_p_exceed",
+                self.design_p_exceed.unwrap_or(d.design_p_exceed),
+            )?,
+            confidence_level: open_unit(
+                "analysis.confidence_level",
+                self.confidence_level.unwrap_or(d.confidence_level),
+            )?,
+            limits: self.limits,
+        })
+    }
+}
+
+impl AnalysisConfig {
+    /// Checks that every named channel is one of `available`; the error names the key.
+    pub fn check_channels(&self, available: &[String]) -> Result<()> {
+        let named = self
+            .channels
+            .iter()
+            .flatten()
+            .map(|c| ("analysis.channels".to_string(), c))
+            .chain(
+                self.limits
+                    .iter()
+                    .enumerate()
+                    .map(|(i, l)| (format!("analysis.limits[{i}].channel"), &l.channel)),
+            );
+        for (key, c) in named {
+            if !available.contains(c) {
+                return Err(Error::invalid(
+                    key,
+                    c,
+                    format!(
+                        "not a channel of this scenario; its channels are {}",
+                        available.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

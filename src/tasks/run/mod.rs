@@ -1,0 +1,500 @@
+//! `maglev run`: Monte Carlo over random guideways — N passages per speed, each over a fresh
+//! irregularity realisation, streamed into mergeable reductions (analysis.md §1, §10–11, §16) —
+//! and `maglev merge` of runs over disjoint realisation ranges.
+//!
+//! Realisation i of seed S draws its profile (and any mass excitation) from
+//! `realization_rng(S, i)` at every speed (common random numbers). Passages run in parallel in
+//! chunks; every reduction is keyed by realisation index ([`reduce`]), so every output is
+//! identical for any thread count, and the merge of runs over [0, N) and [N, 2N) is bit-identical
+//! to the run over [0, 2N). A passage that ends in magnet contact or divergence is recorded with
+//! its status and counted, never dropped; PSDs use complete passages only.
+
+mod reduce;
+mod state;
+mod tables;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::Progress;
+use super::simulate::PreparedPassage;
+use crate::analysis::WelchPlan;
+use crate::coupled::PassageResult;
+use crate::error::{Error, Result};
+use crate::output::parquet::check_output_path;
+use crate::output::{Metadata, RunInfo};
+use crate::scenario::{AnalysisConfig, Scenario};
+use crate::spectra::Catalogue;
+use crate::units::m_s_to_km_h;
+
+pub use reduce::{ChannelReduction, PassageStatus, SpeedResult};
+pub use tables::RunContext;
+
+/// The bundled default scenario, embedded so that `maglev run` works from any folder.
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/lowspeed-tongji-5span.toml");
+/// Its name as a path in messages.
+pub const DEFAULT_SCENARIO_PATH: &str = "bundled:scenarios/lowspeed-tongji-5span.toml";
+
+/// Passages simulated together before being reduced (bounds memory).
+const CHUNK: usize = 8;
+/// Realisations tried for the two pilot passages before giving up.
+const PILOT_TRIES: u64 = 8;
+/// Tables of a run, in the order [`tables::write_all`] writes them, then the state.
+const TABLES: [&str; 4] = ["psd", "maxima", "exceedance", "summary"];
+/// Tables that get a plot.
+const PLOTTED: [&str; 3] = ["psd", "maxima", "exceedance"];
+
+/// A `maglev run` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRequest {
+    /// Scenario file; `None` runs the bundled default.
+    pub scenario: Option<PathBuf>,
+    /// Passages per speed N.
+    pub realizations: u64,
+    /// First realisation index K (the run covers [K, K + N)).
+    pub first_realization: u64,
+    /// Seed of the realisation family.
+    pub seed: u64,
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Overwrite existing outputs.
+    pub force: bool,
+}
+
+/// Result of a run or a merge.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// Scenario name.
+    pub scenario_name: String,
+    /// Per speed.
+    pub speeds: Vec<SpeedResult>,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct Resolved<'a> {
+    scenario: &'a Scenario,
+    channels: &'a [String],
+}
+
+/// Channels analysed by default: the middle span's mid-span displacement and acceleration, the
+/// carriage displacement and acceleration, and the leading magnet's gap deviation and force —
+/// those of them the scenario's vehicle has.
+fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
+    let mid = scenario.guideway.spans.div_ceil(2);
+    [
+        format!("span{mid}_mid_disp_m"),
+        format!("span{mid}_mid_accel_m_s2"),
+        "car_disp_m".into(),
+        "car_accel_m_s2".into(),
+        "magnet1_gap_dev_m".into(),
+        "magnet1_force_n".into(),
+    ]
+    .into_iter()
+    .filter(|c| available.contains(c))
+    .collect()
+}
+
+/// The analysis settings with the channel list resolved: the scenario's (or the default set),
+/// then any channel a limit names; every name checked against the scenario's channels.
+fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
+    let available: Vec<String> = scenario.channels()?.into_iter().map(|c| c.name).collect();
+    let a = &scenario.analysis;
+    a.check_channels(&available)
+        .map_err(|e| crate::scenario::in_file(&scenario.path, e))?;
+    let mut channels = a
+        .channels
+        .clone()
+        .unwrap_or_else(|| default_channels(scenario, &available));
+    for l in &a.limits {
+        if !channels.contains(&l.channel) {
+            channels.push(l.channel.clone());
+        }
+    }
+    Ok(AnalysisConfig {
+        channels: Some(channels),
+        ..a.clone()
+    })
+}
+
+/// One passage of realisation `i` at `speed_m_s` (the same set-up as `maglev simulate
+/// --irregularity-seed S --realization i`); an early end is a status, not an error.
+fn passage(
+    scenario: &Scenario,
+    catalogue: &Catalogue,
+    seed: u64,
+    i: u64,
+    speed_m_s: f64,
+) -> Result<std::result::Result<PassageResult, PassageStatus>> {
+    match PreparedPassage::new(scenario, catalogue, speed_m_s, Some((seed, i)))?.run() {
+        Ok(r) => Ok(Ok(r)),
+        Err(Error::Numerical(m)) if m.contains("contact") => Ok(Err(PassageStatus::Contact(m))),
+        Err(Error::Numerical(m)) => Ok(Err(PassageStatus::Diverged(m))),
+        Err(other) => Err(other),
+    }
+}
+
+/// Realisation ranges as `a..b` joined by commas, adjacent ranges fused.
+fn format_ranges(indices: impl Iterator<Item = u64>) -> String {
+    let mut ranges: Vec<(u64, u64)> = Vec::new();
+    for i in indices {
+        match ranges.last_mut() {
+            Some(r) if r.1 == i => r.1 = i + 1,
+            _ => ranges.push((i, i + 1)),
+        }
+    }
+    ranges
+        .iter()
+        .map(|(a, b)| format!("{a}..{b}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Writes every table, the state and the plots of `results` into `out_dir`.
+fn write_outputs(
+    out_dir: &Path,
+    results: Vec<SpeedResult>,
+    ctx: &RunContext,
+    force: bool,
+) -> Result<RunReport> {
+    let files: [PathBuf; 4] = TABLES.map(|f| out_dir.join(format!("{f}.parquet")));
+    tables::write_all(&files, &results, ctx, force)?;
+    let state = out_dir.join("state.parquet");
+    let mut md = Metadata::for_run("run_state", &ctx.info);
+    for (k, v) in &ctx.extra {
+        md.set(k, v.clone());
+    }
+    md.set(
+        "analysis_json",
+        serde_json::to_string(&ctx.analysis).expect("serialisable"),
+    );
+    state::write_state(&state, &results, &md, force)?;
+    let mut all = files.to_vec();
+    all.push(state);
+    for name in PLOTTED {
+        let png = out_dir.join(format!("{name}.png"));
+        crate::plot::plot_file(&out_dir.join(format!("{name}.parquet")), &png)?;
+        all.push(png);
+    }
+    Ok(RunReport {
+        scenario_name: ctx.info.scenario_name.clone(),
+        speeds: results,
+        files: all,
+    })
+}
+
+/// Refuses existing outputs in `out_dir` unless `force`, before any work; creates the folder.
+fn prepare_out_dir(out_dir: &Path, force: bool) -> Result<()> {
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
+    for f in TABLES.iter().chain(&["state"]) {
+        check_output_path(&out_dir.join(format!("{f}.parquet")), force)?;
+    }
+    Ok(())
+}
+
+/// Metadata every file of a run over `indices` carries besides §8.2's.
+fn extra_metadata(
+    indices: impl Iterator<Item = u64> + Clone,
+    spectrum_note: Option<String>,
+) -> Vec<(String, String)> {
+    let first = indices.clone().min().unwrap_or(0);
+    let mut extra = vec![
+        ("first_realization".to_string(), first.to_string()),
+        ("realization_range".to_string(), format_ranges(indices)),
+    ];
+    if let Some(note) = spectrum_note {
+        extra.push(("spectrum_note".to_string(), note));
+    }
+    extra
+}
+
+impl RunRequest {
+    /// Runs every speed of the scenario and writes the outputs.
+    pub fn run(&self, catalogue: &Catalogue, progress: &dyn Progress) -> Result<RunReport> {
+        let scenario = match &self.scenario {
+            Some(p) => Scenario::load(p)?,
+            None => Scenario::parse(DEFAULT_SCENARIO, Path::new(DEFAULT_SCENARIO_PATH))?,
+        };
+        if self.realizations < 2 {
+            return Err(Error::invalid(
+                "--realizations",
+                self.realizations,
+                "a Monte Carlo run needs at least 2 passages per speed",
+            ));
+        }
+        let Some(irregularity) = &scenario.irregularity else {
+            return Err(Error::bad_file(
+                &scenario.path,
+                "irregularity",
+                "maglev run needs an [irregularity] section (the random input)",
+            ));
+        };
+        let last = self.first_realization.checked_add(self.realizations);
+        if last.is_none_or(|l| l > 1 << 63) {
+            return Err(Error::invalid(
+                "--first-realization",
+                self.first_realization,
+                "realisation indices must stay below 2^63 (conventions.md §6)",
+            ));
+        }
+        let analysis = resolve_analysis(&scenario)?;
+        prepare_out_dir(&self.out_dir, self.force)?;
+        let speeds = scenario.simulation.speeds_m_s.clone();
+        progress.start(self.realizations * speeds.len() as u64);
+        let channels = analysis.channels.clone().expect("resolved");
+        let mut results = Vec::new();
+        for &v in &speeds {
+            results.push(self.run_speed(&scenario, &analysis, catalogue, v, progress)?);
+        }
+        progress.finish();
+        let info = RunInfo::new(
+            &scenario.name,
+            &Resolved {
+                scenario: &scenario,
+                channels: &channels,
+            },
+            Some(self.seed),
+            self.realizations,
+        );
+        let note = irregularity
+            .placeholder_for
+            .as_ref()
+            .map(|p| format!("placeholder: {} used for a {p}", irregularity.spectrum));
+        let ctx = RunContext {
+            info,
+            analysis,
+            extra: extra_metadata(
+                self.first_realization..self.first_realization + self.realizations,
+                note,
+            ),
+        };
+        write_outputs(&self.out_dir, results, &ctx, self.force)
+    }
+
+    /// The two pilot passages: the first two complete realisations of the seed (see
+    /// [`reduce`]), with their indices.
+    fn pilot(
+        &self,
+        scenario: &Scenario,
+        catalogue: &Catalogue,
+        v: f64,
+    ) -> Result<Vec<(u64, PassageResult)>> {
+        let tried: Vec<(u64, std::result::Result<PassageResult, PassageStatus>)> = (0..PILOT_TRIES)
+            .into_par_iter()
+            .map(|i| passage(scenario, catalogue, self.seed, i, v).map(|r| (i, r)))
+            .collect::<Result<_>>()?;
+        let ok: Vec<(u64, PassageResult)> = tried
+            .into_iter()
+            .filter_map(|(i, r)| r.ok().map(|r| (i, r)))
+            .take(2)
+            .collect();
+        if ok.len() < 2 {
+            return Err(Error::Numerical(format!(
+                "fewer than 2 of the first {PILOT_TRIES} realisations complete a passage at \
+                 {:.1} km/h: the pilot that anchors the crossing levels cannot be formed",
+                m_s_to_km_h(v)
+            )));
+        }
+        Ok(ok)
+    }
+
+    fn run_speed(
+        &self,
+        scenario: &Scenario,
+        analysis: &AnalysisConfig,
+        catalogue: &Catalogue,
+        v: f64,
+        progress: &dyn Progress,
+    ) -> Result<SpeedResult> {
+        let mut pilot: BTreeMap<u64, PassageResult> =
+            self.pilot(scenario, catalogue, v)?.into_iter().collect();
+        let taper = scenario
+            .irregularity
+            .as_ref()
+            .map_or(0.0, |c| 2.0 * c.lambda_max_m);
+        let mut s = {
+            let p: Vec<&PassageResult> = pilot.values().collect();
+            SpeedResult::new(
+                v,
+                analysis.channels.as_deref().expect("resolved"),
+                &analysis.limits,
+                taper / v,
+                scenario.simulation.output_interval_s,
+                [p[0], p[1]],
+            )?
+        };
+        let mut plan = WelchPlan::new(s.welch.0);
+        let indices: Vec<u64> =
+            (self.first_realization..self.first_realization + self.realizations).collect();
+        for chunk in indices.chunks(CHUNK) {
+            // pilot passages inside the range are reused, not simulated twice
+            let reused: Vec<(u64, PassageResult)> = chunk
+                .iter()
+                .filter_map(|i| pilot.remove(i).map(|r| (*i, r)))
+                .collect();
+            let done: Vec<(u64, std::result::Result<PassageResult, PassageStatus>)> = chunk
+                .par_iter()
+                .filter(|i| !reused.iter().any(|r| r.0 == **i))
+                .map(|&i| {
+                    let r = passage(scenario, catalogue, self.seed, i, v);
+                    progress.advance(1);
+                    r.map(|r| (i, r))
+                })
+                .collect::<Result<_>>()?;
+            progress.advance(reused.len() as u64);
+            let mut all: Vec<_> = done
+                .into_iter()
+                .chain(reused.into_iter().map(|(i, r)| (i, Ok(r))))
+                .collect();
+            all.sort_by_key(|r| r.0);
+            for (i, r) in all {
+                match r {
+                    Ok(res) => s.add_passage(i, &res, &mut plan)?,
+                    Err(status) => s.add_failed(i, status)?,
+                }
+            }
+        }
+        if s.channels.first().is_some_and(|c| c.ensemble.count() == 0) {
+            return Err(Error::Numerical(format!(
+                "no passage completed at {:.1} km/h",
+                m_s_to_km_h(v)
+            )));
+        }
+        Ok(s)
+    }
+}
+
+/// A `maglev merge` request: runs of one scenario and seed over disjoint realisation ranges.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MergeRequest {
+    /// Output folders of the runs (at least two).
+    pub inputs: Vec<PathBuf>,
+    /// Output folder of the merged run.
+    pub out_dir: PathBuf,
+    /// Overwrite existing outputs.
+    pub force: bool,
+}
+
+/// Metadata keys that must agree between merged runs.
+const MUST_AGREE: [&str; 5] = [
+    "scenario_hash",
+    "seed",
+    "crate_version",
+    "analysis_json",
+    "spectrum_note",
+];
+
+impl MergeRequest {
+    /// Reads the runs, checks that they belong together, and writes the run over the union.
+    pub fn run(&self) -> Result<RunReport> {
+        if self.inputs.len() < 2 {
+            return Err(Error::invalid(
+                "maglev merge",
+                self.inputs.len(),
+                "give at least two run folders",
+            ));
+        }
+        let mut merged: Option<(Vec<SpeedResult>, BTreeMap<String, String>)> = None;
+        for dir in &self.inputs {
+            let (results, md) = state::read_run(dir)?;
+            let Some((acc, md0)) = merged.as_mut() else {
+                merged = Some((results, md));
+                continue;
+            };
+            for key in MUST_AGREE {
+                if md.get(key) != md0.get(key) {
+                    return Err(Error::bad_file(
+                        dir.join("state.parquet"),
+                        key,
+                        format!(
+                            "= {:?}, but {} has {:?}: only runs of the same scenario, seed, \
+                             analysis and crate version merge",
+                            md.get(key).map_or("(missing)", String::as_str),
+                            self.inputs[0].display(),
+                            md0.get(key).map_or("(missing)", String::as_str)
+                        ),
+                    ));
+                }
+            }
+            if acc.len() != results.len() {
+                return Err(Error::bad_file(
+                    dir.join("state.parquet"),
+                    "speed_m_s",
+                    "the runs cover different speeds",
+                ));
+            }
+            for (a, b) in acc.iter_mut().zip(&results) {
+                a.merge(b).map_err(|e| match e {
+                    Error::InvalidInput {
+                        what,
+                        value,
+                        allowed,
+                    } => Error::bad_file(
+                        dir.join("state.parquet"),
+                        what,
+                        format!("{value}: {allowed}"),
+                    ),
+                    other => other,
+                })?;
+            }
+        }
+        let (results, md) = merged.expect("at least two inputs");
+        let get = |k: &str| md.get(k).cloned().unwrap_or_default();
+        let analysis: AnalysisConfig =
+            serde_json::from_str(&get("analysis_json")).map_err(|e| {
+                Error::bad_file(&self.inputs[0], "analysis_json", format!("unreadable: {e}"))
+            })?;
+        let indices: Vec<u64> = results[0].status.iter().map(|s| s.0).collect();
+        let info = RunInfo {
+            scenario_name: get("scenario_name"),
+            scenario_json: get("scenario_json"),
+            seed: get("seed").parse().ok(),
+            n_realizations: indices.len() as u64,
+        };
+        let note = md.get("spectrum_note").cloned();
+        let ctx = RunContext {
+            info,
+            analysis,
+            extra: extra_metadata(indices.into_iter(), note),
+        };
+        prepare_out_dir(&self.out_dir, self.force)?;
+        write_outputs(&self.out_dir, results, &ctx, self.force)
+    }
+}
+
+impl RunReport {
+    /// The printed table: per speed and channel, mean ± σ of the maxima, design value, comfort.
+    pub fn render(&self) -> String {
+        let mut out = format!(
+            "{}: Monte Carlo over random guideways\n",
+            self.scenario_name
+        );
+        out += &format!(
+            "{:>8} {:<22} {:>5} {:>6} {:>14} {:>14}\n",
+            "km/h", "channel", "ok", "failed", "mean max", "std max"
+        );
+        for s in &self.speeds {
+            let failed = s.n_failed();
+            for c in &s.channels {
+                let (_, mean, sd) = tables::maxima_mean_sd(c);
+                out += &format!(
+                    "{:>8.1} {:<22} {:>5} {:>6} {:>14.5e} {:>14.5e}\n",
+                    m_s_to_km_h(s.speed_m_s),
+                    c.name,
+                    c.ensemble.count(),
+                    failed,
+                    mean,
+                    sd
+                );
+            }
+        }
+        for f in &self.files {
+            out += &format!("wrote {}\n", f.display());
+        }
+        out
+    }
+}

@@ -1,0 +1,375 @@
+//! The per-speed reduction of `maglev run`: every passage streamed into mergeable sums
+//! (analysis.md §1, §7, §10–11).
+//!
+//! Per channel: the [`EnsembleChannel`] (dyadic sums of records and Welch estimates, window
+//! statistics), counted crossings of a fine level grid (for the σ-levels, whose σ is known only
+//! at the end) and of the scenario's limits (exactly). The grid is anchored on a *pilot*, the
+//! first two complete realisations of the seed: μ₀ = time mean of (x₀ + x₁)/2, σ₀ = RMS(x₀ − x₁)/√2
+//! (the difference removes the deterministic response). It depends on the scenario and seed only,
+//! so runs over different ranges share it and merge.
+
+use crate::analysis::crossings::LevelCrossings;
+use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
+use crate::analysis::{WelchConfig, WelchPlan};
+use crate::coupled::PassageResult;
+use crate::error::{Error, Result};
+use crate::scenario::{Barrier, Limit};
+
+/// Grid levels per pilot σ₀ (spacing h = σ₀/20: log-linear interpolation of a Gaussian crossing
+/// count is then exact to h²/(8σ²) ≈ 3·10⁻⁴ relative, far below its sampling error).
+pub const GRID_PER_SIGMA: usize = 20;
+/// Grid half-width in pilot σ₀ (levels μ₀ ± 10σ₀).
+pub const GRID_HALF_SIGMA: usize = 10;
+
+/// How a passage ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PassageStatus {
+    /// Completed.
+    Ok,
+    /// Ended early in magnet contact (gap ≤ 0), with the model's message.
+    Contact(String),
+    /// Ended early with a non-finite state, with the model's message.
+    Diverged(String),
+}
+
+impl PassageStatus {
+    /// Name in files.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            PassageStatus::Ok => "ok",
+            PassageStatus::Contact(_) => "contact",
+            PassageStatus::Diverged(_) => "diverged",
+        }
+    }
+
+    /// The model's message ("" for a complete passage).
+    pub fn detail(&self) -> &str {
+        match self {
+            PassageStatus::Ok => "",
+            PassageStatus::Contact(m) | PassageStatus::Diverged(m) => m,
+        }
+    }
+
+    /// Rebuilds a status from its name and detail.
+    pub fn parse(name: &str, detail: &str) -> Option<Self> {
+        match name {
+            "ok" => Some(PassageStatus::Ok),
+            "contact" => Some(PassageStatus::Contact(detail.to_string())),
+            "diverged" => Some(PassageStatus::Diverged(detail.to_string())),
+            _ => None,
+        }
+    }
+}
+
+/// Counted crossings at the exact levels of a channel's limits: b for upper and lower, ±b for abs.
+pub fn limit_levels(limits: &[Limit], channel: &str) -> Vec<f64> {
+    let mut levels: Vec<f64> = limits
+        .iter()
+        .filter(|l| l.channel == channel)
+        .flat_map(|l| match l.barrier {
+            Barrier::Abs => vec![-l.threshold, l.threshold],
+            _ => vec![l.threshold],
+        })
+        .collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    levels
+}
+
+/// The reductions of one channel at one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelReduction {
+    /// Channel name.
+    pub name: String,
+    /// Its unit.
+    pub unit: String,
+    /// Records, Welch sums and window statistics.
+    pub ensemble: EnsembleChannel,
+    /// Counted crossings of the pilot-anchored grid μ₀ + jσ₀/20, |j| ≤ 200.
+    pub grid: LevelCrossings,
+    /// Counted crossings of the limit levels.
+    pub limits: LevelCrossings,
+}
+
+/// The reductions of one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedResult {
+    /// Speed, m/s.
+    pub speed_m_s: f64,
+    /// Per analysed channel.
+    pub channels: Vec<ChannelReduction>,
+    /// Status of every passage, in realisation order.
+    pub status: Vec<(u64, PassageStatus)>,
+    /// Welch configuration and sampling rate of the window.
+    pub welch: (WelchConfig, f64),
+    /// Window start, s (after the rearmost magnet has left the lead-in taper).
+    pub window_start_s: f64,
+}
+
+/// Samples of `name` in the window starting at sample `k0`.
+fn window<'a>(r: &'a PassageResult, name: &str, k0: usize) -> Result<&'a [f64]> {
+    r.channel(name)
+        .map(|x| &x[k0..])
+        .ok_or_else(|| Error::Numerical(format!("channel {name} missing from a passage")))
+}
+
+impl SpeedResult {
+    /// An empty reduction of `channels` at `speed_m_s`, shaped by the pilot passages (two
+    /// complete passages of the seed's first realisations, see the module doc).
+    pub fn new(
+        speed_m_s: f64,
+        channels: &[String],
+        limits: &[Limit],
+        window_start_s: f64,
+        output_interval_s: f64,
+        pilot: [&PassageResult; 2],
+    ) -> Result<Self> {
+        let k0 = pilot[0].t_s.partition_point(|&t| t < window_start_s);
+        let n = pilot[0].t_s.len() - k0;
+        let cfg = WelchConfig::default_for(n)?;
+        let mut reductions = Vec::with_capacity(channels.len());
+        for name in channels {
+            let unit = pilot[0]
+                .channels
+                .iter()
+                .find(|c| &c.name == name)
+                .map(|c| c.unit.to_string())
+                .ok_or_else(|| Error::Numerical(format!("channel {name} missing")))?;
+            let (a, b) = (window(pilot[0], name, k0)?, window(pilot[1], name, k0)?);
+            let mu0 = a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).sum::<f64>() / n as f64;
+            let var0 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / (2 * n) as f64;
+            // a channel the irregularity does not move gets a grid on its own scale
+            let sigma0 = if var0 > 0.0 {
+                var0.sqrt()
+            } else {
+                mu0.abs().max(f64::MIN_POSITIVE) * 1e-6
+            };
+            reductions.push(ChannelReduction {
+                name: name.clone(),
+                unit,
+                ensemble: EnsembleChannel::new(n, cfg.n_bins()),
+                grid: LevelCrossings::uniform(
+                    mu0,
+                    sigma0 / GRID_PER_SIGMA as f64,
+                    GRID_PER_SIGMA * GRID_HALF_SIGMA,
+                )?,
+                limits: LevelCrossings::new(limit_levels(limits, name))?,
+            });
+        }
+        Ok(Self {
+            speed_m_s,
+            channels: reductions,
+            status: Vec::new(),
+            welch: (cfg, 1.0 / output_interval_s),
+            window_start_s,
+        })
+    }
+
+    /// Streams one complete passage of realisation `i` into every channel's reductions.
+    pub fn add_passage(&mut self, i: u64, r: &PassageResult, plan: &mut WelchPlan) -> Result<()> {
+        let k0 = r.t_s.partition_point(|&t| t < self.window_start_s);
+        let t = &r.t_s[k0..];
+        for c in self.channels.iter_mut() {
+            let x = window(r, &c.name, k0)?;
+            let stats = WindowStats::of(t, x)?;
+            let psd = plan.estimate(x, self.welch.1)?.psd;
+            c.ensemble.add(i, x, &psd, stats)?;
+            c.grid.add_record(x);
+            c.limits.add_record(x);
+        }
+        self.insert_status(i, PassageStatus::Ok);
+        Ok(())
+    }
+
+    /// Records a passage that ended early.
+    pub fn add_failed(&mut self, i: u64, status: PassageStatus) -> Result<()> {
+        for c in self.channels.iter_mut() {
+            c.ensemble.add_failed(i)?;
+        }
+        self.insert_status(i, status);
+        Ok(())
+    }
+
+    fn insert_status(&mut self, i: u64, status: PassageStatus) {
+        let at = self.status.partition_point(|s| s.0 < i);
+        self.status.insert(at, (i, status));
+    }
+
+    /// Adds a reduction over a disjoint realisation range at the same speed.
+    pub fn merge(&mut self, other: &SpeedResult) -> Result<()> {
+        // bit equality: both come from the same scenario
+        let same_shape = self.speed_m_s.to_bits() == other.speed_m_s.to_bits()
+            && self.welch == other.welch
+            && self.window_start_s.to_bits() == other.window_start_s.to_bits()
+            && self.channels.len() == other.channels.len()
+            && self
+                .channels
+                .iter()
+                .zip(&other.channels)
+                .all(|(a, b)| a.name == b.name);
+        if !same_shape {
+            return Err(Error::invalid(
+                "merged runs",
+                format!("{} m/s", other.speed_m_s),
+                "runs merge only with the same speeds, channels, window and Welch settings",
+            ));
+        }
+        for (a, b) in self.channels.iter_mut().zip(&other.channels) {
+            a.ensemble.merge(&b.ensemble)?;
+            a.grid.merge(&b.grid)?;
+            a.limits.merge(&b.limits)?;
+        }
+        for (i, st) in &other.status {
+            if self.status.binary_search_by_key(i, |s| s.0).is_ok() {
+                return Err(Error::invalid(
+                    "realisation ranges",
+                    i,
+                    "merged runs must cover disjoint realisation ranges",
+                ));
+            }
+            self.insert_status(*i, st.clone());
+        }
+        Ok(())
+    }
+
+    /// Frequencies of the Welch bins, Hz.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        let (cfg, fs) = self.welch;
+        (0..cfg.n_bins())
+            .map(|k| k as f64 * fs / cfg.nfft as f64)
+            .collect()
+    }
+
+    /// Passages that ended early.
+    pub fn n_failed(&self) -> usize {
+        self.status
+            .iter()
+            .filter(|(_, st)| *st != PassageStatus::Ok)
+            .count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::crossings::count_upcrossings;
+    use crate::rng::realization_rng;
+    use crate::vehicle::ChannelSpec;
+    use rand::RngExt;
+
+    const FS: f64 = 100.0;
+    const T_S: f64 = 60.0;
+    /// Flat one-sided PSD S on [F_LO, F_HI] Hz: σ² = S·(F_HI − F_LO), ν0⁺ = √(m2/m0).
+    const S: f64 = 0.25;
+    const F_LO: f64 = 2.0;
+    const F_HI: f64 = 6.0;
+    const MEAN: f64 = 3.0;
+
+    /// A Gaussian record with the flat spectrum (random-phase harmonics on the 1/T grid, 240 of
+    /// them: Gaussian to a good approximation) around a constant mean.
+    fn passage(i: u64) -> PassageResult {
+        let mut rng = realization_rng(21, i).unwrap();
+        let n = (T_S * FS) as usize;
+        let df = 1.0 / T_S;
+        let harmonics: Vec<(f64, f64)> = (1..)
+            .map(|k| k as f64 * df)
+            .skip_while(|&f| f < F_LO)
+            .take_while(|&f| f < F_HI)
+            .map(|f| (f, 2.0 * std::f64::consts::PI * rng.random::<f64>()))
+            .collect();
+        let a = (2.0 * S * df).sqrt();
+        let t: Vec<f64> = (0..n).map(|k| k as f64 / FS).collect();
+        let x = t
+            .iter()
+            .map(|&t| {
+                MEAN + harmonics
+                    .iter()
+                    .map(|(f, p)| a * (2.0 * std::f64::consts::PI * f * t + p).cos())
+                    .sum::<f64>()
+            })
+            .collect();
+        PassageResult {
+            dt_s: 1.0 / FS,
+            steps: n as u64,
+            start_position_m: 0.0,
+            t_s: t,
+            channels: vec![ChannelSpec::new("x_m", "m")],
+            data: vec![x],
+            events: Vec::new(),
+        }
+    }
+
+    /// The pilot-anchored grid gives counted up-crossing rates that agree with direct counting at
+    /// the exact level (within the neighbouring grid counts) and with Rice's formula (within 4
+    /// standard errors of the per-record counts); merging halves equals the whole.
+    #[test]
+    fn grid_crossings_match_direct_counts_and_rice() {
+        let r = 30;
+        let passages: Vec<PassageResult> = (0..r).map(passage).collect();
+        let names = ["x_m".to_string()];
+        let limits = [Limit {
+            channel: "x_m".into(),
+            barrier: Barrier::Abs,
+            threshold: 4.5,
+        }];
+        let build = |range: std::ops::Range<u64>| {
+            let mut s = SpeedResult::new(
+                10.0,
+                &names,
+                &limits,
+                0.0,
+                1.0 / FS,
+                [&passages[0], &passages[1]],
+            )
+            .unwrap();
+            let mut plan = WelchPlan::new(s.welch.0);
+            for i in range {
+                s.add_passage(i, &passages[i as usize], &mut plan).unwrap();
+            }
+            s
+        };
+        let whole = build(0..r);
+        let mut merged = build(0..11);
+        merged.merge(&build(11..r)).unwrap();
+        assert_eq!(merged, whole);
+        assert!(merged.merge(&build(5..6)).is_err(), "overlap refused");
+        let c = &whole.channels[0];
+        let sigma = (S * (F_HI - F_LO)).sqrt();
+        let nu0 = ((F_HI.powi(3) - F_LO.powi(3)) / 3.0 / (F_HI - F_LO)).sqrt();
+        let duration = (T_S * FS - 1.0) / FS;
+        for k in [0.5, 1.0, 2.0, 2.5] {
+            let b = MEAN + k * sigma;
+            let per_record: Vec<f64> = passages
+                .iter()
+                .map(|p| count_upcrossings(&p.data[0], b) as f64)
+                .collect();
+            let direct: f64 = per_record.iter().sum();
+            let interp = c.grid.interpolated(b, true).unwrap();
+            let j = c.grid.levels().partition_point(|&l| l <= b) - 1;
+            let bracket = c.grid.up()[j].abs_diff(c.grid.up()[j + 1]) as f64 + 1.0;
+            assert!(
+                (interp - direct).abs() <= bracket,
+                "k={k}: {interp} vs {direct}"
+            );
+            let mean = direct / r as f64;
+            let sd = (per_record.iter().map(|c| (c - mean).powi(2)).sum::<f64>()
+                / (r as f64 - 1.0))
+                .sqrt();
+            let se_rate = sd / (r as f64).sqrt() / duration;
+            let rice = nu0 * (-k * k / 2.0f64).exp();
+            let counted = interp / (r as f64 * duration);
+            assert!(
+                (counted - rice).abs() <= 4.0 * se_rate,
+                "k={k}: counted {counted} Hz, Rice {rice} Hz, s.e. {se_rate}"
+            );
+        }
+        // the limit's ±b are counted exactly
+        let direct_up: u64 = passages
+            .iter()
+            .map(|p| count_upcrossings(&p.data[0], 4.5) as u64)
+            .sum();
+        assert_eq!(c.limits.levels(), [-4.5, 4.5]);
+        assert_eq!(c.limits.up()[1], direct_up);
+        assert!(direct_up > 0);
+    }
+}

@@ -1,0 +1,319 @@
+//! `state.parquet`: the mergeable reductions of a run, so that `maglev merge` can rebuild the run
+//! over the union of realisation ranges bit-identically (conventions.md §6, "Merging").
+//!
+//! Long format, one value per row: `speed_m_s`, `channel`, `part`, `block_start`, `block_level`,
+//! `n_contributed`, `index`, `value`. Parts: `window` (per speed: window start [s], fs [Hz],
+//! samples, nperseg), `grid_level`/`grid_up`/`grid_down`/`grid_records` and the same for `limit_`
+//! (crossing counters), `block` (one dyadic block of Σ[x(t) | Welch(x)]; an empty block is one
+//! row with index −1). Counts are stored as float64, exact below 2⁵³. Window statistics and
+//! statuses of the passages are read back from `maxima.parquet`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use super::reduce::{ChannelReduction, PassageStatus, SpeedResult};
+use crate::analysis::WelchConfig;
+use crate::analysis::crossings::LevelCrossings;
+use crate::analysis::dyadic::{Block, DyadicSum};
+use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
+use crate::error::{Error, Result};
+use crate::output::parquet::{ColumnData, ColumnSpec};
+use crate::output::table::Table;
+use crate::output::{Metadata, TableWriter};
+use crate::units::unit;
+
+/// Column layout of `state.parquet`.
+fn columns() -> Vec<ColumnSpec> {
+    vec![
+        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
+        ColumnSpec::utf8("channel"),
+        ColumnSpec::utf8("quantity_unit"),
+        ColumnSpec::utf8("part"),
+        ColumnSpec::i64("block_start"),
+        ColumnSpec::i64("block_level"),
+        ColumnSpec::i64("n_contributed"),
+        ColumnSpec::i64("index"),
+        ColumnSpec::f64("value", "per_row"),
+    ]
+}
+
+/// Rows of one part, accumulated column-wise.
+#[derive(Default)]
+struct Rows {
+    speed: Vec<f64>,
+    channel: Vec<String>,
+    unit: Vec<String>,
+    part: Vec<String>,
+    block: Vec<[i64; 3]>,
+    index: Vec<i64>,
+    value: Vec<f64>,
+}
+
+impl Rows {
+    fn push(&mut self, key: (f64, &str, &str, &str), block: [i64; 3], values: &[f64]) {
+        let n = values.len();
+        self.speed.extend(std::iter::repeat_n(key.0, n));
+        self.channel
+            .extend(std::iter::repeat_n(key.1.to_string(), n));
+        self.unit.extend(std::iter::repeat_n(key.2.to_string(), n));
+        self.part.extend(std::iter::repeat_n(key.3.to_string(), n));
+        self.block.extend(std::iter::repeat_n(block, n));
+        self.index.extend(0..n as i64);
+        self.value.extend_from_slice(values);
+    }
+
+    fn into_columns(self) -> Vec<ColumnData> {
+        vec![
+            ColumnData::F64(self.speed),
+            ColumnData::Utf8(self.channel),
+            ColumnData::Utf8(self.unit),
+            ColumnData::Utf8(self.part),
+            ColumnData::I64(self.block.iter().map(|b| b[0]).collect()),
+            ColumnData::I64(self.block.iter().map(|b| b[1]).collect()),
+            ColumnData::I64(self.block.iter().map(|b| b[2]).collect()),
+            ColumnData::I64(self.index),
+            ColumnData::F64(self.value),
+        ]
+    }
+}
+
+fn counts(c: &[u64]) -> Vec<f64> {
+    c.iter().map(|&n| n as f64).collect()
+}
+
+fn push_counter(rows: &mut Rows, key: (f64, &str, &str), prefix: &str, c: &LevelCrossings) {
+    let part = |p: &str| format!("{prefix}_{p}");
+    rows.push((key.0, key.1, key.2, &part("level")), [0; 3], c.levels());
+    rows.push((key.0, key.1, key.2, &part("up")), [0; 3], &counts(c.up()));
+    rows.push(
+        (key.0, key.1, key.2, &part("down")),
+        [0; 3],
+        &counts(c.down()),
+    );
+    rows.push(
+        (key.0, key.1, key.2, &part("records")),
+        [0; 3],
+        &[c.records() as f64],
+    );
+}
+
+/// Writes the reductions of `results` to `path` with metadata `md` (file kind `run_state`).
+pub fn write_state(path: &Path, results: &[SpeedResult], md: &Metadata, force: bool) -> Result<()> {
+    let mut w = TableWriter::create(path, &columns(), md, force)?;
+    for s in results {
+        let mut rows = Rows::default();
+        let (cfg, fs) = s.welch;
+        let n = s.channels.first().map_or(0, |c| c.ensemble.n_samples());
+        rows.push(
+            (s.speed_m_s, "", "", "window"),
+            [0; 3],
+            &[s.window_start_s, fs, n as f64, cfg.nperseg as f64],
+        );
+        for c in &s.channels {
+            let key = (s.speed_m_s, c.name.as_str(), c.unit.as_str());
+            push_counter(&mut rows, key, "grid", &c.grid);
+            push_counter(&mut rows, key, "limit", &c.limits);
+            for b in c.ensemble.sums().blocks() {
+                let tag = [b.start as i64, i64::from(b.level), b.n_contributed as i64];
+                match &b.sum {
+                    Some(v) => rows.push((key.0, key.1, key.2, "block"), tag, v),
+                    None => {
+                        rows.push((key.0, key.1, key.2, "block"), tag, &[0.0]);
+                        *rows.index.last_mut().expect("pushed") = -1;
+                    }
+                }
+            }
+        }
+        w.write(rows.into_columns())?;
+    }
+    w.finish()
+}
+
+/// The rows of one (speed, channel, part).
+type Parts = BTreeMap<(u64, String, String), Vec<(i64, [i64; 3], f64)>>;
+
+fn bad(path: &Path, what: &str) -> Error {
+    Error::bad_file(path, "-", format!("not a maglev run state: {what}"))
+}
+
+fn values(parts: &Parts, path: &Path, speed: f64, channel: &str, part: &str) -> Result<Vec<f64>> {
+    parts
+        .get(&(speed.to_bits(), channel.to_string(), part.to_string()))
+        .map(|rows| rows.iter().map(|r| r.2).collect())
+        .ok_or_else(|| {
+            bad(
+                path,
+                &format!("no '{part}' rows for {channel} at {speed} m/s"),
+            )
+        })
+}
+
+fn read_counter(
+    parts: &Parts,
+    path: &Path,
+    speed: f64,
+    ch: &str,
+    p: &str,
+) -> Result<LevelCrossings> {
+    // a counter without levels has no level, up or down rows
+    let get = |s: &str| {
+        values(parts, path, speed, ch, &format!("{p}_{s}")).or_else(|e| match s {
+            "records" => Err(e),
+            _ => Ok(Vec::new()),
+        })
+    };
+    let ints = |v: Vec<f64>| v.into_iter().map(|x| x as u64).collect();
+    let records = get("records")?.first().copied().unwrap_or(0.0) as u64;
+    LevelCrossings::from_counts(get("level")?, ints(get("up")?), ints(get("down")?), records)
+}
+
+/// Per-passage rows of `maxima.parquet`: (speed bits, channel) → (realisation, status, stats).
+type PassageRows = BTreeMap<(u64, String), Vec<(u64, PassageStatus, Option<WindowStats>)>>;
+
+fn read_maxima(path: &Path) -> Result<PassageRows> {
+    let t = Table::read(path)?;
+    let (speed, real, channel) = (
+        t.f64("speed_m_s")?,
+        t.i64("realization")?,
+        t.utf8("channel")?,
+    );
+    let (status, detail) = (t.utf8("status")?, t.utf8("status_detail")?);
+    let cols: Vec<Vec<Option<f64>>> = [
+        "max",
+        "t_of_max_s",
+        "min",
+        "t_of_min_s",
+        "rms",
+        "window_duration_s",
+    ]
+    .iter()
+    .map(|c| t.f64_opt(c))
+    .collect::<Result<_>>()?;
+    let mut out = PassageRows::new();
+    for k in 0..speed.len() {
+        let st = PassageStatus::parse(&status[k], &detail[k])
+            .ok_or_else(|| bad(path, &format!("status '{}'", status[k])))?;
+        let stats = match (
+            cols[0][k], cols[1][k], cols[2][k], cols[3][k], cols[4][k], cols[5][k],
+        ) {
+            (Some(max), Some(t_of_max_s), Some(min), Some(t_of_min_s), Some(rms), Some(d)) => {
+                Some(WindowStats {
+                    max,
+                    t_of_max_s,
+                    min,
+                    t_of_min_s,
+                    rms,
+                    duration_s: d,
+                })
+            }
+            _ => None,
+        };
+        out.entry((speed[k].to_bits(), channel[k].clone()))
+            .or_default()
+            .push((real[k] as u64, st, stats));
+    }
+    Ok(out)
+}
+
+/// Reads the reductions of the run in `dir` (its `state.parquet` and `maxima.parquet`), with the
+/// state file's metadata.
+pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String>)> {
+    let path = dir.join("state.parquet");
+    let t = Table::read(&path)?;
+    if t.meta("file_kind")? != "run_state" {
+        return Err(bad(&path, "file_kind is not run_state"));
+    }
+    let (speed, channel, cunit, part) = (
+        t.f64("speed_m_s")?,
+        t.utf8("channel")?,
+        t.utf8("quantity_unit")?,
+        t.utf8("part")?,
+    );
+    let (bs, bl, bn) = (
+        t.i64("block_start")?,
+        t.i64("block_level")?,
+        t.i64("n_contributed")?,
+    );
+    let (index, value) = (t.i64("index")?, t.f64("value")?);
+    let mut parts = Parts::new();
+    let mut speeds: Vec<f64> = Vec::new();
+    let mut channels: Vec<(f64, String, String)> = Vec::new();
+    for k in 0..speed.len() {
+        if part[k] == "window" && !speeds.contains(&speed[k]) {
+            speeds.push(speed[k]);
+        }
+        if !channel[k].is_empty()
+            && !channels
+                .iter()
+                .any(|c| c.0.to_bits() == speed[k].to_bits() && c.1 == channel[k])
+        {
+            channels.push((speed[k], channel[k].clone(), cunit[k].clone()));
+        }
+        parts
+            .entry((speed[k].to_bits(), channel[k].clone(), part[k].clone()))
+            .or_default()
+            .push((index[k], [bs[k], bl[k], bn[k]], value[k]));
+    }
+    let maxima = read_maxima(&dir.join("maxima.parquet"))?;
+    let mut results = Vec::new();
+    for &v in &speeds {
+        let w = values(&parts, &path, v, "", "window")?;
+        let [window_start_s, fs, n, nperseg] = w[..] else {
+            return Err(bad(&path, "window part"));
+        };
+        let n = n as usize;
+        let cfg = WelchConfig::default_for(n)?;
+        if cfg.nperseg != nperseg as usize {
+            return Err(bad(
+                &path,
+                "Welch segment length differs from this version's",
+            ));
+        }
+        let mut reductions = Vec::new();
+        let mut status = Vec::new();
+        for (_, name, unit_s) in channels.iter().filter(|c| c.0.to_bits() == v.to_bits()) {
+            let mut sums = DyadicSum::new(n + cfg.n_bins());
+            let rows = parts
+                .get(&(v.to_bits(), name.clone(), "block".to_string()))
+                .map_or(&[][..], Vec::as_slice);
+            let mut k = 0;
+            while k < rows.len() {
+                let tag = rows[k].1;
+                let end = k + rows[k..].iter().take_while(|r| r.1 == tag).count();
+                let sum = (rows[k].0 >= 0).then(|| rows[k..end].iter().map(|r| r.2).collect());
+                sums.insert(Block {
+                    start: tag[0] as u64,
+                    level: tag[1] as u32,
+                    n_contributed: tag[2] as u64,
+                    sum,
+                })?;
+                k = end;
+            }
+            let passages = maxima
+                .get(&(v.to_bits(), name.clone()))
+                .ok_or_else(|| bad(&path, &format!("{name} has no rows in maxima.parquet")))?;
+            if status.is_empty() {
+                status = passages.iter().map(|p| (p.0, p.1.clone())).collect();
+            }
+            let ok = passages
+                .iter()
+                .filter_map(|p| p.2.map(|s| (p.0, s)))
+                .collect();
+            reductions.push(ChannelReduction {
+                name: name.clone(),
+                unit: unit_s.clone(),
+                ensemble: EnsembleChannel::from_parts(n, sums, ok)?,
+                grid: read_counter(&parts, &path, v, name, "grid")?,
+                limits: read_counter(&parts, &path, v, name, "limit")?,
+            });
+        }
+        results.push(SpeedResult {
+            speed_m_s: v,
+            channels: reductions,
+            status,
+            welch: (cfg, fs),
+            window_start_s,
+        });
+    }
+    Ok((results, t.metadata().clone()))
+}
