@@ -19,6 +19,8 @@ pub mod unit {
     pub const RAD_PER_S: &str = "rad/s";
     /// radian
     pub const RAD: &str = "rad";
+    /// radian per second squared
+    pub const RAD_PER_S2: &str = "rad/s^2";
     /// metre per second
     pub const M_PER_S: &str = "m/s";
     /// metre per second squared

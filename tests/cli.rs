@@ -384,11 +384,12 @@ fn small_run(dir: &Path, threads: &str, first: u64, count: u64, out: &str) -> St
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
-const RUN_TABLES: [&str; 5] = [
+const RUN_TABLES: [&str; 6] = [
     "psd.parquet",
     "maxima.parquet",
     "exceedance.parquet",
     "summary.parquet",
+    "comfort.parquet",
     "state.parquet",
 ];
 

@@ -81,6 +81,16 @@ impl MaglevCarParams {
             .collect()
     }
 
+    /// Offsets of the carriage floor points over the front and rear secondary suspension (the
+    /// outermost air springs, s_b,1 + a and s_b,n − a), the comfort points of analysis.md §12.1.
+    pub fn comfort_point_offsets_m(&self) -> [f64; 2] {
+        let s = self.bogie_offsets_m();
+        [
+            s[0] + self.air_spring_offset_m,
+            s[s.len() - 1] - self.air_spring_offset_m,
+        ]
+    }
+
     /// Magnet offsets d_j from the bogie centre in travel order (front first):
     /// +l_b, +l_b/2, −l_b/2, −l_b (magnet n = 4(i−1) + (5 − j), §3.6).
     pub fn magnet_offsets_in_bogie_m(&self) -> [f64; 4] {
@@ -192,6 +202,9 @@ pub struct MaglevCar {
     body_buf: Vec<f64>,
     events: EventLog,
     car_accel_m_s2: f64,
+    car_pitch_accel_rad_s2: f64,
+    /// Offsets of the comfort points over the front and rear secondary suspension [m].
+    comfort_s_m: [f64; 2],
 }
 
 impl std::fmt::Debug for MaglevCar {
@@ -236,6 +249,8 @@ impl MaglevCar {
             body_buf: vec![0.0; n + 1],
             events: EventLog::default(),
             car_accel_m_s2: 0.0,
+            car_pitch_accel_rad_s2: 0.0,
+            comfort_s_m: p.comfort_point_offsets_m(),
             p,
         })
     }
@@ -296,6 +311,7 @@ impl Vehicle for MaglevCar {
         self.force_n.fill(self.f_s_n);
         self.events.clear();
         self.car_accel_m_s2 = 0.0;
+        self.car_pitch_accel_rad_s2 = 0.0;
         Ok(())
     }
 
@@ -378,6 +394,7 @@ impl Vehicle for MaglevCar {
         }
         self.gap_prev_m.copy_from_slice(&self.gap_m);
         self.car_accel_m_s2 = self.q[0] / self.mass[0];
+        self.car_pitch_accel_rad_s2 = self.q[1] / self.mass[1];
         Ok(())
     }
 
@@ -386,6 +403,9 @@ impl Vehicle for MaglevCar {
             ChannelSpec::new("car_disp_m", unit::M),
             ChannelSpec::new("car_pitch_rad", unit::RAD),
             ChannelSpec::new("car_accel_m_s2", unit::M_PER_S2),
+            ChannelSpec::new("car_pitch_accel_rad_s2", unit::RAD_PER_S2),
+            ChannelSpec::new("car_front_accel_m_s2", unit::M_PER_S2),
+            ChannelSpec::new("car_rear_accel_m_s2", unit::M_PER_S2),
         ];
         for m in 1..=self.offsets_m.len() {
             c.push(ChannelSpec::new(format!("magnet{m}_gap_dev_m"), unit::M));
@@ -400,10 +420,15 @@ impl Vehicle for MaglevCar {
         out[0] = self.y_prev[0];
         out[1] = self.y_prev[1];
         out[2] = self.car_accel_m_s2;
+        out[3] = self.car_pitch_accel_rad_s2;
+        // floor points at offset s: z̈_c + s θ̈_c (analysis.md §12.1)
+        for (o, s) in out[4..6].iter_mut().zip(self.comfort_s_m) {
+            *o = self.car_accel_m_s2 + s * self.car_pitch_accel_rad_s2;
+        }
         for m in 0..self.offsets_m.len() {
-            out[3 + 3 * m] = self.gap_m[m] - self.gap_eq_m;
-            out[4 + 3 * m] = self.current_a[m];
-            out[5 + 3 * m] = self.force_n[m];
+            out[6 + 3 * m] = self.gap_m[m] - self.gap_eq_m;
+            out[7 + 3 * m] = self.current_a[m];
+            out[8 + 3 * m] = self.force_n[m];
         }
     }
 

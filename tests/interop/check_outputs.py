@@ -169,6 +169,54 @@ if data.exists():
         check(abs(row["prominence_db"] - prom_ref) <= 1e-9, f"modal {method}: prominence vs scipy")
         check(row["ci_lower_hz"] <= 1.229 <= row["ci_upper_hz"], f"modal {method}: CI misses 1.229 Hz")
 
+# --- a small Monte Carlo run: every output read by pyarrow, consistent, plots valid ---
+repo = Path(__file__).resolve().parents[2]
+text = (repo / "scenarios" / "lowspeed-tongji-5span.toml").read_text()
+small = (text.replace("spans = 5", "spans = 2").replace("element_length_m = 1.0", "element_length_m = 2.0")
+         .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
+         .replace("lambda_min_m = 1.0", "lambda_min_m = 4.0").replace("lambda_max_m = 80.0", "lambda_max_m = 20.0"))
+small += '\n[[analysis.limits]]\nchannel = "magnet1_gap_dev_m"\nbarrier = "abs"\nthreshold = 2.0e-5\n'
+(work / "small.toml").write_text(small)
+n_real = 3
+run("run", "small.toml", "--realizations", str(n_real), "--seed", "3", "--out", "mc")
+kinds = {"psd": "psd", "maxima": "maxima", "exceedance": "exceedance", "summary": "summary",
+         "comfort": "comfort", "state": "run_state"}
+tables = {}
+for name, kind in kinds.items():
+    t, md, units = read(f"mc/{name}.parquet")
+    check(md["file_kind"] == kind, f"run {name}: file_kind {md['file_kind']}")
+    check(md["n_realizations"] == str(n_real) and md["seed"] == "3", f"run {name}: n_realizations/seed")
+    check(md["realization_range"] == "0..3", f"run {name}: realization_range")
+    for field in t.schema:
+        if str(field.type) == "double":
+            check(units[field.name] != "", f"run {name}: float column {field.name} has no unit")
+    tables[name] = t.to_pylist()
+channels = sorted({r["channel"] for r in tables["maxima"]})
+check("car_front_accel_m_s2" in channels and "magnet1_gap_dev_m" in channels, f"run channels {channels}")
+check(len(tables["maxima"]) == n_real * len(channels), "maxima: one row per passage and channel")
+for r in tables["maxima"]:
+    check(r["status"] == "ok" and abs(r["absmax"] - max(abs(r["max"]), abs(r["min"]))) == 0, "maxima row")
+for r in tables["psd"]:
+    check(r["ci_lower"] <= r["psd"] <= r["ci_upper"] and r["realization"] == -1, "psd CI brackets the estimate")
+for r in tables["exceedance"]:
+    check(r["k_exceed"] / r["n_runs"] == r["p_mc"] and r["wilson_low"] <= r["p_mc"] <= r["wilson_high"],
+          "exceedance: p_mc and its Wilson interval")
+limit = [r for r in tables["exceedance"] if r["level_source"] == "limit"]
+check(len(limit) == 1 and limit[0]["barrier"] == "abs" and limit[0]["level_sigma"] is None, "limit row")
+for point in ("centre", "front", "rear"):
+    rows = [r for r in tables["comfort"] if r["point"] == point]
+    per = [r["sperling_wz"] for r in rows if r["realization"] >= 0]
+    ens = [r for r in rows if r["realization"] == -1]
+    check(len(per) == n_real and len(ens) == 1, f"comfort {point}: rows")
+    check(abs(ens[0]["sperling_wz"] - float(np.mean(per))) <= 1e-12 * ens[0]["sperling_wz"], f"comfort {point}: mean")
+    check(ens[0]["sperling_wz_ci_low"] < ens[0]["sperling_wz"] < ens[0]["sperling_wz_ci_high"], f"comfort {point}: CI")
+check(all(r["n_ok"] == n_real for r in tables["summary"]), "summary: n_ok")
+for png in ("psd", "maxima", "exceedance"):
+    check((work / "mc" / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{png}.png is a PNG")
+run("plot", "mc/exceedance.parquet", "--out", "mc/exceedance.svg")
+svg = (work / "mc" / "exceedance.svg").read_text()
+check("<svg" in svg and "</svg>" in svg, "exceedance.svg is an SVG")
+
 if failures:
     print("\n".join(failures))
     raise SystemExit(1)

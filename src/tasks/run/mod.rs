@@ -43,7 +43,7 @@ const CHUNK: usize = 8;
 /// Realisations tried for the two pilot passages before giving up.
 const PILOT_TRIES: u64 = 8;
 /// Tables of a run, in the order [`tables::write_all`] writes them, then the state.
-const TABLES: [&str; 4] = ["psd", "maxima", "exceedance", "summary"];
+const TABLES: [&str; 5] = ["psd", "maxima", "exceedance", "summary", "comfort"];
 /// Tables that get a plot.
 const PLOTTED: [&str; 3] = ["psd", "maxima", "exceedance"];
 
@@ -82,7 +82,8 @@ struct Resolved<'a> {
 }
 
 /// Channels analysed by default: the middle span's mid-span displacement and acceleration, the
-/// carriage displacement and acceleration, and the leading magnet's gap deviation and force —
+/// carriage displacement and acceleration, the leading magnet's gap deviation and force, and the
+/// carriage floor accelerations over the front and rear secondary suspension (comfort points) —
 /// those of them the scenario's vehicle has.
 fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
     let mid = scenario.guideway.spans.div_ceil(2);
@@ -93,6 +94,8 @@ fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
         "car_accel_m_s2".into(),
         "magnet1_gap_dev_m".into(),
         "magnet1_force_n".into(),
+        "car_front_accel_m_s2".into(),
+        "car_rear_accel_m_s2".into(),
     ]
     .into_iter()
     .filter(|c| available.contains(c))
@@ -161,7 +164,7 @@ fn write_outputs(
     ctx: &RunContext,
     force: bool,
 ) -> Result<RunReport> {
-    let files: [PathBuf; 4] = TABLES.map(|f| out_dir.join(format!("{f}.parquet")));
+    let files: [PathBuf; 5] = TABLES.map(|f| out_dir.join(format!("{f}.parquet")));
     tables::write_all(&files, &results, ctx, force)?;
     let state = out_dir.join("state.parquet");
     let mut md = Metadata::for_run("run_state", &ctx.info);

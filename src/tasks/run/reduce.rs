@@ -61,6 +61,45 @@ impl PassageStatus {
     }
 }
 
+/// Carriage floor points of the comfort evaluation (analysis.md §12.1): (channel, point).
+pub const COMFORT_POINTS: [(&str, &str); 3] = [
+    ("car_accel_m_s2", "centre"),
+    ("car_front_accel_m_s2", "front"),
+    ("car_rear_accel_m_s2", "rear"),
+];
+
+/// Sperling band [Hz] (analysis.md §12.2).
+pub const SPERLING_BAND_HZ: (f64, f64) = (0.5, 30.0);
+
+/// Comfort indices of one passage at one floor point, from its Welch PSD (total response).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComfortIndices {
+    /// Sperling W_z over [`SPERLING_BAND_HZ`].
+    pub sperling_wz: f64,
+    /// ISO 2631-1 W_k-weighted RMS [m/s²].
+    pub iso_aw_m_s2: f64,
+}
+
+impl ComfortIndices {
+    /// Vertical indices of a one-sided acceleration PSD.
+    pub fn of(frequency_hz: &[f64], psd: &[f64]) -> Self {
+        use crate::analysis::comfort::{Direction, iso2631_aw, sperling_index};
+        let (f1, f2) = SPERLING_BAND_HZ;
+        Self {
+            sperling_wz: sperling_index(frequency_hz, psd, f1, f2, Direction::Vertical),
+            iso_aw_m_s2: iso2631_aw(frequency_hz, psd, Direction::Vertical),
+        }
+    }
+}
+
+/// The comfort point a channel stands for, if any.
+pub fn comfort_point(channel: &str) -> Option<&'static str> {
+    COMFORT_POINTS
+        .iter()
+        .find(|(c, _)| *c == channel)
+        .map(|(_, p)| *p)
+}
+
 /// Counted crossings at the exact levels of a channel's limits: b for upper and lower, ±b for abs.
 pub fn limit_levels(limits: &[Limit], channel: &str) -> Vec<f64> {
     let mut levels: Vec<f64> = limits
@@ -89,6 +128,8 @@ pub struct ChannelReduction {
     pub grid: LevelCrossings,
     /// Counted crossings of the limit levels.
     pub limits: LevelCrossings,
+    /// Per-passage comfort indices (realisation order) if the channel is a comfort point.
+    pub comfort: Vec<(u64, ComfortIndices)>,
 }
 
 /// The reductions of one speed.
@@ -154,6 +195,7 @@ impl SpeedResult {
                     GRID_PER_SIGMA * GRID_HALF_SIGMA,
                 )?,
                 limits: LevelCrossings::new(limit_levels(limits, name))?,
+                comfort: Vec::new(),
             });
         }
         Ok(Self {
@@ -169,10 +211,15 @@ impl SpeedResult {
     pub fn add_passage(&mut self, i: u64, r: &PassageResult, plan: &mut WelchPlan) -> Result<()> {
         let k0 = r.t_s.partition_point(|&t| t < self.window_start_s);
         let t = &r.t_s[k0..];
+        let f = self.frequencies_hz();
         for c in self.channels.iter_mut() {
             let x = window(r, &c.name, k0)?;
             let stats = WindowStats::of(t, x)?;
             let psd = plan.estimate(x, self.welch.1)?.psd;
+            if comfort_point(&c.name).is_some() {
+                let at = c.comfort.partition_point(|p| p.0 < i);
+                c.comfort.insert(at, (i, ComfortIndices::of(&f, &psd)));
+            }
             c.ensemble.add(i, x, &psd, stats)?;
             c.grid.add_record(x);
             c.limits.add_record(x);
@@ -218,6 +265,8 @@ impl SpeedResult {
             a.ensemble.merge(&b.ensemble)?;
             a.grid.merge(&b.grid)?;
             a.limits.merge(&b.limits)?;
+            a.comfort.extend_from_slice(&b.comfort);
+            a.comfort.sort_by_key(|p| p.0);
         }
         for (i, st) in &other.status {
             if self.status.binary_search_by_key(i, |s| s.0).is_ok() {

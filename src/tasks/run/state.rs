@@ -5,13 +5,13 @@
 //! `n_contributed`, `index`, `value`. Parts: `window` (per speed: window start [s], fs [Hz],
 //! samples, nperseg), `grid_level`/`grid_up`/`grid_down`/`grid_records` and the same for `limit_`
 //! (crossing counters), `block` (one dyadic block of Σ[x(t) | Welch(x)]; an empty block is one
-//! row with index −1). Counts are stored as float64, exact below 2⁵³. Window statistics and
+//! row with index −1), `comfort` (per passage, `block_start` = realisation: W_z, a_w). Counts are stored as float64, exact below 2⁵³. Window statistics and
 //! statuses of the passages are read back from `maxima.parquet`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::reduce::{ChannelReduction, PassageStatus, SpeedResult};
+use super::reduce::{ChannelReduction, ComfortIndices, PassageStatus, SpeedResult};
 use crate::analysis::WelchConfig;
 use crate::analysis::crossings::LevelCrossings;
 use crate::analysis::dyadic::{Block, DyadicSum};
@@ -113,6 +113,14 @@ pub fn write_state(path: &Path, results: &[SpeedResult], md: &Metadata, force: b
             let key = (s.speed_m_s, c.name.as_str(), c.unit.as_str());
             push_counter(&mut rows, key, "grid", &c.grid);
             push_counter(&mut rows, key, "limit", &c.limits);
+            for (i, ci) in &c.comfort {
+                let tag = [*i as i64, 0, 1];
+                rows.push(
+                    (key.0, key.1, key.2, "comfort"),
+                    tag,
+                    &[ci.sperling_wz, ci.iso_aw_m_s2],
+                );
+            }
             for b in c.ensemble.sums().blocks() {
                 let tag = [b.start as i64, i64::from(b.level), b.n_contributed as i64];
                 match &b.sum {
@@ -165,6 +173,25 @@ fn read_counter(
     let ints = |v: Vec<f64>| v.into_iter().map(|x| x as u64).collect();
     let records = get("records")?.first().copied().unwrap_or(0.0) as u64;
     LevelCrossings::from_counts(get("level")?, ints(get("up")?), ints(get("down")?), records)
+}
+
+/// Per-passage comfort indices: rows (index 0 = W_z, 1 = a_w) tagged with the realisation.
+fn read_comfort(parts: &Parts, speed: f64, ch: &str) -> Vec<(u64, ComfortIndices)> {
+    let rows = parts
+        .get(&(speed.to_bits(), ch.to_string(), "comfort".to_string()))
+        .map_or(&[][..], Vec::as_slice);
+    rows.chunks(2)
+        .filter(|r| r.len() == 2)
+        .map(|r| {
+            (
+                r[0].1[0] as u64,
+                ComfortIndices {
+                    sperling_wz: r[0].2,
+                    iso_aw_m_s2: r[1].2,
+                },
+            )
+        })
+        .collect()
 }
 
 /// Per-passage rows of `maxima.parquet`: (speed bits, channel) → (realisation, status, stats).
@@ -305,6 +332,7 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
                 ensemble: EnsembleChannel::from_parts(n, sums, ok)?,
                 grid: read_counter(&parts, &path, v, name, "grid")?,
                 limits: read_counter(&parts, &path, v, name, "limit")?,
+                comfort: read_comfort(&parts, v, name),
             });
         }
         results.push(SpeedResult {
