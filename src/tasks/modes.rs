@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::coupled::{FrozenModes, frozen_car_modes};
 use crate::error::Result;
-use crate::guideway::{BareMode, BareModeKind, SpanModel};
+use crate::guideway::{BareMode, BareModeKind, GuidewayParams, SpanModel};
 use crate::output::parquet::{ColumnData, ColumnSpec, check_output_path, write_table};
 use crate::output::{Metadata, RunInfo};
 use crate::scenario::Scenario;
@@ -58,9 +58,26 @@ struct Resolved<'a> {
     frozen_beam_modes: usize,
 }
 
-fn bare_rows(modes: &[BareMode], spans: usize, a0: f64) -> Vec<ModeRow> {
+/// The middle span ⌈N_s/2⌉ (1-based): where the car is frozen by default (model-vfife.md §5) and
+/// the span a model comparison looks at.
+pub(crate) fn middle_span(gp: &GuidewayParams) -> usize {
+    gp.spans.div_ceil(2)
+}
+
+/// Default car-centre position: the centre of the middle span, (⌈N_s/2⌉ − ½)L.
+pub(crate) fn default_car_position_m(gp: &GuidewayParams) -> f64 {
+    (middle_span(gp) as f64 - 0.5) * gp.span_length_m
+}
+
+/// Damping ratio ζ = a₀/(2ω) of a bare mode at `frequency_hz` under mass-proportional damping
+/// (model-vfife.md §2.8).
+pub(crate) fn bare_damping_ratio(gp: &GuidewayParams, frequency_hz: f64) -> f64 {
+    gp.a0_per_s() / (4.0 * std::f64::consts::PI * frequency_hz)
+}
+
+fn bare_rows(modes: &[BareMode], gp: &GuidewayParams) -> Vec<ModeRow> {
     let mut rows = Vec::new();
-    for span in 1..=spans {
+    for span in 1..=gp.spans {
         let (mut nb, mut na) = (0, 0);
         for m in modes.iter().take(BARE_MODES_LISTED) {
             let n = match m.kind {
@@ -74,7 +91,7 @@ fn bare_rows(modes: &[BareMode], spans: usize, a0: f64) -> Vec<ModeRow> {
                 kind: m.kind.as_str(),
                 mode: *n,
                 frequency_hz: m.frequency_hz,
-                damping_ratio: a0 / (4.0 * std::f64::consts::PI * m.frequency_hz),
+                damping_ratio: bare_damping_ratio(gp, m.frequency_hz),
                 car_position_m: None,
             });
         }
@@ -123,11 +140,11 @@ impl ModesRequest {
         }
         let gp = &scenario.guideway;
         let bare = SpanModel::new(gp)?.bare_modes()?;
-        let mut rows = bare_rows(&bare, gp.spans, gp.a0_per_s());
+        let mut rows = bare_rows(&bare, gp);
         let mut loaded_first = None;
         let position = self
             .car_position_m
-            .unwrap_or((gp.spans.div_ceil(2) as f64 - 0.5) * gp.span_length_m);
+            .unwrap_or_else(|| default_car_position_m(gp));
         let car_position = scenario.maglev_car().map(|_| position);
         if let Some(car) = scenario.maglev_car() {
             let f = frozen_car_modes(gp, car, position, FROZEN_BEAM_MODES)?;
