@@ -3,6 +3,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use arrow_array::cast::AsArray;
+use arrow_array::types::Float64Type;
+use arrow_array::{Array, RecordBatch};
+use maglev_stochastic::scenario::Scenario;
+
 fn maglev(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_maglev"))
         .args(args)
@@ -405,60 +410,77 @@ const STEEL_FRAME: &str = concat!(
     "/../shared/data/steel-frame-weimar/measurement_1.parquet"
 );
 
+/// The first batch of a `modal` table, its metadata validated.
+fn read_modal(path: &Path) -> RecordBatch {
+    let file = std::fs::File::open(path).unwrap();
+    let reader =
+        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
+    maglev_stochastic::output::validate_metadata(reader.schema()).unwrap();
+    assert_eq!(reader.schema().metadata()["file_kind"], "modal");
+    reader.build().unwrap().next().unwrap().unwrap()
+}
+
+/// A utf8 column.
+fn strings(batch: &RecordBatch, name: &str) -> Vec<String> {
+    let c = batch.column_by_name(name).unwrap().as_string::<i32>();
+    (0..c.len()).map(|i| c.value(i).to_string()).collect()
+}
+
+/// Nullable f64 column.
+fn numbers(batch: &RecordBatch, name: &str) -> Vec<Option<f64>> {
+    let c = batch
+        .column_by_name(name)
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    (0..c.len())
+        .map(|i| c.is_valid(i).then(|| c.value(i)))
+        .collect()
+}
+
+/// True (and says so) when the steel-frame data are absent: such tests skip, not fail (§13.6).
+fn steel_frame_absent() -> bool {
+    let absent = !Path::new(STEEL_FRAME).exists();
+    if absent {
+        eprintln!("skipped: {STEEL_FRAME} is absent");
+    }
+    absent
+}
+
+/// `maglev frequency` on the steel-frame record, all channels but `ref_z` (as the source), then
+/// `extra`.
+fn steel_frame_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "frequency",
+        STEEL_FRAME,
+        "--columns",
+        "vib_l,vib_r,vib_t,ref_x,ref_y",
+        "--time-column",
+        "t_s",
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
 /// Done-means of issue 5: the steel-frame record gives the published f1 = 1.229 Hz within the
 /// reported uncertainty, not the larger 1.44 or 2.09 Hz peaks; the table has the required columns.
 #[test]
 fn frequency_of_the_steel_frame_is_the_published_first_mode() {
-    if !Path::new(STEEL_FRAME).exists() {
-        eprintln!("skipped: {STEEL_FRAME} is absent");
+    if steel_frame_absent() {
         return;
     }
     let (_d, dir) = tmp();
     for method in ["peak", "fdd"] {
         let out = format!("{method}.parquet");
         let o = maglev(
-            &[
-                "frequency",
-                STEEL_FRAME,
-                "--columns",
-                "vib_l,vib_r,vib_t,ref_x,ref_y",
-                "--time-column",
-                "t_s",
-                "--method",
-                method,
-                "--reference-hz",
-                "1.229",
-                "--out",
-                &out,
-            ],
+            &steel_frame_args(&["--method", method, "--reference-hz", "1.229", "--out", &out]),
             &dir,
         );
         assert!(o.status.success(), "{}", stderr(&o));
         let text = String::from_utf8_lossy(&o.stdout).into_owned();
         eprintln!("{text}");
-        let file = std::fs::File::open(dir.join(&out)).unwrap();
-        let reader =
-            parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
-        maglev_stochastic::output::validate_metadata(reader.schema()).unwrap();
-        assert_eq!(reader.schema().metadata()["file_kind"], "modal");
-        let batch = reader.build().unwrap().next().unwrap().unwrap();
-        let f64col = |name: &str| {
-            use arrow_array::cast::AsArray;
-            batch
-                .column_by_name(name)
-                .unwrap_or_else(|| panic!("column {name}"))
-                .as_primitive::<arrow_array::types::Float64Type>()
-                .value(0)
-        };
-        let text_col = |name: &str| {
-            use arrow_array::cast::AsArray;
-            batch
-                .column_by_name(name)
-                .unwrap_or_else(|| panic!("column {name}"))
-                .as_string::<i32>()
-                .value(0)
-                .to_string()
-        };
+        let batch = read_modal(&dir.join(&out));
+        let f64col = |name: &str| numbers(&batch, name)[0].unwrap();
+        let text_col = |name: &str| strings(&batch, name)[0].clone();
         let (f, lo, hi, res) = (
             f64col("frequency_hz"),
             f64col("ci_lower_hz"),
@@ -567,19 +589,6 @@ fn frequency_bad_input_exits_2_with_a_clear_message() {
             && e.contains("expected a numeric column"),
         "{e}"
     );
-    // --compare needs the model
-    let e = frequency_err(
-        &[
-            &["r.csv", "--columns", "a", "--compare", "span24"],
-            &common[..],
-        ]
-        .concat(),
-        &dir,
-    );
-    assert!(
-        e.contains("--compare") && e.contains("span24") && e.contains("model"),
-        "{e}"
-    );
 }
 
 /// `--method decay` on a CSV whose free decay starts at t = 5 s (before it, a forced, non-decaying
@@ -623,22 +632,8 @@ fn frequency_decay_fits_the_free_vibration_after_t_start() {
         text.contains("free_decay") && text.contains("2.500"),
         "{text}"
     );
-    let file = std::fs::File::open(dir.join("m.parquet")).unwrap();
-    let batch = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .unwrap()
-        .build()
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap();
-    let col = |name: &str| {
-        use arrow_array::cast::AsArray;
-        batch
-            .column_by_name(name)
-            .unwrap()
-            .as_primitive::<arrow_array::types::Float64Type>()
-            .value(0)
-    };
+    let batch = read_modal(&dir.join("m.parquet"));
+    let col = |name: &str| numbers(&batch, name)[0].unwrap();
     assert!(col("ci_lower_hz") <= f && f <= col("ci_upper_hz"));
     assert!(col("damping_ci_lower") <= z && z <= col("damping_ci_upper"));
     assert!((col("t_start_s") - 5.0).abs() < 1e-12);
@@ -680,4 +675,147 @@ fn run_refuses_one_passage_and_a_scenario_without_irregularity() {
         "{}",
         stderr(&o)
     );
+}
+
+// --- `maglev frequency FILE --compare SCENARIO` (seed 002's Table 3) ---
+
+/// Paper-002 car on 3 × 24 m spans, l_e = 2 m, 60 km/h, smooth.
+const SCENARIO: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/scenarios/tongji-3span-coarse.toml"
+);
+
+/// The steel-frame record (f1 ≈ 1.23 Hz, ANPSD) beside the model of the small 3-span scenario.
+///
+/// - model_bare: the closed form f₁ = (π/2L²)√(EI/m) less the discretisation error. The
+///   lumped-rod rotary inertia (J = M_p l_e²/12) lowers f by the Rayleigh factor ≈ 1 − θ²/24,
+///   θ = πl_e/L: the dispersion relation of the Hermite mesh with lumped translational mass alone
+///   is exact to O(θ⁴); with the rod inertia its remainder is positive and far below θ⁴/24
+///   (9e-6 against 2e-4 at l_e = 2 m), so the deficit lies in [θ²/24 − θ⁴/24, θ²/24]
+///   (0.266–0.286 % at l_e = 2 m).
+/// - model_free_vibration: after the rear magnet has left span 2 the span is bare, so its
+///   undamped f_n equals the bare eigenvalue within the fit's CI, and its ζ equals the
+///   mass-proportional a₀/(2ω₁) within ζ's CI. The damped bare f₁√(1 − ζ²) (4.4 mHz lower, more
+///   than the CI half-width) lies outside: the row reports f_n, not f_d. The loaded value lies
+///   outside too.
+/// - model_loaded: below the bare value (the bogie masses ride on the stiff magnets).
+#[test]
+fn frequency_compare_puts_the_model_beside_the_steel_frame() {
+    if steel_frame_absent() {
+        return;
+    }
+    let (_d, dir) = tmp();
+    let o = maglev(
+        &steel_frame_args(&["--compare", SCENARIO, "--out", "m.parquet"]),
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let printed = String::from_utf8_lossy(&o.stdout).into_owned();
+    eprintln!("{printed}");
+    let b = read_modal(&dir.join("m.parquet"));
+    assert_eq!(
+        strings(&b, "source"),
+        [
+            "measured",
+            "model_bare",
+            "model_loaded",
+            "model_free_vibration"
+        ]
+    );
+    assert_eq!(
+        strings(&b, "method"),
+        ["anpsd_peak", "eigen", "eigen", "free_decay"]
+    );
+    assert_eq!(
+        strings(&b, "channels")[1..],
+        ["span2", "span2 + car at 36 m", "span2_mid_disp_m"]
+    );
+    let f: Vec<f64> = numbers(&b, "frequency_hz").into_iter().flatten().collect();
+    let (lo, hi) = (numbers(&b, "ci_lower_hz"), numbers(&b, "ci_upper_hz"));
+    let (zeta, zlo, zhi) = (
+        numbers(&b, "damping_ratio"),
+        numbers(&b, "damping_ci_lower"),
+        numbers(&b, "damping_ci_upper"),
+    );
+    let rel = numbers(&b, "rel_diff_to_measured");
+    assert_eq!(rel[0], None);
+    for i in 1..4 {
+        assert_eq!(rel[i], Some((f[i] - f[0]) / f[0]));
+        assert!(
+            printed.contains(&format!("{:+.2} %", 100.0 * rel[i].unwrap())),
+            "{printed}"
+        );
+    }
+    assert!(lo[0].unwrap() < f[0] && f[0] < hi[0].unwrap() && f[0] < 1.3);
+
+    let gp = Scenario::load(Path::new(SCENARIO)).unwrap().guideway;
+    let f_closed = (std::f64::consts::PI / (2.0 * gp.span_length_m.powi(2)))
+        * (gp.ei_n_m2 / gp.mass_per_length_kg_m).sqrt();
+    let theta2 = (std::f64::consts::PI * gp.element_length_m / gp.span_length_m).powi(2);
+    let deficit = (f_closed - f[1]) / f_closed;
+    eprintln!(
+        "closed form {f_closed} Hz, bare deficit {deficit:.5} vs θ²/24 = {}",
+        theta2 / 24.0
+    );
+    assert!(
+        (theta2 / 24.0 - theta2 * theta2 / 24.0..=theta2 / 24.0).contains(&deficit),
+        "{deficit}"
+    );
+
+    let ci_fv = lo[3].unwrap()..=hi[3].unwrap();
+    let z_bare = zeta[1].unwrap();
+    assert!(ci_fv.contains(&f[1]), "bare {} not in {ci_fv:?}", f[1]);
+    assert!(!ci_fv.contains(&(f[1] * (1.0 - z_bare * z_bare).sqrt())));
+    assert!(!ci_fv.contains(&f[2]) && f[2] < f[1]);
+    assert!((zlo[3].unwrap()..=zhi[3].unwrap()).contains(&z_bare));
+
+    // The fit starts at the first sample after t_exit = (2L + 2·6.875 m + 0.05 m)/v: the rear
+    // magnet 6.875 m behind the centre, the front one 6.875 m ahead and 0.05 m before x = 0 at
+    // t = 0 (model-vfife.md §3.7); samples every 1 ms.
+    let t_exit = (2.0 * gp.span_length_m + 2.0 * 6.875 + 0.05) / (60.0 / 3.6);
+    let t0 = numbers(&b, "t_start_s")[3].unwrap();
+    assert!((t_exit..t_exit + 1e-3).contains(&t0), "{t0} vs {t_exit}");
+}
+
+fn write_cosine_csv(dir: &Path) -> PathBuf {
+    let rows: Vec<String> = (0..400)
+        .map(|k| format!("{},{}", k as f64 * 0.01, (0.3 * k as f64).cos()))
+        .collect();
+    let p = dir.join("r.csv");
+    std::fs::write(&p, format!("t_s,a\n{}\n", rows.join("\n"))).unwrap();
+    p
+}
+
+/// A missing file, a curved-track (not VFIFE) scenario and malformed TOML: exit 2, the message
+/// names the scenario file, and no output is written.
+#[test]
+fn frequency_compare_with_a_bad_scenario_exits_2_naming_the_file() {
+    let (_d, dir) = tmp();
+    let csv = write_cosine_csv(&dir);
+    std::fs::write(dir.join("broken.toml"), "name = \"x\"\n[guideway\n").unwrap();
+    let curved = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/curved_lateral_pair_coil.toml"
+    );
+    for scenario in ["absent.toml", curved, "broken.toml"] {
+        let o = maglev(
+            &[
+                "frequency",
+                csv.to_str().unwrap(),
+                "--columns",
+                "a",
+                "--time-column",
+                "t_s",
+                "--compare",
+                scenario,
+                "--out",
+                "m.parquet",
+            ],
+            &dir,
+        );
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{scenario}: {e}");
+        assert!(e.contains(scenario), "{e}");
+        assert!(!dir.join("m.parquet").exists());
+    }
 }

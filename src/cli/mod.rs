@@ -302,9 +302,11 @@ pub enum Command {
         /// Reference value stored with the result (published or FE eigenvalue), Hz.
         #[arg(long)]
         reference_hz: Option<f64>,
-        /// Compare with the model of this scenario (bare, loaded, free vibration).
-        #[arg(long)]
-        compare: Option<String>,
+        /// VFIFE scenario to compare with, side by side with relative differences: bare-span
+        /// eigenvalue, frozen-car loaded first frequency, and a free-decay fit of the middle
+        /// span after a smooth passage at the scenario's lowest speed.
+        #[arg(long, value_name = "SCENARIO")]
+        compare: Option<PathBuf>,
         /// Output Parquet file (modal table).
         #[arg(long)]
         out: Option<PathBuf>,

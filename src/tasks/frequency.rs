@@ -1,11 +1,12 @@
 //! `maglev frequency`: first vertical mode frequency of a measured record (analysis.md §13), with
-//! its resolution and confidence interval and the channels used, written as `modal.parquet`.
+//! its resolution and confidence interval and the channels used, written as `modal.parquet`; with
+//! `--compare SCENARIO`, side by side with the model's (see [`crate::tasks::compare`]).
 
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::analysis::modal::table::{self, ModalRow};
+use crate::analysis::modal::table::{self, ModalRow, compare_to_measured};
 use crate::analysis::modal::{
     Band, DecaySettings, ModalMethod, PeakSettings, fit_free_decay, identify_anpsd, identify_fdd,
 };
@@ -14,6 +15,8 @@ use crate::analysis::{Average, Detrend, WelchConfig, Window};
 use crate::error::{Error, Result};
 use crate::output::parquet::{check_output_path, write_table};
 use crate::output::{Metadata, RunInfo, read_record};
+use crate::scenario::Scenario;
+use crate::tasks::compare::model_rows;
 use crate::tasks::psd::Sampling;
 
 /// Identification method (`--method`).
@@ -60,8 +63,8 @@ pub struct FrequencyRequest {
     pub seed: u64,
     /// Published or FE reference value stored in `reference_f_hz`, Hz.
     pub reference_hz: Option<f64>,
-    /// Scenario for the model comparison.
-    pub compare: Option<String>,
+    /// VFIFE scenario for the model comparison (bare, frozen loaded, free vibration).
+    pub compare: Option<PathBuf>,
     /// Output file (not hashed).
     #[serde(skip)]
     pub out: Option<PathBuf>,
@@ -162,15 +165,10 @@ fn read_channels(input: &Path, columns: &[String], sampling: &Sampling) -> Resul
 
 impl FrequencyRequest {
     /// Reads the record, identifies the first mode and writes `modal.parquet` if `out` is given.
+    /// With `compare`, appends the scenario's model rows (bare, loaded, free vibration) and
+    /// their relative differences (f − f_measured)/f_measured.
     pub fn run(&self) -> Result<FrequencyReport> {
-        if let Some(scenario) = &self.compare {
-            return Err(Error::invalid(
-                "--compare",
-                scenario,
-                "the model comparison needs the VFIFE guideway model, which this build does not \
-                 have yet; run without --compare",
-            ));
-        }
+        let scenario = self.compare.as_deref().map(Scenario::load).transpose()?;
         if let Some(out) = &self.out {
             check_output_path(out, self.force)?;
         }
@@ -196,9 +194,32 @@ impl FrequencyRequest {
             ));
         }
         let rec = self.window(read_channels(&self.input, &self.columns, &self.sampling)?)?;
-        if self.method == FrequencyMethod::Decay {
-            return self.run_decay(&rec);
+        let (mut rows, mut md) = match self.method {
+            FrequencyMethod::Decay => self.decay_rows(&rec)?,
+            FrequencyMethod::Peak | FrequencyMethod::Fdd => self.peak_rows(&rec)?,
+        };
+        if let Some(scenario) = &scenario {
+            let model = model_rows(scenario, &self.decay_settings())?;
+            rows.extend(model.rows);
+            compare_to_measured(&mut rows)?;
+            for (k, v) in model.metadata {
+                md.set(k, v);
+            }
         }
+        if let Some(out) = &self.out {
+            write_table(
+                out,
+                &table::columns(),
+                table::column_data(&rows),
+                &md,
+                self.force,
+            )?;
+        }
+        Ok(FrequencyReport { rows })
+    }
+
+    /// Method A or B: the measured row and the file metadata.
+    fn peak_rows(&self, rec: &Channels) -> Result<(Vec<ModalRow>, Metadata)> {
         let n = rec.data[0].len();
         let cfg = match self.nperseg {
             None => WelchConfig::default_for(n)?,
@@ -248,37 +269,36 @@ impl FrequencyRequest {
             (rec.t_start_s, rec.t_end_s),
         );
         row.reference_f_hz = self.reference_hz;
-        let rows = vec![row];
-        if let Some(out) = &self.out {
-            let mut md = self.metadata(&rec, Some(self.seed));
-            md.set_usize("n_samples", Some(n))
-                .set("window", cfg.window.as_str())
-                .set_usize("nperseg", Some(cfg.nperseg))
-                .set_usize("noverlap", Some(cfg.noverlap))
-                .set_usize("nfft", Some(cfg.nfft))
-                .set("detrend", cfg.detrend.as_str())
-                .set("average", cfg.average.as_str())
-                .set_usize("n_segments", Some(est.n_segments))
-                .set_f64("frequency_resolution", Some(est.resolution_hz))
-                .set_f64("edof", Some(est.edof))
-                .set("edof_method", "welch1967_overlap_corrected")
-                .set_f64("band_f_min_hz", Some(band.f_min_hz))
-                .set_f64("band_f_max_hz", Some(band.f_max_hz))
-                .set_f64("prominence_user_db", Some(self.prominence_db))
-                .set_f64("prominence_threshold_db", Some(est.prominence_threshold_db))
-                .set_f64("confidence_level", Some(self.confidence_level))
-                .set("ci_method", "moving_block_bootstrap")
-                .set_usize("n_bootstrap", Some(self.n_bootstrap))
-                .set_usize("bootstrap_block", Some(est.bootstrap_block));
-            write_table(
-                out,
-                &table::columns(),
-                table::column_data(&rows),
-                &md,
-                self.force,
-            )?;
+        let mut md = self.metadata(rec, Some(self.seed));
+        md.set_usize("n_samples", Some(n))
+            .set("window", cfg.window.as_str())
+            .set_usize("nperseg", Some(cfg.nperseg))
+            .set_usize("noverlap", Some(cfg.noverlap))
+            .set_usize("nfft", Some(cfg.nfft))
+            .set("detrend", cfg.detrend.as_str())
+            .set("average", cfg.average.as_str())
+            .set_usize("n_segments", Some(est.n_segments))
+            .set_f64("frequency_resolution", Some(est.resolution_hz))
+            .set_f64("edof", Some(est.edof))
+            .set("edof_method", "welch1967_overlap_corrected")
+            .set_f64("band_f_min_hz", Some(band.f_min_hz))
+            .set_f64("band_f_max_hz", Some(band.f_max_hz))
+            .set_f64("prominence_user_db", Some(self.prominence_db))
+            .set_f64("prominence_threshold_db", Some(est.prominence_threshold_db))
+            .set_f64("confidence_level", Some(self.confidence_level))
+            .set("ci_method", "moving_block_bootstrap")
+            .set_usize("n_bootstrap", Some(self.n_bootstrap))
+            .set_usize("bootstrap_block", Some(est.bootstrap_block));
+        Ok((vec![row], md))
+    }
+
+    /// The free-decay settings of `--modes` and `--confidence` (also used for the model's
+    /// free vibration).
+    fn decay_settings(&self) -> DecaySettings {
+        DecaySettings {
+            n_modes: self.decay_modes,
+            confidence_level: self.confidence_level,
         }
-        Ok(FrequencyReport { rows })
     }
 
     /// The required keys and the record's sampling and window.
@@ -321,8 +341,8 @@ impl FrequencyRequest {
         })
     }
 
-    /// Method C on the single channel of `rec`.
-    fn run_decay(&self, rec: &Channels) -> Result<FrequencyReport> {
+    /// Method C on the single channel of `rec`: the measured row and the file metadata.
+    fn decay_rows(&self, rec: &Channels) -> Result<(Vec<ModalRow>, Metadata)> {
         if self.columns.len() != 1 {
             return Err(Error::invalid(
                 "--columns",
@@ -330,11 +350,7 @@ impl FrequencyRequest {
                 "--method decay fits one channel; give exactly one column",
             ));
         }
-        let settings = DecaySettings {
-            n_modes: self.decay_modes,
-            confidence_level: self.confidence_level,
-        };
-        let fit = fit_free_decay(&rec.data[0], rec.fs, &settings)?;
+        let fit = fit_free_decay(&rec.data[0], rec.fs, &self.decay_settings())?;
         let mut row = ModalRow::from_decay(
             &fit,
             &self.input.display().to_string(),
@@ -342,24 +358,14 @@ impl FrequencyRequest {
             rec.t_start_s,
         );
         row.reference_f_hz = self.reference_hz;
-        let rows = vec![row];
-        if let Some(out) = &self.out {
-            let mut md = self.metadata(rec, None);
-            md.set_usize("n_samples", Some(fit.n_samples))
-                .set_f64("t_fit_s", Some(fit.t_fit_s))
-                .set_usize("decay_modes_requested", Some(self.decay_modes))
-                .set_usize("decay_modes_fitted", Some(fit.modes.len()))
-                .set_f64("confidence_level", Some(self.confidence_level))
-                .set("ci_method", "t_inflated_standard_error");
-            write_table(
-                out,
-                &table::columns(),
-                table::column_data(&rows),
-                &md,
-                self.force,
-            )?;
-        }
-        Ok(FrequencyReport { rows })
+        let mut md = self.metadata(rec, None);
+        md.set_usize("n_samples", Some(fit.n_samples))
+            .set_f64("t_fit_s", Some(fit.t_fit_s))
+            .set_usize("decay_modes_requested", Some(self.decay_modes))
+            .set_usize("decay_modes_fitted", Some(fit.modes.len()))
+            .set_f64("confidence_level", Some(self.confidence_level))
+            .set("ci_method", "t_inflated_standard_error");
+        Ok((vec![row], md))
     }
 
     /// The band, checked against the record: 0 < LO < HI ≤ fs/2.

@@ -196,8 +196,9 @@ impl ModalRow {
         }
     }
 
-    /// The measured row of a free-decay fit of `channel` of `record_id`, the fit window starting
-    /// at `t_start_s`; resolution_hz is the Fourier resolution 1/T_fit of that window.
+    /// The row of a free-decay fit of `channel` of `record_id`, the fit window starting at
+    /// `t_start_s`; resolution_hz is the Fourier resolution 1/T_fit of that window. The source is
+    /// `measured`; a model's free vibration sets `source` itself.
     pub fn from_decay(fit: &DecayFit, record_id: &str, channel: &str, t_start_s: f64) -> Self {
         let m = fit.modes[0];
         let others: Vec<String> = fit.modes[1..]
