@@ -162,3 +162,31 @@ fn free_vibration_row(
     );
     Ok((row, speed, cfg.free_vibration_s))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(name: &str) -> Scenario {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name);
+        Scenario::load(&p).unwrap()
+    }
+
+    /// t_end − t_exit = (N_s − k)L/v + T_free ≥ 10/f₁: on the last span the tail itself becomes
+    /// 10/f₁ (> the scenario's 1 s at 7 Hz); on the middle of three spans the 1.44 s crossing of
+    /// span 3 at 60 km/h plus the scenario's 1 s already suffice.
+    #[test]
+    fn free_vibration_tail_holds_ten_periods_after_exit() {
+        let v = 60.0 / 3.6;
+        let close = |got: f64, want: f64| assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        let one = scenario("validation-sprung-mass-1span.toml");
+        close(free_vibration_tail_s(&one, 1, v, 7.0), 10.0 / 7.0);
+        let three = scenario("tongji-3span-coarse.toml");
+        close(free_vibration_tail_s(&three, 2, v, 7.0), 1.0);
+        close(free_vibration_tail_s(&three, 3, v, 7.0), 10.0 / 7.0);
+        // at 1 Hz the middle span needs 10 s after exit: 10 − 1.44 s of tail
+        close(free_vibration_tail_s(&three, 2, v, 1.0), 10.0 - 24.0 / v);
+    }
+}
