@@ -104,7 +104,7 @@ pub fn write_all(
 
 /// Mean of per-passage values with its Student-t interval at `confidence` (`None` bounds for
 /// fewer than two values): (mean, low, high).
-fn mean_interval(v: &[f64], confidence: f64) -> (f64, Option<f64>, Option<f64>) {
+fn mean_interval(v: &[f64], confidence: f64) -> WithInterval {
     use statrs::distribution::{ContinuousCDF, StudentsT};
     let n = v.len() as f64;
     let mean = v.iter().sum::<f64>() / n;
@@ -119,8 +119,11 @@ fn mean_interval(v: &[f64], confidence: f64) -> (f64, Option<f64>, Option<f64>) 
     (mean, Some(mean - h), Some(mean + h))
 }
 
+/// A value with an optional interval: (value, low, high).
+type WithInterval = (f64, Option<f64>, Option<f64>);
+
 /// Ensemble comfort of a comfort-point channel: (W_z, a_w) means with intervals.
-type ComfortSummary = [(f64, Option<f64>, Option<f64>); 2];
+type ComfortSummary = [WithInterval; 2];
 
 fn comfort_summary(c: &ChannelReduction, confidence: f64) -> Option<ComfortSummary> {
     if c.comfort.is_empty() {
@@ -192,7 +195,7 @@ fn write_comfort(
                 .collect();
             rows.push((-1, ens));
             let n = rows.len();
-            let col = |k: usize, f: fn(&(f64, Option<f64>, Option<f64>)) -> Option<f64>| {
+            let col = |k: usize, f: fn(&WithInterval) -> Option<f64>| {
                 ColumnData::F64Opt(rows.iter().map(|r| f(&r.1[k])).collect())
             };
             w.write(vec![
