@@ -66,6 +66,10 @@ pub enum Error {
     /// A numerical failure (divergence, non-finite value) that is not the user's fault.
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// A magnet struck the rail (gap ≤ 0): the passage ends, since contact is not modelled. A
+    /// Monte Carlo run records it as an outcome (analysis.md §11).
+    #[error("magnet contact: {0}")]
+    Contact(String),
 }
 
 impl Error {
@@ -73,7 +77,7 @@ impl Error {
     /// read or written where the user pointed), 1 for an internal failure.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Numerical(_) | Error::Parquet { .. } => 1,
+            Error::Numerical(_) | Error::Contact(_) | Error::Parquet { .. } => 1,
             _ => 2,
         }
     }

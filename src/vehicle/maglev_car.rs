@@ -344,7 +344,7 @@ impl Vehicle for MaglevCar {
                 let z_m = self.y[zi] + dj * self.y[ti];
                 let h = self.gap_eq_m + s.w_m + s.r_m - z_m;
                 if h.is_nan() || h <= 0.0 {
-                    return Err(Error::Numerical(format!(
+                    return Err(Error::Contact(format!(
                         "magnet {} struck the rail (gap {h:.3e} m ≤ 0) at t = {t_s:.6} s, \
                          station x = {:.3} m; contact is not modelled",
                         m + 1,

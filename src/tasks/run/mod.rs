@@ -135,7 +135,7 @@ fn passage(
 ) -> Result<std::result::Result<PassageResult, PassageStatus>> {
     match PreparedPassage::new(scenario, catalogue, speed_m_s, Some((seed, i)))?.run() {
         Ok(r) => Ok(Ok(r)),
-        Err(Error::Numerical(m)) if m.contains("contact") => Ok(Err(PassageStatus::Contact(m))),
+        Err(Error::Contact(m)) => Ok(Err(PassageStatus::Contact(m))),
         Err(Error::Numerical(m)) => Ok(Err(PassageStatus::Diverged(m))),
         Err(other) => Err(other),
     }

@@ -114,10 +114,12 @@ fn contact_is_an_error_naming_time_magnet_and_station() {
     let mut rail = rigid_rail(car.point_offsets_m(), 50.0, 0.0);
     rail[6].w_m = -9e-3; // magnet 7 sees the rail sag by more than the gap
     let mut f = vec![0.0; 20];
-    let e = car
-        .compute_forces(1.25, &rail, &mut f)
-        .unwrap_err()
-        .to_string();
+    let err = car.compute_forces(1.25, &rail, &mut f).unwrap_err();
+    assert!(
+        matches!(err, Error::Contact(_)),
+        "a contact, not a divergence: {err:?}"
+    );
+    let e = err.to_string();
     assert!(
         e.contains("magnet 7") && e.contains("t = 1.25") && e.contains("x = 52.862"),
         "{e}"
