@@ -471,6 +471,102 @@ fn merged_runs_equal_the_run_over_the_union() {
     assert!(!dir.join("bad").join("psd.parquet").exists());
 }
 
+/// A rough guideway (ISO 8608 class B, 2–20 m) at 100 km/h: some passages end in magnet contact.
+/// They are recorded (status, message with magnet and time), counted in the failure probability
+/// and in every exceedance count, never dropped, and runs with failures still merge exactly.
+#[test]
+fn passages_ending_in_contact_are_recorded_counted_and_merged() {
+    let (_d, dir) = tmp();
+    small_scenario(&dir, "");
+    let text = std::fs::read_to_string(dir.join("small.toml")).unwrap();
+    let rough = text
+        .replace(
+            "spectrum = \"german_low_vertical\"",
+            "spectrum = \"iso8608_b\"",
+        )
+        .replace("lambda_min_m = 4.0", "lambda_min_m = 2.0")
+        .replace("speeds_km_h = [80.0]", "speeds_km_h = [100.0]")
+        .lines()
+        .filter(|l| !l.starts_with("placeholder_for"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("small.toml"), rough).unwrap();
+    small_run(&dir, "2", 0, 8, "whole");
+    small_run(&dir, "2", 0, 4, "a");
+    small_run(&dir, "1", 4, 4, "b");
+    let o = maglev(&["merge", "a", "b", "--out", "m"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in RUN_TABLES {
+        let x = std::fs::read(dir.join("whole").join(f)).unwrap();
+        let y = std::fs::read(dir.join("m").join(f)).unwrap();
+        assert!(x == y, "{f}: merge differs from the single run");
+    }
+    use arrow_array::cast::AsArray;
+    let batch = |f: &str| {
+        let file = std::fs::File::open(dir.join("whole").join(f)).unwrap();
+        let batches: Vec<_> =
+            parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+                .unwrap()
+                .build()
+                .unwrap()
+                .map(|b| b.unwrap())
+                .collect();
+        assert_eq!(batches.len(), 1, "{f}: small tables come in one batch");
+        batches.into_iter().next().unwrap()
+    };
+    let maxima = batch("maxima.parquet");
+    let text_col = |b: &arrow_array::RecordBatch, n: &str| -> Vec<String> {
+        let c = b.column_by_name(n).unwrap().as_string::<i32>();
+        (0..b.num_rows()).map(|i| c.value(i).to_string()).collect()
+    };
+    let (status, detail, channel) = (
+        text_col(&maxima, "status"),
+        text_col(&maxima, "status_detail"),
+        text_col(&maxima, "channel"),
+    );
+    let failed: Vec<usize> = (0..status.len())
+        .filter(|&i| status[i] == "contact" && channel[i] == "magnet1_gap_dev_m")
+        .collect();
+    assert!(
+        !failed.is_empty() && failed.len() < 8,
+        "the set-up should make some, not all, passages fail: {status:?}"
+    );
+    for &i in &failed {
+        assert!(
+            detail[i].contains("magnet") && detail[i].contains("t = "),
+            "{}",
+            detail[i]
+        );
+    }
+    let summary = batch("summary.parquet");
+    let f64_col = |b: &arrow_array::RecordBatch, n: &str, i: usize| {
+        b.column_by_name(n)
+            .unwrap()
+            .as_primitive::<arrow_array::types::Float64Type>()
+            .value(i)
+    };
+    let k = failed.len() as f64;
+    assert_eq!(f64_col(&summary, "p_failed", 0), k / 8.0);
+    assert!(f64_col(&summary, "p_failed_low", 0) < k / 8.0);
+    assert!(f64_col(&summary, "p_failed_high", 0) > k / 8.0);
+    let exceedance = batch("exceedance.parquet");
+    let kx = exceedance
+        .column_by_name("k_exceed")
+        .unwrap()
+        .as_primitive::<arrow_array::types::Int64Type>();
+    let n_runs = exceedance
+        .column_by_name("n_runs")
+        .unwrap()
+        .as_primitive::<arrow_array::types::Int64Type>();
+    for i in 0..exceedance.num_rows() {
+        assert_eq!(n_runs.value(i), 8, "failed passages are runs too");
+        assert!(
+            kx.value(i) >= failed.len() as i64,
+            "a failure exceeds every level"
+        );
+    }
+}
+
 /// Scenario limits become exceedance rows (barrier, exact counted crossings); a channel that does
 /// not exist, a bad barrier and an out-of-range probability are exit code 2 naming the key.
 #[test]
