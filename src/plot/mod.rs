@@ -160,6 +160,15 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
         "psd" | "target_psd" => return draw::render_grid(&psd_figures(&t, &title)?, out),
         "exceedance" => return draw::render_grid(&exceedance_figures(&t)?, out),
         "maxima" => return draw::render_grid(&maxima_figures(&t)?, out),
+        "comfort" => return draw::render_grid(&comfort_figures(&t)?, out),
+        "run_state" => {
+            return Err(Error::invalid(
+                "plot input",
+                input.display(),
+                "state.parquet holds the sums `maglev merge` needs; plot psd, maxima, exceedance, \
+                 summary or comfort.parquet instead",
+            ));
+        }
         _ => {}
     }
     let fig = match kind.as_str() {
@@ -334,6 +343,41 @@ fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
                     band: None,
                 });
             }
+        }
+        figures.push(fig);
+    }
+    Ok(figures)
+}
+
+/// Ride comfort against speed, one panel per index (Sperling W_z, ISO 2631 a_w), a line per floor
+/// point: the ensemble mean with its confidence band.
+fn comfort_figures(t: &Table) -> Result<Vec<Figure>> {
+    let (v, real) = (column(t, "speed_km_h")?, column(t, "realization")?);
+    let ensemble: Vec<usize> = (0..t.rows).filter(|&i| real[i] < 0.0).collect();
+    let mut figures = Vec::new();
+    for (index, label) in [
+        ("sperling_wz", "Sperling W_z [1]"),
+        ("iso_aw_m_s2", "ISO 2631 a_w (W_k) [m/s^2]"),
+    ] {
+        let (y, lo, hi) = (
+            column(t, index)?,
+            column(t, &format!("{}_ci_low", index.trim_end_matches("_m_s2")))?,
+            column(t, &format!("{}_ci_high", index.trim_end_matches("_m_s2")))?,
+        );
+        let mut fig = Figure::new(
+            format!("{label}: ensemble mean and confidence band"),
+            "speed [km/h]".into(),
+            label.into(),
+            Scale::Linear,
+            Scale::Linear,
+        );
+        for (point, rows) in groups_of(t, &ensemble, &["point"]) {
+            fig.add(Series {
+                name: point,
+                x: pick(v, &rows),
+                y: pick(y, &rows),
+                band: Some((pick(lo, &rows), pick(hi, &rows))),
+            });
         }
         figures.push(fig);
     }

@@ -211,7 +211,7 @@ for point in ("centre", "front", "rear"):
     check(abs(ens[0]["sperling_wz"] - float(np.mean(per))) <= 1e-12 * ens[0]["sperling_wz"], f"comfort {point}: mean")
     check(ens[0]["sperling_wz_ci_low"] < ens[0]["sperling_wz"] < ens[0]["sperling_wz_ci_high"], f"comfort {point}: CI")
 check(all(r["n_ok"] == n_real for r in tables["summary"]), "summary: n_ok")
-for png in ("psd", "maxima", "exceedance"):
+for png in ("psd", "maxima", "exceedance", "comfort"):
     check((work / "mc" / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{png}.png is a PNG")
 run("plot", "mc/exceedance.parquet", "--out", "mc/exceedance.svg")
 svg = (work / "mc" / "exceedance.svg").read_text()

@@ -45,7 +45,7 @@ const PILOT_TRIES: u64 = 8;
 /// Tables of a run, in the order [`tables::write_all`] writes them, then the state.
 const TABLES: [&str; 5] = ["psd", "maxima", "exceedance", "summary", "comfort"];
 /// Tables that get a plot.
-const PLOTTED: [&str; 3] = ["psd", "maxima", "exceedance"];
+const PLOTTED: [&str; 4] = ["psd", "maxima", "exceedance", "comfort"];
 
 /// A `maglev run` request.
 #[derive(Debug, Clone, PartialEq)]
