@@ -412,7 +412,7 @@ fn small_monte_carlo_run_is_reproducible_across_threads() {
     small_run(&dir, "2", 0, 3, "b");
     for f in RUN_TABLES
         .iter()
-        .chain(&["psd.png", "exceedance.png", "maxima.png"])
+        .chain(&["psd.png", "exceedance.png", "maxima.png", "comfort.png"])
     {
         let a = std::fs::read(dir.join("a").join(f)).unwrap();
         let b = std::fs::read(dir.join("b").join(f)).unwrap();
