@@ -71,6 +71,8 @@ pub struct RunReport {
     pub scenario_name: String,
     /// Per speed.
     pub speeds: Vec<SpeedResult>,
+    /// The analysis settings the tables were made with.
+    pub analysis: AnalysisConfig,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -186,6 +188,7 @@ fn write_outputs(
     Ok(RunReport {
         scenario_name: ctx.info.scenario_name.clone(),
         speeds: results,
+        analysis: ctx.analysis.clone(),
         files: all,
     })
 }
@@ -470,30 +473,33 @@ impl MergeRequest {
 }
 
 impl RunReport {
-    /// The printed table: per speed and channel, mean ± σ of the maxima, design value, comfort.
+    /// The printed table: per speed and channel, passages, mean ± σ of the maxima, the design
+    /// value and, at the comfort points, Sperling W_z and ISO a_w.
     pub fn render(&self) -> String {
         let mut out = format!(
-            "{}: Monte Carlo over random guideways\n",
-            self.scenario_name
+            "{}: Monte Carlo over random guideways (design value at P(exceed) = {})\n",
+            self.scenario_name, self.analysis.design_p_exceed
         );
         out += &format!(
-            "{:>8} {:<22} {:>5} {:>6} {:>14} {:>14}\n",
-            "km/h", "channel", "ok", "failed", "mean max", "std max"
+            "{:>6} {:<22} {:>4} {:>6} {:>12} {:>12} {:>12} {:>6} {:>9}\n",
+            "km/h", "channel", "ok", "failed", "mean max", "std max", "design", "W_z", "a_w m/s2"
         );
-        for s in &self.speeds {
-            let failed = s.n_failed();
-            for c in &s.channels {
-                let (_, mean, sd) = tables::maxima_mean_sd(c);
-                out += &format!(
-                    "{:>8.1} {:<22} {:>5} {:>6} {:>14.5e} {:>14.5e}\n",
-                    m_s_to_km_h(s.speed_m_s),
-                    c.name,
-                    c.ensemble.count(),
-                    failed,
-                    mean,
-                    sd
-                );
-            }
+        for r in tables::summary_rows(&self.speeds, &self.analysis) {
+            let (wz, aw) = r.comfort.map_or((String::new(), String::new()), |(w, a)| {
+                (format!("{w:.3}"), format!("{a:.4}"))
+            });
+            out += &format!(
+                "{:>6.1} {:<22} {:>4} {:>6} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} {:>9}\n",
+                m_s_to_km_h(r.speed_m_s),
+                r.channel,
+                r.n_ok,
+                r.n_failed,
+                r.mean_max,
+                r.std_max,
+                r.design_value,
+                wz,
+                aw
+            );
         }
         for f in &self.files {
             out += &format!("wrote {}\n", f.display());

@@ -98,7 +98,7 @@ pub fn write_all(
     write_psd(&files[0], results, &stats, ctx, force)?;
     write_maxima(&files[1], results, ctx, force)?;
     write_exceedance(&files[2], results, &stats, ctx, force)?;
-    write_summary(&files[3], results, ctx, force)?;
+    write_summary(&files[3], &summary_rows(results, &ctx.analysis), ctx, force)?;
     write_comfort(&files[4], results, ctx, force)
 }
 
@@ -639,25 +639,81 @@ fn write_exceedance(
     w.finish()
 }
 
-/// Window maxima of the complete passages, with their mean and sample standard deviation.
-pub fn maxima_mean_sd(c: &ChannelReduction) -> (Vec<f64>, f64, f64) {
-    let maxima: Vec<f64> = c.ensemble.passages().iter().map(|p| p.1.max).collect();
-    let r = maxima.len() as f64;
-    let mean = maxima.iter().sum::<f64>() / r;
-    let sd = (maxima.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0).max(1.0)).sqrt();
-    (maxima, mean, sd)
+/// One row of the summary: per speed and channel (analysis.md §16 `summary`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    /// Speed, m/s.
+    pub speed_m_s: f64,
+    /// Channel and its unit.
+    pub channel: String,
+    /// Unit of the channel.
+    pub unit: String,
+    /// Complete and failed passages.
+    pub n_ok: u64,
+    /// Passages that ended early.
+    pub n_failed: u64,
+    /// Failure probability with its Clopper–Pearson interval.
+    pub p_failed: (f64, f64, f64),
+    /// Mean and sample standard deviation of the passage maxima.
+    pub mean_max: f64,
+    /// Sample standard deviation of the passage maxima.
+    pub std_max: f64,
+    /// Design value: the GEV return level at `design_p_exceed`, or the empirical quantile.
+    pub design_value: f64,
+    /// `gev_return_level` or `empirical_quantile`.
+    pub design_method: &'static str,
+    /// Ensemble Sperling W_z and ISO a_w at a comfort point.
+    pub comfort: Option<(f64, f64)>,
 }
 
-fn write_summary(
-    path: &Path,
-    results: &[SpeedResult],
-    ctx: &RunContext,
-    force: bool,
-) -> Result<()> {
-    let (p_design, confidence) = (ctx.analysis.design_p_exceed, ctx.analysis.confidence_level);
+/// The summary rows of `results`.
+pub fn summary_rows(results: &[SpeedResult], a: &AnalysisConfig) -> Vec<SummaryRow> {
+    let mut rows = Vec::new();
+    for s in results {
+        let failed = s.n_failed() as u64;
+        let total = s.status.len() as u64;
+        let (fl, fh) = clopper_pearson(failed, total, a.confidence_level);
+        for c in &s.channels {
+            let mut maxima: Vec<f64> = c.ensemble.passages().iter().map(|p| p.1.max).collect();
+            let r = maxima.len() as f64;
+            let mean = maxima.iter().sum::<f64>() / r;
+            let sd = (maxima.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0).max(1.0))
+                .sqrt();
+            let (design_value, design_method) = match (maxima.len() >= MIN_FIT_SAMPLES)
+                .then(|| ExtremeFit::fit(&maxima).ok())
+                .flatten()
+            {
+                Some(f) => (f.gev.return_level(a.design_p_exceed), "gev_return_level"),
+                None => {
+                    maxima.sort_by(f64::total_cmp);
+                    let q = ((1.0 - a.design_p_exceed) * r).ceil() as usize;
+                    (maxima[q.clamp(1, maxima.len()) - 1], "empirical_quantile")
+                }
+            };
+            rows.push(SummaryRow {
+                speed_m_s: s.speed_m_s,
+                channel: c.name.clone(),
+                unit: c.unit.clone(),
+                n_ok: c.ensemble.count() as u64,
+                n_failed: failed,
+                p_failed: (failed as f64 / total as f64, fl, fh),
+                mean_max: mean,
+                std_max: sd,
+                design_value,
+                design_method,
+                // comfort at the floor points: ensemble means of the per-passage indices
+                comfort: comfort_summary(c, a.confidence_level).map(|m| (m[0].0, m[1].0)),
+            });
+        }
+    }
+    rows
+}
+
+fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool) -> Result<()> {
+    let p_design = ctx.analysis.design_p_exceed;
     let mut md = ctx.metadata("summary");
     md.set_f64("design_p_exceed", Some(p_design))
-        .set_f64("confidence_level", Some(confidence))
+        .set_f64("confidence_level", Some(ctx.analysis.confidence_level))
         .set("sperling_band_hz", "0.5..30")
         .set(
             "comfort_method",
@@ -681,49 +737,26 @@ fn write_summary(
         ColumnSpec::f64_nullable("sperling_wz", unit::ONE),
         ColumnSpec::f64_nullable("iso_aw_m_s2", unit::M_PER_S2),
     ];
-    let mut blocks = Vec::new();
-    for s in results {
-        let failed = s.n_failed() as u64;
-        let total = s.status.len() as u64;
-        let (fl, fh) = clopper_pearson(failed, total, confidence);
-        for c in &s.channels {
-            let (mut maxima, mean, sd) = maxima_mean_sd(c);
-            let r = maxima.len() as f64;
-            let (design, method) = match (maxima.len() >= MIN_FIT_SAMPLES)
-                .then(|| ExtremeFit::fit(&maxima).ok())
-                .flatten()
-            {
-                Some(f) => (f.gev.return_level(p_design), "gev_return_level"),
-                None => {
-                    maxima.sort_by(f64::total_cmp);
-                    let idx = (((1.0 - p_design) * r).ceil() as usize).clamp(1, maxima.len()) - 1;
-                    (maxima[idx], "empirical_quantile")
-                }
-            };
-            // comfort at the floor points: ensemble means of the per-passage indices
-            let comfort = comfort_summary(c, confidence);
-            let (wz, aw) = (comfort.map(|m| m[0].0), comfort.map(|m| m[1].0));
-            blocks.push(vec![
-                ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s)]),
-                ColumnData::F64(vec![s.speed_m_s]),
-                ColumnData::Utf8(vec![c.name.clone()]),
-                ColumnData::Utf8(vec![c.unit.clone()]),
-                ColumnData::I64(vec![c.ensemble.count() as i64]),
-                ColumnData::I64(vec![failed as i64]),
-                ColumnData::F64(vec![failed as f64 / total as f64]),
-                ColumnData::F64(vec![fl]),
-                ColumnData::F64(vec![fh]),
-                ColumnData::F64(vec![mean]),
-                ColumnData::F64(vec![sd]),
-                ColumnData::F64(vec![design]),
-                ColumnData::Utf8(vec![method.into()]),
-                ColumnData::F64(vec![p_design]),
-                ColumnData::F64Opt(vec![wz]),
-                ColumnData::F64Opt(vec![aw]),
-            ]);
-        }
-    }
-    write_rows(path, &cols, blocks, &md, force)
+    let f = |g: fn(&SummaryRow) -> f64| ColumnData::F64(rows.iter().map(g).collect());
+    let data = vec![
+        f(|r| m_s_to_km_h(r.speed_m_s)),
+        f(|r| r.speed_m_s),
+        ColumnData::Utf8(rows.iter().map(|r| r.channel.clone()).collect()),
+        ColumnData::Utf8(rows.iter().map(|r| r.unit.clone()).collect()),
+        ColumnData::I64(rows.iter().map(|r| r.n_ok as i64).collect()),
+        ColumnData::I64(rows.iter().map(|r| r.n_failed as i64).collect()),
+        f(|r| r.p_failed.0),
+        f(|r| r.p_failed.1),
+        f(|r| r.p_failed.2),
+        f(|r| r.mean_max),
+        f(|r| r.std_max),
+        f(|r| r.design_value),
+        ColumnData::Utf8(rows.iter().map(|r| r.design_method.to_string()).collect()),
+        ColumnData::F64(vec![p_design; rows.len()]),
+        ColumnData::F64Opt(rows.iter().map(|r| r.comfort.map(|c| c.0)).collect()),
+        ColumnData::F64Opt(rows.iter().map(|r| r.comfort.map(|c| c.1)).collect()),
+    ];
+    crate::output::parquet::write_table(path, &cols, data, &md, force)
 }
 
 #[cfg(test)]
