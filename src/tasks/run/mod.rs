@@ -289,15 +289,22 @@ impl RunRequest {
         catalogue: &Catalogue,
         v: f64,
     ) -> Result<Vec<(u64, PassageResult)>> {
-        let tried: Vec<(u64, std::result::Result<PassageResult, PassageStatus>)> = (0..PILOT_TRIES)
-            .into_par_iter()
-            .map(|i| passage(scenario, catalogue, self.seed, i, v).map(|r| (i, r)))
-            .collect::<Result<_>>()?;
-        let ok: Vec<(u64, PassageResult)> = tried
-            .into_iter()
-            .filter_map(|(i, r)| r.ok().map(|r| (i, r)))
-            .take(2)
-            .collect();
+        // two at a time, in index order, until two have completed
+        let mut ok: Vec<(u64, PassageResult)> = Vec::new();
+        let mut next = 0;
+        while ok.len() < 2 && next < PILOT_TRIES {
+            let batch: Vec<u64> = (next..PILOT_TRIES).take(2 - ok.len()).collect();
+            next += batch.len() as u64;
+            let tried: Vec<(u64, std::result::Result<PassageResult, PassageStatus>)> = batch
+                .par_iter()
+                .map(|&i| passage(scenario, catalogue, self.seed, i, v).map(|r| (i, r)))
+                .collect::<Result<_>>()?;
+            ok.extend(
+                tried
+                    .into_iter()
+                    .filter_map(|(i, r)| r.ok().map(|r| (i, r))),
+            );
+        }
         if ok.len() < 2 {
             return Err(Error::Numerical(format!(
                 "fewer than 2 of the first {PILOT_TRIES} realisations complete a passage at \
