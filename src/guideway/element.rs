@@ -34,17 +34,42 @@ pub struct Deformation {
     pub sin_phi: f64,
 }
 
+/// End forces of an element (§2.5 step 4): particle p receives (F_x, F_y, −M₁), particle q
+/// (−F_x, −F_y, −M₂).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndForces {
+    /// F_x = Nc + Vs on p [N].
+    pub fx_n: f64,
+    /// F_y = Ns − Vc on p [N].
+    pub fy_n: f64,
+    /// End moment M₁ at p [N·m].
+    pub m1_n_m: f64,
+    /// End moment M₂ at q [N·m].
+    pub m2_n_m: f64,
+}
+
 impl Section {
     /// Reverse motion (§2.5 steps 1–2): chord d = (l₀ + Δu_x, Δu_y), φ = atan2(d_y, d_x),
     /// Δe = (2l₀Δu_x + Δu_x² + Δu_y²)/(l + l₀) (cancellation-free), θ₁ = β_p − φ, θ₂ = β_q − φ.
-    ///
-    /// Fast path, exact to rounding: with y = (l² − l₀²)/l₀² and |y| < 10⁻⁴,
-    /// l = l₀√(1+y) and 1/l by their binomial series to y⁴ (truncation < y⁵ ≈ 10⁻²⁰), so
-    /// Δe = l₀(y/2 − y²/8 + y³/16 − 5y⁴/128) without cancellation; with sin φ = Δu_y/l and
-    /// |sin φ| < 10⁻², φ = asin(sin φ) by its series to the 7th power (truncation < 10⁻¹⁹ φ).
-    /// No division or square root per element; otherwise the exact formulas.
+    /// The fast path of [`deformation_fast`](Self::deformation_fast) where it is in range, else
+    /// [`deformation_exact`](Self::deformation_exact).
     #[inline(always)]
     pub fn deformation(&self, u: &[f64; 6]) -> Deformation {
+        match self.deformation_fast(u) {
+            (d, true) => d,
+            (_, false) => self.deformation_exact(u),
+        }
+    }
+
+    /// The same by series, exact to rounding where the flag is `true`; branch-free.
+    ///
+    /// With y = (l² − l₀²)/l₀², l = l₀√(1+y) and 1/l by their binomial series to y⁴ (truncation
+    /// < y⁵ ≈ 10⁻²⁰ for |y| < 10⁻⁴), so Δe = l₀(y/2 − y²/8 + y³/16 − 5y⁴/128) without
+    /// cancellation; with sin φ = Δu_y/l, φ = asin(sin φ) by its series to the 7th power
+    /// (truncation < 10⁻¹⁹ φ for |sin φ| < 10⁻²). No division or square root per element.
+    /// The flag: d_x > 0, |y| < 10⁻⁴ and |sin φ| < 10⁻²; outside, the values are meaningless.
+    #[inline(always)]
+    pub fn deformation_fast(&self, u: &[f64; 6]) -> (Deformation, bool) {
         let l0 = self.length_m;
         let inv_l0 = 1.0 / l0;
         let dux = u[3] - u[0];
@@ -52,26 +77,22 @@ impl Section {
         let dx = l0 + dux;
         let num = 2.0 * l0 * dux + dux * dux + duy * duy;
         let y = num * inv_l0 * inv_l0;
-        if dx > 0.0 && y.abs() < 1e-4 {
-            let inv_l = inv_l0 * (1.0 + y * (-0.5 + y * (0.375 + y * (-0.3125 + y * 0.2734375))));
-            let stretch = l0 * y * (0.5 + y * (-0.125 + y * (0.0625 - y * 0.0390625)));
-            let sin_phi = duy * inv_l;
-            if sin_phi.abs() < 1e-2 {
-                let s2 = sin_phi * sin_phi;
-                let phi =
-                    sin_phi * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0))));
-                return Deformation {
-                    stretch_m: stretch,
-                    theta1_rad: u[2] - phi,
-                    theta2_rad: u[5] - phi,
-                    chord_m: l0 + stretch,
-                    inv_chord_per_m: inv_l,
-                    cos_phi: dx * inv_l,
-                    sin_phi,
-                };
-            }
-        }
-        self.deformation_exact(u)
+        let inv_l = inv_l0 * (1.0 + y * (-0.5 + y * (0.375 + y * (-0.3125 + y * 0.2734375))));
+        let stretch = l0 * y * (0.5 + y * (-0.125 + y * (0.0625 - y * 0.0390625)));
+        let sin_phi = duy * inv_l;
+        let s2 = sin_phi * sin_phi;
+        let phi = sin_phi * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0))));
+        let in_range = (dx > 0.0) & (y.abs() < 1e-4) & (sin_phi.abs() < 1e-2);
+        let d = Deformation {
+            stretch_m: stretch,
+            theta1_rad: u[2] - phi,
+            theta2_rad: u[5] - phi,
+            chord_m: l0 + stretch,
+            inv_chord_per_m: inv_l,
+            cos_phi: dx * inv_l,
+            sin_phi,
+        };
+        (d, in_range)
     }
 
     /// The same by the exact formulas (sqrt, atan2, one division each).
@@ -94,19 +115,29 @@ impl Section {
     }
 
     /// Forces and moments the element exerts on its two particles (§2.5 steps 3–4), in the
-    /// element DOF order: N = EAΔe/l₀, M₁ = (EI/l₀)(4θ₁ + 2θ₂), M₂ = (EI/l₀)(2θ₁ + 4θ₂),
-    /// V = (M₁ + M₂)/l; on p: (Nc + Vs, Ns − Vc, −M₁); on q: (−Nc − Vs, −Ns + Vc, −M₂).
+    /// element DOF order: on p (F_x, F_y, −M₁), on q (−F_x, −F_y, −M₂); see
+    /// [`end_forces`](Self::end_forces).
     #[inline(always)]
     pub fn particle_forces(&self, u: &[f64; 6]) -> [f64; 6] {
-        let d = self.deformation(u);
+        let f = self.end_forces(&self.deformation(u));
+        [f.fx_n, f.fy_n, -f.m1_n_m, -f.fx_n, -f.fy_n, -f.m2_n_m]
+    }
+
+    /// End forces of deformation `d` (§2.5 steps 3–4): N = EAΔe/l₀, M₁ = (EI/l₀)(4θ₁ + 2θ₂),
+    /// M₂ = (EI/l₀)(2θ₁ + 4θ₂), V = (M₁ + M₂)/l, F_x = Nc + Vs, F_y = Ns − Vc.
+    #[inline(always)]
+    pub fn end_forces(&self, d: &Deformation) -> EndForces {
         let k = self.ei_n_m2 / self.length_m;
         let n = self.ea_n * d.stretch_m / self.length_m;
         let m1 = k * (4.0 * d.theta1_rad + 2.0 * d.theta2_rad);
         let m2 = k * (2.0 * d.theta1_rad + 4.0 * d.theta2_rad);
         let v = (m1 + m2) * d.inv_chord_per_m;
-        let fx = n * d.cos_phi + v * d.sin_phi;
-        let fy = n * d.sin_phi - v * d.cos_phi;
-        [fx, fy, -m1, -fx, -fy, -m2]
+        EndForces {
+            fx_n: n * d.cos_phi + v * d.sin_phi,
+            fy_n: n * d.sin_phi - v * d.cos_phi,
+            m1_n_m: m1,
+            m2_n_m: m2,
+        }
     }
 
     /// Strain energy EAΔe²/(2l₀) + (2EI/l₀)(θ₁² + θ₁θ₂ + θ₂²) [J] (§2.7 energy check).

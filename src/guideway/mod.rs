@@ -7,8 +7,9 @@
 //!
 //! X_{n+1} = c₁(2X_n + Δt² F_n/M) − c₂X_{n−1},  c₁ = 1/(1 + a₀Δt/2),  c₂ = c₁(1 − a₀Δt/2).
 //!
-//! The state is stored as structure-of-arrays over all particles of all spans; the update
-//! allocates nothing. A span that is unloaded and at rest stays at rest exactly (spans share no
+//! The state is stored as structure-of-arrays over all particles of all spans. Each span is
+//! advanced in two branch-free, vectorising passes: element end forces into scratch arrays
+//! allocated once, then the particle update of each DOF; the update allocates nothing. A span that is unloaded and at rest stays at rest exactly (spans share no
 //! force), so it is skipped until the first point load lands on it.
 
 pub mod element;
@@ -18,6 +19,8 @@ pub mod params;
 
 pub use linear::{BareMode, BareModeKind, SpanModel, critical_time_step_s};
 pub use params::{GuidewayParams, RotaryInertia};
+
+use std::ops::Range;
 
 use crate::error::{Error, Result};
 use element::Section;
@@ -56,6 +59,8 @@ pub struct Guideway {
     dt2_over_j: Vec<f64>,
     active: Vec<bool>,
     mid_accel_m_s2: Vec<f64>,
+    // Element end forces of the span being advanced (scratch).
+    span_forces: SpanForces,
 }
 
 impl Guideway {
@@ -105,6 +110,7 @@ impl Guideway {
             dt2_over_j,
             active: vec![false; params.spans],
             mid_accel_m_s2: vec![0.0; params.spans],
+            span_forces: SpanForces::new(n_e),
             params,
         })
     }
@@ -189,33 +195,39 @@ impl Guideway {
             if !self.active[span] {
                 continue;
             }
-            let r = span * n_p..(span + 1) * n_p;
-            let mid = self.n_e / 2;
-            let uy_mid_prev = self.uy_prev[r.start + mid];
-            advance_span(
-                &self.section,
-                self.c1,
-                self.c2,
-                SpanState {
-                    ux: &self.ux[r.clone()],
-                    uy: &self.uy[r.clone()],
-                    beta: &self.beta[r.clone()],
-                    ux_prev: &mut self.ux_prev[r.clone()],
-                    uy_prev: &mut self.uy_prev[r.clone()],
-                    beta_prev: &mut self.beta_prev[r.clone()],
-                    fx: &mut self.fx[r.clone()],
-                    fy: &mut self.fy[r.clone()],
-                    mz: &mut self.mz[r.clone()],
-                    dt2_over_m: &self.dt2_over_m[r.clone()],
-                    dt2_over_j: &self.dt2_over_j[r.clone()],
-                },
-            );
-            let i = r.start + mid;
+            let i = span * n_p + self.n_e / 2;
+            let uy_mid_prev = self.uy_prev[i];
+            self.advance_span(span * n_p..(span + 1) * n_p);
             self.mid_accel_m_s2[span] = (self.uy_prev[i] - 2.0 * self.uy[i] + uy_mid_prev) / dt2;
         }
         std::mem::swap(&mut self.ux, &mut self.ux_prev);
         std::mem::swap(&mut self.uy, &mut self.uy_prev);
         std::mem::swap(&mut self.beta, &mut self.beta_prev);
+    }
+
+    /// One span (particles `r`): element pass, then the particle pass of each DOF into the
+    /// `*_prev` vectors (which then hold X_{n+1}), loads cleared; supports (§2.7): u_x = u_y = 0
+    /// at the pin, u_y = 0 at the roller. Allocates nothing.
+    #[inline]
+    fn advance_span(&mut self, r: Range<usize>) {
+        let f = &mut self.span_forces;
+        let x = [
+            &self.ux[r.clone()],
+            &self.uy[r.clone()],
+            &self.beta[r.clone()],
+        ];
+        element_pass(&self.section, x, f);
+        let c = (self.c1, self.c2);
+        let (m, j) = (&self.dt2_over_m[r.clone()], &self.dt2_over_j[r.clone()]);
+        let ux_next = &mut self.ux_prev[r.clone()];
+        update_dof(c, x[0], ux_next, &mut self.fx[r.clone()], m, &f.fx, &f.fx);
+        ux_next[0] = 0.0;
+        let uy_next = &mut self.uy_prev[r.clone()];
+        update_dof(c, x[1], uy_next, &mut self.fy[r.clone()], m, &f.fy, &f.fy);
+        uy_next[0] = 0.0;
+        uy_next[r.len() - 1] = 0.0;
+        let (beta_next, mz) = (&mut self.beta_prev[r.clone()], &mut self.mz[r]);
+        update_dof(c, x[2], beta_next, mz, j, &f.neg_m1, &f.m2);
     }
 
     /// Mid-span u_y of span `k` (0-based) [m].
@@ -357,72 +369,119 @@ impl Guideway {
     }
 }
 
-/// Slices of one span's state for [`advance_span`].
-struct SpanState<'a> {
-    ux: &'a [f64],
-    uy: &'a [f64],
-    beta: &'a [f64],
-    ux_prev: &'a mut [f64],
-    uy_prev: &'a mut [f64],
-    beta_prev: &'a mut [f64],
-    fx: &'a mut [f64],
-    fy: &'a mut [f64],
-    mz: &'a mut [f64],
-    dt2_over_m: &'a [f64],
-    dt2_over_j: &'a [f64],
+/// End forces of the elements of one span, structure-of-arrays (§2.5 step 4): element e at
+/// index e + 1, indices 0 and N_e + 1 stay zero. Particle i then receives (§2.6)
+/// F_x = fx[i + 1] − fx[i], F_y = fy[i + 1] − fy[i], M = neg_m1[i + 1] − m2[i], span ends
+/// included.
+#[derive(Debug, Clone)]
+struct SpanForces {
+    fx: Vec<f64>,
+    fy: Vec<f64>,
+    neg_m1: Vec<f64>,
+    m2: Vec<f64>,
 }
 
-/// Internal forces, update into the `*_prev` slices (which then hold X_{n+1}), supports, loads
-/// cleared. The hot loop of the crate: no allocation, no bounds checks after the asserts.
-#[inline(always)]
-fn advance_span(sec: &Section, c1: f64, c2: f64, mut s: SpanState<'_>) {
-    let n_p = s.ux.len();
-    assert!(
-        s.uy.len() == n_p
-            && s.beta.len() == n_p
-            && s.ux_prev.len() == n_p
-            && s.uy_prev.len() == n_p
-            && s.beta_prev.len() == n_p
-            && s.fx.len() == n_p
-            && s.fy.len() == n_p
-            && s.mz.len() == n_p
-            && s.dt2_over_m.len() == n_p
-            && s.dt2_over_j.len() == n_p
-    );
-    // One fused pass: element e's forces complete particle e (with the carry from element
-    // e − 1), which is then updated at once; X_n (ux, uy, beta) is only read.
-    let mut carry = [0.0; 3];
-    let update = |i: usize, f: [f64; 3], s: &mut SpanState<'_>| {
-        s.ux_prev[i] =
-            c1 * (2.0 * s.ux[i] + s.dt2_over_m[i] * (s.fx[i] + f[0])) - c2 * s.ux_prev[i];
-        s.uy_prev[i] =
-            c1 * (2.0 * s.uy[i] + s.dt2_over_m[i] * (s.fy[i] + f[1])) - c2 * s.uy_prev[i];
-        s.beta_prev[i] =
-            c1 * (2.0 * s.beta[i] + s.dt2_over_j[i] * (s.mz[i] + f[2])) - c2 * s.beta_prev[i];
-        s.fx[i] = 0.0;
-        s.fy[i] = 0.0;
-        s.mz[i] = 0.0;
-    };
-    for e in 0..n_p - 1 {
-        let f = sec.particle_forces(&[
-            s.ux[e],
-            s.uy[e],
-            s.beta[e],
-            s.ux[e + 1],
-            s.uy[e + 1],
-            s.beta[e + 1],
-        ]);
-        update(
-            e,
-            [f[0] + carry[0], f[1] + carry[1], f[2] + carry[2]],
-            &mut s,
-        );
-        carry = [f[3], f[4], f[5]];
+impl SpanForces {
+    fn new(n_e: usize) -> Self {
+        Self {
+            fx: vec![0.0; n_e + 2],
+            fy: vec![0.0; n_e + 2],
+            neg_m1: vec![0.0; n_e + 2],
+            m2: vec![0.0; n_e + 2],
+        }
     }
-    update(n_p - 1, carry, &mut s);
-    s.ux_prev[0] = 0.0;
-    s.uy_prev[0] = 0.0;
-    s.uy_prev[n_p - 1] = 0.0;
+}
+
+/// Element pass (§2.5): end forces of every element of a span at X_n = `x` (u_x, u_y, β) into
+/// `f`, by the branch-free series of [`Section::deformation_fast`] for all, then by
+/// [`Section::deformation_exact`] for those outside its range, if any.
+fn element_pass(sec: &Section, x: [&[f64]; 3], f: &mut SpanForces) {
+    let n = x[0].len();
+    let (fx, fy) = (&mut f.fx[1..n], &mut f.fy[1..n]);
+    let (neg_m1, m2) = (&mut f.neg_m1[1..n], &mut f.m2[1..n]);
+    if !element_forces_fast(sec, x, fx, fy, neg_m1, m2) {
+        element_forces_exact_outside(sec, x, fx, fy, neg_m1, m2);
+    }
+}
+
+/// The DOFs (u_p, u_q) of element e of `x`, from slices of equal length N_e.
+#[inline(always)]
+fn element_dofs(x0: [&[f64]; 3], x1: [&[f64]; 3], e: usize) -> [f64; 6] {
+    [x0[0][e], x0[1][e], x0[2][e], x1[0][e], x1[1][e], x1[2][e]]
+}
+
+/// Left (particles 0…N_e − 1) and right (1…N_e) ends of the elements of `x`.
+#[inline(always)]
+fn element_ends(x: [&[f64]; 3], n_e: usize) -> ([&[f64]; 3], [&[f64]; 3]) {
+    (x.map(|v| &v[..n_e]), x.map(|v| &v[1..=n_e]))
+}
+
+/// Fast path for every element, branch-free (vectorises); whether all were in its range.
+/// The outputs are separate `&mut` parameters so that the compiler knows they alias nothing.
+#[inline]
+fn element_forces_fast(
+    sec: &Section,
+    x: [&[f64]; 3],
+    fx: &mut [f64],
+    fy: &mut [f64],
+    neg_m1: &mut [f64],
+    m2: &mut [f64],
+) -> bool {
+    let n_e = fx.len();
+    let (x0, x1) = element_ends(x, n_e);
+    let (fy, neg_m1, m2) = (&mut fy[..n_e], &mut neg_m1[..n_e], &mut m2[..n_e]);
+    let mut all_in_range = true;
+    for e in 0..n_e {
+        let (d, in_range) = sec.deformation_fast(&element_dofs(x0, x1, e));
+        all_in_range &= in_range;
+        let ef = sec.end_forces(&d);
+        (fx[e], fy[e], neg_m1[e], m2[e]) = (ef.fx_n, ef.fy_n, -ef.m1_n_m, ef.m2_n_m);
+    }
+    all_in_range
+}
+
+/// The exact formulas for the elements outside the fast path's range.
+#[cold]
+fn element_forces_exact_outside(
+    sec: &Section,
+    x: [&[f64]; 3],
+    fx: &mut [f64],
+    fy: &mut [f64],
+    neg_m1: &mut [f64],
+    m2: &mut [f64],
+) {
+    let n_e = fx.len();
+    let (x0, x1) = element_ends(x, n_e);
+    for e in 0..n_e {
+        let u = element_dofs(x0, x1, e);
+        if !sec.deformation_fast(&u).1 {
+            let ef = sec.end_forces(&sec.deformation_exact(&u));
+            (fx[e], fy[e], neg_m1[e], m2[e]) = (ef.fx_n, ef.fy_n, -ef.m1_n_m, ef.m2_n_m);
+        }
+    }
+}
+
+/// Particle pass of one DOF (§2.6–2.7): F = F_ext + hi[i + 1] − lo[i] (see [`SpanForces`]),
+/// X_{n+1} = c₁(2X_n + Δt²F/M) − c₂X_{n−1} written over X_{n−1} in `x_prev`, load cleared.
+/// `dt2_over_m` is Δt²/M (or Δt²/J); `c` is (c₁, c₂).
+#[inline]
+fn update_dof(
+    c: (f64, f64),
+    x: &[f64],
+    x_prev: &mut [f64],
+    load: &mut [f64],
+    dt2_over_m: &[f64],
+    hi: &[f64],
+    lo: &[f64],
+) {
+    let n_p = x.len();
+    let (x_prev, load, dt2_over_m) = (&mut x_prev[..n_p], &mut load[..n_p], &dt2_over_m[..n_p]);
+    let (hi, lo) = (&hi[1..=n_p], &lo[..n_p]);
+    for i in 0..n_p {
+        let f = load[i] + (hi[i] - lo[i]);
+        x_prev[i] = c.0 * (2.0 * x[i] + dt2_over_m[i] * f) - c.1 * x_prev[i];
+        load[i] = 0.0;
+    }
 }
 
 #[cfg(test)]

@@ -132,3 +132,120 @@ fn joints_belong_to_the_next_span() {
     assert_eq!((mp.span, mp.particle), (0, 23));
     assert!(g.locate(120.0).is_none() && g.locate(-1e-12).is_none());
 }
+
+/// Random span state X of `n_p` particles: small displacements (inside the fast path's range)
+/// plus, at two particles, a large vertical and a large axial offset (outside it).
+fn random_deformed_span(n_p: usize, seed: u64) -> [Vec<f64>; 3] {
+    use rand::{RngExt, SeedableRng, rngs::ChaCha8Rng};
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut draw = |scale: f64| -> Vec<f64> {
+        (0..n_p)
+            .map(|_| scale * rng.random_range(-1.0..1.0))
+            .collect()
+    };
+    let (mut ux, mut uy, beta) = (draw(1e-5), draw(2e-3), draw(3e-3));
+    // Far outside, where the truncated series would be off by ~1e-5 relative: |sin φ| ≈ 0.3 on
+    // elements 4 and 5, |y| ≈ 0.1 on elements 11 and 12.
+    uy[5] += 0.3;
+    ux[12] += 0.05;
+    [ux, uy, beta]
+}
+
+/// The vectorised element pass equals the per-element `Section::particle_forces` (fast series
+/// or exact formulas per element) on a state with elements on both sides of the fast range.
+#[test]
+fn element_pass_matches_per_element_forces() {
+    let p = single_span(1.0, 0.035);
+    let sec = linear::section(&p);
+    let n_e = p.elements_per_span();
+    let x = random_deformed_span(n_e + 1, 11);
+    let dofs = |e: usize| {
+        [
+            x[0][e],
+            x[1][e],
+            x[2][e],
+            x[0][e + 1],
+            x[1][e + 1],
+            x[2][e + 1],
+        ]
+    };
+    let outside = (0..n_e)
+        .filter(|&e| !sec.deformation_fast(&dofs(e)).1)
+        .count();
+    assert!(outside >= 4 && outside < n_e, "{outside} of {n_e} outside");
+    let mut f = SpanForces::new(n_e);
+    element_pass(&sec, [&x[0], &x[1], &x[2]], &mut f);
+    let (pad, last) = (0, n_e + 1);
+    for v in [&f.fx, &f.fy, &f.neg_m1, &f.m2] {
+        assert!(zero(v[pad]) && zero(v[last]));
+    }
+    for e in 0..n_e {
+        let want = sec.particle_forces(&dofs(e));
+        let got = [f.fx[e + 1], f.fy[e + 1], f.neg_m1[e + 1]];
+        let got = [got[0], got[1], got[2], -got[0], -got[1], -f.m2[e + 1]];
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..6 {
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-12 * scale,
+                "element {e}, dof {i}: {} vs {}",
+                got[i],
+                want[i]
+            );
+        }
+    }
+}
+
+/// One `advance` equals X_{n+1} = c₁(2X_n + Δt²(F_ext + F_int)/M) − c₂X_{n−1} with F_int
+/// assembled from the per-element `Section::particle_forces` (§2.6–2.7), supports imposed, on
+/// every span.
+#[test]
+fn advance_matches_per_element_assembly() {
+    let p = GuidewayParams::paper002(1.0);
+    let dt = 0.8 * critical_time_step_s(&p).unwrap();
+    let mut g = Guideway::new(p.clone(), dt).unwrap();
+    let n_p = g.elements_per_span() + 1;
+    let spans: Vec<_> = (0..p.spans)
+        .map(|k| random_deformed_span(n_p, 20 + k as u64))
+        .collect();
+    let all = |d: usize| -> Vec<f64> { spans.iter().flat_map(|s| s[d].clone()).collect() };
+    let (ux, uy, beta) = (all(0), all(1), all(2));
+    g.ux.copy_from_slice(&ux);
+    g.uy.copy_from_slice(&uy);
+    g.beta.copy_from_slice(&beta);
+    g.ux_prev.copy_from_slice(&uy);
+    g.uy_prev.copy_from_slice(&beta);
+    g.beta_prev.copy_from_slice(&ux);
+    g.active.fill(true);
+    g.add_point_load(30.3, -2e5);
+    g.add_point_load(71.9, -1e5);
+    let mut want = g.clone();
+    want.accumulate_internal_forces();
+    let (c1, c2) = (g.c1, g.c2);
+    let next = |x: &[f64], prev: &[f64], f: &[f64], dt2_m: &[f64]| -> Vec<f64> {
+        (0..x.len())
+            .map(|i| c1 * (2.0 * x[i] + dt2_m[i] * f[i]) - c2 * prev[i])
+            .collect()
+    };
+    let mut w_ux = next(&want.ux, &want.ux_prev, &want.fx, &want.dt2_over_m);
+    let mut w_uy = next(&want.uy, &want.uy_prev, &want.fy, &want.dt2_over_m);
+    let w_beta = next(&want.beta, &want.beta_prev, &want.mz, &want.dt2_over_j);
+    for k in 0..p.spans {
+        w_ux[k * n_p] = 0.0;
+        w_uy[k * n_p] = 0.0;
+        w_uy[(k + 1) * n_p - 1] = 0.0;
+    }
+    g.advance();
+    let (ux1, uy1, beta1) = g.state();
+    for (got, want) in [(ux1, &w_ux), (uy1, &w_uy), (beta1, &w_beta)] {
+        for i in 0..got.len() {
+            let tol = 1e-12 * (want[i].abs() + ux[i].abs() + uy[i].abs() + beta[i].abs());
+            assert!(
+                (got[i] - want[i]).abs() <= tol,
+                "{i}: {} vs {}",
+                got[i],
+                want[i]
+            );
+        }
+    }
+    assert!(g.fx.iter().chain(&g.fy).chain(&g.mz).all(|&v| zero(v)));
+}
