@@ -137,15 +137,17 @@ impl Guideway {
 
     /// Locates track position `x_m`: span k = ⌊x/L⌋ (half-open), element
     /// e = min(⌊x_l/l_e⌋, N_e − 1), ξ = x_l/l_e − e. `None` on rigid ground (x < 0 or x ≥ N_s L).
+    /// ⌊·⌋ is the saturating cast `as usize`, equal to `floor()` then the cast for every input
+    /// (a round-off x_l < 0 gives e = 0 either way) and without a libm call.
     #[inline]
     pub fn locate(&self, x_m: f64) -> Option<MeshPoint> {
         if !(x_m >= 0.0 && x_m < self.length_m()) {
             return None;
         }
-        let span = ((x_m / self.params.span_length_m).floor() as usize).min(self.params.spans - 1);
+        let span = ((x_m / self.params.span_length_m) as usize).min(self.params.spans - 1);
         let xl = x_m - span as f64 * self.params.span_length_m;
         let s = xl / self.params.element_length_m;
-        let e = (s.floor() as usize).min(self.n_e - 1);
+        let e = (s as usize).min(self.n_e - 1);
         Some(MeshPoint {
             span,
             particle: span * (self.n_e + 1) + e,
