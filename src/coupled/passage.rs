@@ -210,13 +210,16 @@ pub fn run_passage(
     let mut row = vec![0.0; channels.len()];
     let mut rail = vec![RailSample::default(); offsets.len()];
     let mut force = vec![0.0; offsets.len()];
+    // Where each point is on the mesh this step (located once, used for rail and load).
+    let mut mesh = vec![None; offsets.len()];
 
     for n in 0..=steps {
         let t = n as f64 * dt;
         let x_ref = x0 + v * t;
-        for (i, s) in rail.iter_mut().enumerate() {
+        for (i, (s, mp)) in rail.iter_mut().zip(&mut mesh).enumerate() {
             let x = x_ref + offsets[i];
-            let (w, slope) = guideway.deflection_and_slope(x);
+            *mp = guideway.locate(x);
+            let (w, slope) = mp.map_or((0.0, 0.0), |mp| guideway.deflection_and_slope_at(mp));
             if !(w.is_finite() && slope.is_finite()) {
                 return Err(Error::Numerical(format!(
                     "guideway diverged (non-finite deflection) at t = {t:.6} s under point {} at \
@@ -234,8 +237,10 @@ pub fn run_passage(
             };
         }
         vehicle.compute_forces(t, &rail, &mut force)?;
-        for (s, f) in rail.iter().zip(&force) {
-            guideway.add_point_load(s.x_m, -f);
+        for (mp, f) in mesh.iter().zip(&force) {
+            if let Some(mp) = *mp {
+                guideway.add_point_load_at(mp, -f);
+            }
         }
         let record = n % every == 0;
         if record {

@@ -159,9 +159,13 @@ impl Guideway {
     /// (0, 0) on rigid ground.
     #[inline]
     pub fn deflection_and_slope(&self, x_m: f64) -> (f64, f64) {
-        let Some(mp) = self.locate(x_m) else {
-            return (0.0, 0.0);
-        };
+        self.locate(x_m)
+            .map_or((0.0, 0.0), |mp| self.deflection_and_slope_at(mp))
+    }
+
+    /// [`deflection_and_slope`](Self::deflection_and_slope) at a located point.
+    #[inline]
+    pub fn deflection_and_slope_at(&self, mp: MeshPoint) -> (f64, f64) {
         let le = self.params.element_length_m;
         let p = mp.particle;
         let d = [self.uy[p], self.beta[p], self.uy[p + 1], self.beta[p + 1]];
@@ -176,9 +180,14 @@ impl Guideway {
     /// a consistent nodal load for the next [`advance`](Self::advance); ignored on rigid ground.
     #[inline]
     pub fn add_point_load(&mut self, x_m: f64, py_n: f64) {
-        let Some(mp) = self.locate(x_m) else {
-            return;
-        };
+        if let Some(mp) = self.locate(x_m) {
+            self.add_point_load_at(mp, py_n);
+        }
+    }
+
+    /// [`add_point_load`](Self::add_point_load) at a located point.
+    #[inline]
+    pub fn add_point_load_at(&mut self, mp: MeshPoint, py_n: f64) {
         self.active[mp.span] = true;
         let n = hermite::shape(mp.xi, self.params.element_length_m);
         let p = mp.particle;
