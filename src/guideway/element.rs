@@ -95,7 +95,7 @@ impl Section {
         (d, in_range)
     }
 
-    /// The same by the exact formulas (sqrt, atan2, one division each).
+    /// The reverse motion by the exact formulas (sqrt, atan2, one division each).
     pub fn deformation_exact(&self, u: &[f64; 6]) -> Deformation {
         let l0 = self.length_m;
         let dux = u[3] - u[0];
