@@ -59,6 +59,18 @@ impl LevelCrossings {
         )
     }
 
+    /// Counters for the same levels with zero counts (to count one record in parallel, then
+    /// [`merge`](Self::merge)).
+    pub fn cleared(&self) -> Self {
+        let n = self.levels.len();
+        Self {
+            levels: self.levels.clone(),
+            up: vec![0; n],
+            down: vec![0; n],
+            records: 0,
+        }
+    }
+
     /// Counts the crossings of one record.
     pub fn add_record(&mut self, x: &[f64]) {
         let n = self.levels.len();

@@ -30,7 +30,7 @@ use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
 use crate::units::m_s_to_km_h;
 
-pub use reduce::{ChannelReduction, PassageStatus, SpeedResult};
+pub use reduce::{ChannelReduction, PassageDigest, PassageStatus, SpeedResult};
 pub use tables::RunContext;
 
 /// The bundled default scenario, embedded so that `maglev run` works from any folder.
@@ -38,8 +38,9 @@ pub const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/lowspeed-ton
 /// Its name as a path in messages.
 pub const DEFAULT_SCENARIO_PATH: &str = "bundled:scenarios/lowspeed-tongji-5span.toml";
 
-/// Passages simulated together before being reduced (bounds memory).
-const CHUNK: usize = 8;
+/// Passages simulated and digested together before being added (bounds memory: a digest holds
+/// the analysed channels' windows only).
+const CHUNK: usize = 32;
 /// Realisations tried for the two pilot passages before giving up.
 const PILOT_TRIES: u64 = 8;
 /// Tables of a run, in the order [`tables::write_all`] writes them, then the state.
@@ -340,33 +341,36 @@ impl RunRequest {
                 [p[0], p[1]],
             )?
         };
-        let mut plan = WelchPlan::new(s.welch.0);
+        let cfg = s.welch.0;
         let indices: Vec<u64> =
             (self.first_realization..self.first_realization + self.realizations).collect();
         for chunk in indices.chunks(CHUNK) {
-            // pilot passages inside the range are reused, not simulated twice
-            let reused: Vec<(u64, PassageResult)> = chunk
+            // each passage is simulated and digested in parallel (pilot passages inside the
+            // range are reused, not simulated twice); the digests are added in index order
+            let pilots: Vec<(u64, PassageResult)> = chunk
                 .iter()
                 .filter_map(|i| pilot.remove(i).map(|r| (*i, r)))
                 .collect();
-            let done: Vec<(u64, std::result::Result<PassageResult, PassageStatus>)> = chunk
+            let digested: Vec<(u64, std::result::Result<PassageDigest, PassageStatus>)> = chunk
                 .par_iter()
-                .filter(|i| !reused.iter().any(|r| r.0 == **i))
-                .map(|&i| {
-                    let r = passage(scenario, catalogue, self.seed, i, v);
-                    progress.advance(1);
-                    r.map(|r| (i, r))
-                })
+                .map_init(
+                    || WelchPlan::new(cfg),
+                    |plan, &i| {
+                        let r = match pilots.iter().find(|p| p.0 == i) {
+                            Some(p) => Ok(Ok(p.1.clone())),
+                            None => passage(scenario, catalogue, self.seed, i, v),
+                        };
+                        progress.advance(1);
+                        match r? {
+                            Ok(r) => Ok((i, Ok(s.digest(&r, plan)?))),
+                            Err(status) => Ok((i, Err(status))),
+                        }
+                    },
+                )
                 .collect::<Result<_>>()?;
-            progress.advance(reused.len() as u64);
-            let mut all: Vec<_> = done
-                .into_iter()
-                .chain(reused.into_iter().map(|(i, r)| (i, Ok(r))))
-                .collect();
-            all.sort_by_key(|r| r.0);
-            for (i, r) in all {
-                match r {
-                    Ok(res) => s.add_passage(i, &res, &mut plan)?,
+            for (i, d) in digested {
+                match d {
+                    Ok(d) => s.add_digest(i, d)?,
                     Err(status) => s.add_failed(i, status)?,
                 }
             }

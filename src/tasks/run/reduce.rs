@@ -132,6 +132,23 @@ pub struct ChannelReduction {
     pub comfort: Vec<(u64, ComfortIndices)>,
 }
 
+/// One channel's share of a [`PassageDigest`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelDigest {
+    x: Vec<f64>,
+    psd: Vec<f64>,
+    stats: WindowStats,
+    grid: LevelCrossings,
+    limits: LevelCrossings,
+    comfort: Option<ComfortIndices>,
+}
+
+/// What one complete passage adds to a [`SpeedResult`] (see [`SpeedResult::digest`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassageDigest {
+    channels: Vec<ChannelDigest>,
+}
+
 /// The reductions of one speed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedResult {
@@ -207,25 +224,54 @@ impl SpeedResult {
         })
     }
 
-    /// Streams one complete passage of realisation `i` into every channel's reductions.
-    pub fn add_passage(&mut self, i: u64, r: &PassageResult, plan: &mut WelchPlan) -> Result<()> {
+    /// Everything one complete passage contributes, computed without touching the reductions
+    /// (so passages digest in parallel): per channel the window record, its Welch estimate,
+    /// window statistics, counted crossings and comfort indices.
+    pub fn digest(&self, r: &PassageResult, plan: &mut WelchPlan) -> Result<PassageDigest> {
         let k0 = r.t_s.partition_point(|&t| t < self.window_start_s);
         let t = &r.t_s[k0..];
         let f = self.frequencies_hz();
-        for c in self.channels.iter_mut() {
-            let x = window(r, &c.name, k0)?;
-            let stats = WindowStats::of(t, x)?;
-            let psd = plan.estimate(x, self.welch.1)?.psd;
-            if comfort_point(&c.name).is_some() {
+        let channels = self
+            .channels
+            .iter()
+            .map(|c| {
+                let x = window(r, &c.name, k0)?;
+                let psd = plan.estimate(x, self.welch.1)?.psd;
+                let (mut grid, mut limits) = (c.grid.cleared(), c.limits.cleared());
+                grid.add_record(x);
+                limits.add_record(x);
+                Ok(ChannelDigest {
+                    stats: WindowStats::of(t, x)?,
+                    comfort: comfort_point(&c.name).map(|_| ComfortIndices::of(&f, &psd)),
+                    x: x.to_vec(),
+                    psd,
+                    grid,
+                    limits,
+                })
+            })
+            .collect::<Result<_>>()?;
+        Ok(PassageDigest { channels })
+    }
+
+    /// Adds the digest of the complete passage of realisation `i` to every channel's reductions.
+    pub fn add_digest(&mut self, i: u64, d: PassageDigest) -> Result<()> {
+        for (c, d) in self.channels.iter_mut().zip(d.channels) {
+            c.ensemble.add(i, &d.x, &d.psd, d.stats)?;
+            c.grid.merge(&d.grid)?;
+            c.limits.merge(&d.limits)?;
+            if let Some(ci) = d.comfort {
                 let at = c.comfort.partition_point(|p| p.0 < i);
-                c.comfort.insert(at, (i, ComfortIndices::of(&f, &psd)));
+                c.comfort.insert(at, (i, ci));
             }
-            c.ensemble.add(i, x, &psd, stats)?;
-            c.grid.add_record(x);
-            c.limits.add_record(x);
         }
         self.insert_status(i, PassageStatus::Ok);
         Ok(())
+    }
+
+    /// Digests and adds one complete passage of realisation `i`.
+    pub fn add_passage(&mut self, i: u64, r: &PassageResult, plan: &mut WelchPlan) -> Result<()> {
+        let d = self.digest(r, plan)?;
+        self.add_digest(i, d)
     }
 
     /// Records a passage that ended early.
