@@ -68,8 +68,20 @@ pub enum Error {
     Numerical(String),
     /// A magnet struck the rail (gap ≤ 0): the passage ends, since contact is not modelled. A
     /// Monte Carlo run records it as an outcome (analysis.md §11).
-    #[error("magnet contact: {0}")]
-    Contact(String),
+    #[error(
+        "magnet {magnet} struck the rail (gap {gap_m:.3e} m ≤ 0) at t = {t_s:.6} s, station \
+         x = {station_m:.3} m; contact is not modelled"
+    )]
+    Contact {
+        /// Magnet number, 1-based in travel order.
+        magnet: usize,
+        /// Time [s].
+        t_s: f64,
+        /// Station of the magnet [m].
+        station_m: f64,
+        /// The gap at that step [m] (≤ 0 or NaN).
+        gap_m: f64,
+    },
 }
 
 impl Error {
@@ -77,7 +89,7 @@ impl Error {
     /// read or written where the user pointed), 1 for an internal failure.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Numerical(_) | Error::Contact(_) | Error::Parquet { .. } => 1,
+            Error::Numerical(_) | Error::Contact { .. } | Error::Parquet { .. } => 1,
             _ => 2,
         }
     }

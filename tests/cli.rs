@@ -531,13 +531,25 @@ fn passages_ending_in_contact_are_recorded_counted_and_merged() {
         !failed.is_empty() && failed.len() < 8,
         "the set-up should make some, not all, passages fail: {status:?}"
     );
+    let magnet = maxima
+        .column_by_name("contact_magnet")
+        .unwrap()
+        .as_primitive::<arrow_array::types::Int64Type>();
+    let t_contact = maxima
+        .column_by_name("contact_t_s")
+        .unwrap()
+        .as_primitive::<arrow_array::types::Float64Type>();
     for &i in &failed {
+        let m = magnet.value(i);
+        assert!((1..=20).contains(&m) && t_contact.value(i) > 0.0, "row {i}");
         assert!(
-            detail[i].contains("magnet") && detail[i].contains("t = "),
+            detail[i].contains(&format!("magnet {m} ")) && detail[i].contains("t = "),
             "{}",
             detail[i]
         );
     }
+    use arrow_array::Array;
+    assert!((0..status.len()).all(|i| (status[i] == "ok") == magnet.is_null(i)));
     let summary = batch("summary.parquet");
     let f64_col = |b: &arrow_array::RecordBatch, n: &str, i: usize| {
         b.column_by_name(n)

@@ -94,18 +94,24 @@ impl Table {
             .collect()
     }
 
-    /// An integer column without nulls.
-    pub fn i64(&self, name: &str) -> Result<Vec<i64>> {
+    /// A nullable integer column.
+    pub fn i64_opt(&self, name: &str) -> Result<Vec<Option<i64>>> {
         let mut out = Vec::new();
         for c in self.columns(name)? {
             let a = c
                 .as_primitive_opt::<Int64Type>()
                 .ok_or_else(|| self.wrong_type(name, "int64"))?;
-            for v in a.iter() {
-                out.push(v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null"))?);
-            }
+            out.extend(a.iter());
         }
         Ok(out)
+    }
+
+    /// An integer column without nulls.
+    pub fn i64(&self, name: &str) -> Result<Vec<i64>> {
+        self.i64_opt(name)?
+            .into_iter()
+            .map(|v| v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null")))
+            .collect()
     }
 
     /// A text column without nulls.

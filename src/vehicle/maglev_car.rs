@@ -344,12 +344,12 @@ impl Vehicle for MaglevCar {
                 let z_m = self.y[zi] + dj * self.y[ti];
                 let h = self.gap_eq_m + s.w_m + s.r_m - z_m;
                 if h.is_nan() || h <= 0.0 {
-                    return Err(Error::Contact(format!(
-                        "magnet {} struck the rail (gap {h:.3e} m ≤ 0) at t = {t_s:.6} s, \
-                         station x = {:.3} m; contact is not modelled",
-                        m + 1,
-                        s.x_m
-                    )));
+                    return Err(Error::Contact {
+                        magnet: m + 1,
+                        t_s,
+                        station_m: s.x_m,
+                        gap_m: h,
+                    });
                 }
                 let h_prev = self.gap_prev_m[m];
                 let rate = if h_prev.is_nan() {

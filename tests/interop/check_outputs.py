@@ -213,9 +213,9 @@ for point in ("centre", "front", "rear"):
 check(all(r["n_ok"] == n_real for r in tables["summary"]), "summary: n_ok")
 for png in ("psd", "maxima", "exceedance", "comfort"):
     check((work / "mc" / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{png}.png is a PNG")
-run("plot", "mc/exceedance.parquet", "--out", "mc/exceedance.svg")
-svg = (work / "mc" / "exceedance.svg").read_text()
-check("<svg" in svg and "</svg>" in svg, "exceedance.svg is an SVG")
+for name in ("psd", "maxima", "exceedance", "comfort"):
+    svg = (work / "mc" / f"{name}.svg").read_text()
+    check("<svg" in svg and "</svg>" in svg and "<polyline" in svg, f"{name}.svg is an SVG with lines")
 
 if failures:
     print("\n".join(failures))

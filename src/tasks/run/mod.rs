@@ -30,7 +30,7 @@ use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
 use crate::units::m_s_to_km_h;
 
-pub use reduce::{ChannelReduction, PassageDigest, PassageStatus, SpeedResult};
+pub use reduce::{ChannelReduction, PassageDigest, PassageEnd, PassageStatus, SpeedResult};
 pub use tables::RunContext;
 
 /// The bundled default scenario, embedded so that `maglev run` works from any folder.
@@ -138,7 +138,21 @@ fn passage(
 ) -> Result<std::result::Result<PassageResult, PassageStatus>> {
     match PreparedPassage::new(scenario, catalogue, speed_m_s, Some((seed, i)))?.run() {
         Ok(r) => Ok(Ok(r)),
-        Err(Error::Contact(m)) => Ok(Err(PassageStatus::Contact(m))),
+        Err(
+            e @ Error::Contact {
+                magnet,
+                t_s,
+                station_m,
+                ..
+            },
+        ) => Ok(Err(PassageStatus::Contact(
+            PassageEnd {
+                t_s,
+                magnet,
+                station_m,
+            },
+            e.to_string(),
+        ))),
         Err(Error::Numerical(m)) => Ok(Err(PassageStatus::Diverged(m))),
         Err(other) => Err(other),
     }
@@ -182,9 +196,11 @@ fn write_outputs(
     let mut all = files.to_vec();
     all.push(state);
     for name in PLOTTED {
-        let png = out_dir.join(format!("{name}.png"));
-        crate::plot::plot_file(&out_dir.join(format!("{name}.parquet")), &png)?;
-        all.push(png);
+        for ext in ["png", "svg"] {
+            let picture = out_dir.join(format!("{name}.{ext}"));
+            crate::plot::plot_file(&out_dir.join(format!("{name}.parquet")), &picture)?;
+            all.push(picture);
+        }
     }
     Ok(RunReport {
         scenario_name: ctx.info.scenario_name.clone(),

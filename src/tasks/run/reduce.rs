@@ -21,13 +21,24 @@ pub const GRID_PER_SIGMA: usize = 20;
 /// Grid half-width in pilot σ₀ (levels μ₀ ± 10σ₀).
 pub const GRID_HALF_SIGMA: usize = 10;
 
+/// Where and when a passage ended early, as far as the model says.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassageEnd {
+    /// Time [s].
+    pub t_s: f64,
+    /// Magnet number (1-based, travel order).
+    pub magnet: usize,
+    /// Station of that magnet [m].
+    pub station_m: f64,
+}
+
 /// How a passage ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PassageStatus {
     /// Completed.
     Ok,
-    /// Ended early in magnet contact (gap ≤ 0), with the model's message.
-    Contact(String),
+    /// Ended early in magnet contact (gap ≤ 0): where, when, and the model's message.
+    Contact(PassageEnd, String),
     /// Ended early with a non-finite state, with the model's message.
     Diverged(String),
 }
@@ -37,7 +48,7 @@ impl PassageStatus {
     pub fn as_str(&self) -> &'static str {
         match self {
             PassageStatus::Ok => "ok",
-            PassageStatus::Contact(_) => "contact",
+            PassageStatus::Contact(..) => "contact",
             PassageStatus::Diverged(_) => "diverged",
         }
     }
@@ -46,16 +57,24 @@ impl PassageStatus {
     pub fn detail(&self) -> &str {
         match self {
             PassageStatus::Ok => "",
-            PassageStatus::Contact(m) | PassageStatus::Diverged(m) => m,
+            PassageStatus::Contact(_, m) | PassageStatus::Diverged(m) => m,
         }
     }
 
-    /// Rebuilds a status from its name and detail.
-    pub fn parse(name: &str, detail: &str) -> Option<Self> {
-        match name {
-            "ok" => Some(PassageStatus::Ok),
-            "contact" => Some(PassageStatus::Contact(detail.to_string())),
-            "diverged" => Some(PassageStatus::Diverged(detail.to_string())),
+    /// Where and when a contact happened.
+    pub fn end(&self) -> Option<PassageEnd> {
+        match self {
+            PassageStatus::Contact(e, _) => Some(*e),
+            _ => None,
+        }
+    }
+
+    /// Rebuilds a status from its name, detail and contact location.
+    pub fn parse(name: &str, detail: &str, end: Option<PassageEnd>) -> Option<Self> {
+        match (name, end) {
+            ("ok", _) => Some(PassageStatus::Ok),
+            ("contact", Some(e)) => Some(PassageStatus::Contact(e, detail.to_string())),
+            ("diverged", _) => Some(PassageStatus::Diverged(detail.to_string())),
             _ => None,
         }
     }

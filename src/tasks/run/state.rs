@@ -11,7 +11,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::reduce::{ChannelReduction, ComfortIndices, PassageStatus, SpeedResult};
+use super::reduce::{ChannelReduction, ComfortIndices, PassageEnd, PassageStatus, SpeedResult};
 use crate::analysis::WelchConfig;
 use crate::analysis::crossings::LevelCrossings;
 use crate::analysis::dyadic::{Block, DyadicSum};
@@ -205,6 +205,8 @@ fn read_maxima(path: &Path) -> Result<PassageRows> {
         t.utf8("channel")?,
     );
     let (status, detail) = (t.utf8("status")?, t.utf8("status_detail")?);
+    let (end_t, end_x) = (t.f64_opt("contact_t_s")?, t.f64_opt("contact_station_m")?);
+    let end_magnet = t.i64_opt("contact_magnet")?;
     let cols: Vec<Vec<Option<f64>>> = [
         "max",
         "t_of_max_s",
@@ -218,7 +220,15 @@ fn read_maxima(path: &Path) -> Result<PassageRows> {
     .collect::<Result<_>>()?;
     let mut out = PassageRows::new();
     for k in 0..speed.len() {
-        let st = PassageStatus::parse(&status[k], &detail[k])
+        let end = match (end_t[k], end_magnet[k], end_x[k]) {
+            (Some(t_s), Some(m), Some(station_m)) => Some(PassageEnd {
+                t_s,
+                magnet: m as usize,
+                station_m,
+            }),
+            _ => None,
+        };
+        let st = PassageStatus::parse(&status[k], &detail[k], end)
             .ok_or_else(|| bad(path, &format!("status '{}'", status[k])))?;
         let stats = match (
             cols[0][k], cols[1][k], cols[2][k], cols[3][k], cols[4][k], cols[5][k],

@@ -367,6 +367,9 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
         ColumnSpec::utf8("quantity_unit"),
         ColumnSpec::utf8("status"),
         ColumnSpec::utf8("status_detail"),
+        ColumnSpec::f64_nullable("contact_t_s", unit::S),
+        ColumnSpec::i64("contact_magnet").nullable(),
+        ColumnSpec::f64_nullable("contact_station_m", unit::M),
         ColumnSpec::f64_nullable("max", PER_ROW),
         ColumnSpec::f64_nullable("t_of_max_s", unit::S),
         ColumnSpec::f64_nullable("min", PER_ROW),
@@ -402,6 +405,17 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
                 ColumnData::Utf8(vec![c.unit.clone(); n]),
                 ColumnData::Utf8(rows.iter().map(|r| r.1.as_str().to_string()).collect()),
                 ColumnData::Utf8(rows.iter().map(|r| r.1.detail().to_string()).collect()),
+                ColumnData::F64Opt(rows.iter().map(|r| r.1.end().map(|e| e.t_s)).collect()),
+                ColumnData::I64Opt(
+                    rows.iter()
+                        .map(|r| r.1.end().map(|e| e.magnet as i64))
+                        .collect(),
+                ),
+                ColumnData::F64Opt(
+                    rows.iter()
+                        .map(|r| r.1.end().map(|e| e.station_m))
+                        .collect(),
+                ),
                 opt(|w| w.max),
                 opt(|w| w.t_of_max_s),
                 opt(|w| w.min),

@@ -116,7 +116,7 @@ fn contact_is_an_error_naming_time_magnet_and_station() {
     let mut f = vec![0.0; 20];
     let err = car.compute_forces(1.25, &rail, &mut f).unwrap_err();
     assert!(
-        matches!(err, Error::Contact(_)),
+        matches!(err, Error::Contact { magnet: 7, .. }),
         "a contact, not a divergence: {err:?}"
     );
     let e = err.to_string();
