@@ -9,6 +9,8 @@
 //! to the run over [0, 2N). A passage that ends in magnet contact or divergence is recorded with
 //! its status and counted, never dropped; PSDs use complete passages only.
 
+mod comfort;
+mod exceedance;
 mod reduce;
 mod state;
 mod tables;

@@ -1,25 +1,23 @@
 //! The output tables of `maglev run` and `maglev merge` (analysis.md §16), derived from the
-//! per-speed reductions only — so a merged run writes exactly what the single run would.
+//! per-speed reductions only — so a merged run writes exactly what the single run would: psd,
+//! maxima and summary here, exceedance and comfort in their modules.
 
 use std::path::Path;
 
-use super::reduce::{
-    ChannelReduction, PassageStatus, SPERLING_BAND_HZ, SpeedResult, comfort_point,
-};
+use super::reduce::{ChannelReduction, PassageStatus, SpeedResult};
 use crate::analysis::ensemble::WindowStats;
 use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
-use crate::analysis::first_passage::vanmarcke_single;
-use crate::analysis::intervals::{clopper_pearson, wilson};
+use crate::analysis::intervals::clopper_pearson;
 use crate::analysis::moments::SpectralMoments;
 use crate::analysis::welch::edof;
 use crate::analysis::{PsdEstimate, WelchPlan};
 use crate::error::Result;
 use crate::output::parquet::{ColumnData, ColumnSpec};
 use crate::output::{Metadata, RunInfo, TableWriter};
-use crate::scenario::{AnalysisConfig, Barrier};
+use crate::scenario::AnalysisConfig;
 use crate::units::{m_s_to_km_h, psd_unit, unit};
 
-const PER_ROW: &str = "per_row";
+pub(super) const PER_ROW: &str = "per_row";
 
 /// What every output file of a run says about the run.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,7 +31,7 @@ pub struct RunContext {
 }
 
 impl RunContext {
-    fn metadata(&self, file_kind: &str) -> Metadata {
+    pub(super) fn metadata(&self, file_kind: &str) -> Metadata {
         let mut md = Metadata::for_run(file_kind, &self.info);
         for (k, v) in &self.extra {
             md.set(k, v.clone());
@@ -43,15 +41,15 @@ impl RunContext {
 }
 
 /// Ensemble statistics of one channel, computed once for every table.
-struct ChannelStats {
+pub(super) struct ChannelStats {
     /// Welch PSD of the random part (or the total if one passage completed).
-    psd: Vec<f64>,
+    pub(super) psd: Vec<f64>,
     /// Degrees of freedom of that average.
-    edof: f64,
-    mean_handling: &'static str,
-    moments: SpectralMoments,
+    pub(super) edof: f64,
+    pub(super) mean_handling: &'static str,
+    pub(super) moments: SpectralMoments,
     /// Time mean of the ensemble mean record (the reference of the σ-levels).
-    mean: f64,
+    pub(super) mean: f64,
 }
 
 impl ChannelStats {
@@ -97,128 +95,9 @@ pub fn write_all(
         .collect::<Result<_>>()?;
     write_psd(&files[0], results, &stats, ctx, force)?;
     write_maxima(&files[1], results, ctx, force)?;
-    write_exceedance(&files[2], results, &stats, ctx, force)?;
+    super::exceedance::write_exceedance(&files[2], results, &stats, ctx, force)?;
     write_summary(&files[3], &summary_rows(results, &ctx.analysis), ctx, force)?;
-    write_comfort(&files[4], results, ctx, force)
-}
-
-/// Mean of per-passage values with its Student-t interval at `confidence` (`None` bounds for
-/// fewer than two values): (mean, low, high).
-fn mean_interval(v: &[f64], confidence: f64) -> WithInterval {
-    use statrs::distribution::{ContinuousCDF, StudentsT};
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    if v.len() < 2 {
-        return (mean, None, None);
-    }
-    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    let t = StudentsT::new(0.0, 1.0, n - 1.0)
-        .expect("n ≥ 2")
-        .inverse_cdf(0.5 + confidence / 2.0);
-    let h = t * sd / n.sqrt();
-    (mean, Some(mean - h), Some(mean + h))
-}
-
-/// A value with an optional interval: (value, low, high).
-type WithInterval = (f64, Option<f64>, Option<f64>);
-
-/// Ensemble comfort of a comfort-point channel: (W_z, a_w) means with intervals.
-type ComfortSummary = [WithInterval; 2];
-
-fn comfort_summary(c: &ChannelReduction, confidence: f64) -> Option<ComfortSummary> {
-    if c.comfort.is_empty() {
-        return None;
-    }
-    let wz: Vec<f64> = c.comfort.iter().map(|p| p.1.sperling_wz).collect();
-    let aw: Vec<f64> = c.comfort.iter().map(|p| p.1.iso_aw_m_s2).collect();
-    Some([
-        mean_interval(&wz, confidence),
-        mean_interval(&aw, confidence),
-    ])
-}
-
-/// Ride comfort at the carriage floor points (analysis.md §12, §16 `comfort`): one row per
-/// passage, then the ensemble mean with its Student-t interval (realization = −1).
-fn write_comfort(
-    path: &Path,
-    results: &[SpeedResult],
-    ctx: &RunContext,
-    force: bool,
-) -> Result<()> {
-    let confidence = ctx.analysis.confidence_level;
-    let mut md = ctx.metadata("comfort");
-    md.set_f64("confidence_level", Some(confidence))
-        .set(
-            "comfort_method",
-            "per passage from the Welch PSD of the total response (no mean subtraction); \
-             ensemble mean with a Student-t interval",
-        )
-        .set(
-            "comfort_points",
-            "centre: carriage CG; front/rear: floor over the outermost air springs, z + s*theta",
-        );
-    let cols = [
-        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::utf8("point"),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("direction"),
-        ColumnSpec::i64("realization"),
-        ColumnSpec::i64("n_realizations"),
-        ColumnSpec::f64("sperling_wz", unit::ONE),
-        ColumnSpec::f64_nullable("sperling_wz_ci_low", unit::ONE),
-        ColumnSpec::f64_nullable("sperling_wz_ci_high", unit::ONE),
-        ColumnSpec::f64("sperling_f1_hz", unit::HZ),
-        ColumnSpec::f64("sperling_f2_hz", unit::HZ),
-        ColumnSpec::utf8("iso_weighting"),
-        ColumnSpec::f64("iso_aw_m_s2", unit::M_PER_S2),
-        ColumnSpec::f64_nullable("iso_aw_ci_low", unit::M_PER_S2),
-        ColumnSpec::f64_nullable("iso_aw_ci_high", unit::M_PER_S2),
-    ];
-    let (f1, f2) = SPERLING_BAND_HZ;
-    let mut w = TableWriter::create(path, &cols, &md, force)?;
-    for s in results {
-        for c in &s.channels {
-            let (Some(point), Some(ens)) = (comfort_point(&c.name), comfort_summary(c, confidence))
-            else {
-                continue;
-            };
-            let mut rows: Vec<(i64, ComfortSummary)> = c
-                .comfort
-                .iter()
-                .map(|(i, ci)| {
-                    (
-                        *i as i64,
-                        [(ci.sperling_wz, None, None), (ci.iso_aw_m_s2, None, None)],
-                    )
-                })
-                .collect();
-            rows.push((-1, ens));
-            let n = rows.len();
-            let col = |k: usize, f: fn(&WithInterval) -> Option<f64>| {
-                ColumnData::F64Opt(rows.iter().map(|r| f(&r.1[k])).collect())
-            };
-            w.write(vec![
-                ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s); n]),
-                ColumnData::F64(vec![s.speed_m_s; n]),
-                ColumnData::Utf8(vec![point.to_string(); n]),
-                ColumnData::Utf8(vec![c.name.clone(); n]),
-                ColumnData::Utf8(vec!["vertical".into(); n]),
-                ColumnData::I64(rows.iter().map(|r| r.0).collect()),
-                ColumnData::I64(vec![c.comfort.len() as i64; n]),
-                ColumnData::F64(rows.iter().map(|r| r.1[0].0).collect()),
-                col(0, |v| v.1),
-                col(0, |v| v.2),
-                ColumnData::F64(vec![f1; n]),
-                ColumnData::F64(vec![f2; n]),
-                ColumnData::Utf8(vec!["Wk".into(); n]),
-                ColumnData::F64(rows.iter().map(|r| r.1[1].0).collect()),
-                col(1, |v| v.1),
-                col(1, |v| v.2),
-            ])?;
-        }
-    }
-    w.finish()
+    super::comfort::write_comfort(&files[4], results, ctx, force)
 }
 
 /// Writes row blocks (each a full set of columns) as one table.
@@ -429,230 +308,6 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
     write_rows(path, &cols, blocks, &md, force)
 }
 
-/// One exceedance level of one channel.
-#[derive(Debug, Clone, Copy)]
-struct Level {
-    barrier: Barrier,
-    threshold: f64,
-    /// k for the default σ-levels; `None` for a scenario limit.
-    level_sigma: Option<f64>,
-}
-
-/// The window statistic a barrier is about: max (upper), −min (lower), |x|max (abs), so that
-/// "exceeds" is always "statistic > level" with level b, −b, b.
-fn statistic(barrier: Barrier, w: &WindowStats) -> f64 {
-    match barrier {
-        Barrier::Upper => w.max,
-        Barrier::Lower => -w.min,
-        Barrier::Abs => w.absmax(),
-    }
-}
-
-fn oriented_level(barrier: Barrier, b: f64) -> f64 {
-    if barrier == Barrier::Lower { -b } else { b }
-}
-
-/// Counted crossing rate [Hz] of a level: up-crossings of b (upper), down-crossings of b
-/// (lower), both out of [−b, b] (abs); the σ-levels interpolate the pilot grid, the limits are
-/// counted exactly. `None` if a σ-level falls outside the grid.
-fn counted_rate_hz(c: &ChannelReduction, level: &Level, duration_s: f64) -> Option<f64> {
-    let counter = if level.level_sigma.is_some() {
-        &c.grid
-    } else {
-        &c.limits
-    };
-    let b = level.threshold;
-    let count = match level.barrier {
-        Barrier::Upper => counter.interpolated(b, true)?,
-        Barrier::Lower => counter.interpolated(b, false)?,
-        Barrier::Abs => counter.interpolated(b, true)? + counter.interpolated(-b, false)?,
-    };
-    let records = counter.records();
-    (records > 0).then(|| count / (records as f64 * duration_s))
-}
-
-/// Rice rate and first-passage estimates of a level for a stationary Gaussian response of mean
-/// μ and the given moments (analysis.md §7, §9): `(ν_rice, p_poisson, p_vanmarcke)`. For abs the
-/// two barriers b and −b are taken as independent (exact for Poisson).
-fn gaussian_estimates(
-    level: &Level,
-    mu: f64,
-    m: &SpectralMoments,
-    duration_s: f64,
-) -> (f64, f64, f64) {
-    let (nu0, sigma, de) = (m.nu0_plus_hz(), m.sigma(), m.delta_e());
-    let rice = |r: f64| nu0 * (-r * r / 2.0).exp();
-    // a level at or below the mean is exceeded almost surely
-    let vanmarcke = |r: f64| {
-        if r > 0.0 {
-            vanmarcke_single(nu0, duration_s, r, de)
-        } else {
-            1.0
-        }
-    };
-    let b = level.threshold;
-    let rs: Vec<f64> = match level.barrier {
-        Barrier::Upper => vec![(b - mu) / sigma],
-        Barrier::Lower => vec![(mu - b) / sigma],
-        Barrier::Abs => vec![(b - mu) / sigma, (b + mu) / sigma],
-    };
-    let nu: f64 = rs.iter().map(|&r| rice(r)).sum();
-    let survive: f64 = rs.iter().map(|&r| 1.0 - vanmarcke(r)).product();
-    (nu, -(-nu * duration_s).exp_m1(), 1.0 - survive)
-}
-
-fn write_exceedance(
-    path: &Path,
-    results: &[SpeedResult],
-    stats: &[Vec<ChannelStats>],
-    ctx: &RunContext,
-    force: bool,
-) -> Result<()> {
-    let a = &ctx.analysis;
-    let confidence = a.confidence_level;
-    let mut md = ctx.metadata("exceedance");
-    md.set_f64("confidence_level", Some(confidence))
-        .set("barrier", PER_ROW)
-        .set("moment_method", "trapezoid")
-        .set(
-            "upcrossing_count_method",
-            "sigma levels: counted on the grid mu0 + j*sigma0/20 (|j| <= 200) anchored on the \
-             pilot realisations, interpolated log-linearly; limits: counted exactly; complete \
-             passages only",
-        )
-        .set(
-            "failed_passage_handling",
-            "a passage that ended early counts as exceeding every level",
-        );
-    let cols = [
-        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("barrier"),
-        ColumnSpec::utf8("level_source"),
-        ColumnSpec::f64("threshold", PER_ROW),
-        ColumnSpec::f64_nullable("level_sigma", unit::ONE),
-        ColumnSpec::f64("duration_s", unit::S),
-        ColumnSpec::i64("n_runs"),
-        ColumnSpec::i64("k_exceed"),
-        ColumnSpec::f64("p_mc", unit::ONE),
-        ColumnSpec::f64("wilson_low", unit::ONE),
-        ColumnSpec::f64("wilson_high", unit::ONE),
-        ColumnSpec::f64("cp_low", unit::ONE),
-        ColumnSpec::f64("cp_high", unit::ONE),
-        ColumnSpec::f64_nullable("upcrossing_rate_counted_hz", unit::HZ),
-        ColumnSpec::f64("upcrossing_rate_rice_hz", unit::HZ),
-        ColumnSpec::f64("p_poisson", unit::ONE),
-        ColumnSpec::f64("p_vanmarcke", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev_low", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev_high", unit::ONE),
-        ColumnSpec::f64("mean", PER_ROW),
-        ColumnSpec::f64("sigma", PER_ROW),
-        ColumnSpec::f64("nu0_plus_hz", unit::HZ),
-        ColumnSpec::f64("q_vanmarcke", unit::ONE),
-        ColumnSpec::f64("moment_f_low_hz", unit::HZ),
-        ColumnSpec::f64("moment_f_high_hz", unit::HZ),
-    ];
-    let mut w = TableWriter::create(path, &cols, &md, force)?;
-    for (s, st) in results.iter().zip(stats) {
-        let failed = s.n_failed() as u64;
-        for (c, cs) in s.channels.iter().zip(st) {
-            let (mu, sigma) = (cs.mean, cs.moments.sigma());
-            let passages = c.ensemble.passages();
-            let duration = passages[0].1.duration_s;
-            let n_runs = passages.len() as u64 + failed;
-            let mut levels: Vec<Level> = a
-                .levels_sigma
-                .iter()
-                .map(|&k| Level {
-                    barrier: Barrier::Upper,
-                    threshold: mu + k * sigma,
-                    level_sigma: Some(k),
-                })
-                .collect();
-            levels.extend(
-                a.limits
-                    .iter()
-                    .filter(|l| l.channel == c.name)
-                    .map(|l| Level {
-                        barrier: l.barrier,
-                        threshold: l.threshold,
-                        level_sigma: None,
-                    }),
-            );
-            let mut fits: Vec<(Barrier, Option<ExtremeFit>)> = Vec::new();
-            let mut rows: Vec<Vec<ColumnData>> = Vec::new();
-            for level in &levels {
-                let sample: Vec<f64> = passages
-                    .iter()
-                    .map(|p| statistic(level.barrier, &p.1))
-                    .collect();
-                let b = oriented_level(level.barrier, level.threshold);
-                let k = sample.iter().filter(|&&x| x > b).count() as u64 + failed;
-                let (wl, wh) = wilson(k, n_runs, confidence);
-                let (cl, ch) = clopper_pearson(k, n_runs, confidence);
-                let (rice, p_poisson, p_vanmarcke) =
-                    gaussian_estimates(level, mu, &cs.moments, duration);
-                if !fits.iter().any(|f| f.0 == level.barrier) {
-                    let fit = (sample.len() >= MIN_FIT_SAMPLES)
-                        .then(|| ExtremeFit::fit(&sample).ok())
-                        .flatten();
-                    fits.push((level.barrier, fit));
-                }
-                let fit = fits
-                    .iter()
-                    .find(|f| f.0 == level.barrier)
-                    .and_then(|f| f.1.as_ref());
-                let gev = fit.map(|f| f.exceedance_interval(b, confidence));
-                rows.push(vec![
-                    ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s)]),
-                    ColumnData::F64(vec![s.speed_m_s]),
-                    ColumnData::Utf8(vec![c.name.clone()]),
-                    ColumnData::Utf8(vec![c.unit.clone()]),
-                    ColumnData::Utf8(vec![level.barrier.as_str().into()]),
-                    ColumnData::Utf8(vec![
-                        if level.level_sigma.is_some() {
-                            "sigma_grid"
-                        } else {
-                            "limit"
-                        }
-                        .into(),
-                    ]),
-                    ColumnData::F64(vec![level.threshold]),
-                    ColumnData::F64Opt(vec![level.level_sigma]),
-                    ColumnData::F64(vec![duration]),
-                    ColumnData::I64(vec![n_runs as i64]),
-                    ColumnData::I64(vec![k as i64]),
-                    ColumnData::F64(vec![k as f64 / n_runs as f64]),
-                    ColumnData::F64(vec![wl]),
-                    ColumnData::F64(vec![wh]),
-                    ColumnData::F64(vec![cl]),
-                    ColumnData::F64(vec![ch]),
-                    ColumnData::F64Opt(vec![counted_rate_hz(c, level, duration)]),
-                    ColumnData::F64(vec![rice]),
-                    ColumnData::F64(vec![p_poisson]),
-                    ColumnData::F64(vec![p_vanmarcke]),
-                    ColumnData::F64Opt(vec![gev.map(|g| g.0)]),
-                    ColumnData::F64Opt(vec![gev.map(|g| g.1)]),
-                    ColumnData::F64Opt(vec![gev.map(|g| g.2)]),
-                    ColumnData::F64(vec![mu]),
-                    ColumnData::F64(vec![sigma]),
-                    ColumnData::F64(vec![cs.moments.nu0_plus_hz()]),
-                    ColumnData::F64(vec![cs.moments.q_vanmarcke()]),
-                    ColumnData::F64(vec![cs.moments.f_low_hz]),
-                    ColumnData::F64(vec![cs.moments.f_high_hz]),
-                ]);
-            }
-            for r in rows {
-                w.write(r)?;
-            }
-        }
-    }
-    w.finish()
-}
-
 /// One row of the summary: per speed and channel (analysis.md §16 `summary`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SummaryRow {
@@ -716,7 +371,8 @@ pub fn summary_rows(results: &[SpeedResult], a: &AnalysisConfig) -> Vec<SummaryR
                 design_value,
                 design_method,
                 // comfort at the floor points: ensemble means of the per-passage indices
-                comfort: comfort_summary(c, a.confidence_level).map(|m| (m[0].0, m[1].0)),
+                comfort: super::comfort::comfort_summary(c, a.confidence_level)
+                    .map(|m| (m[0].0, m[1].0)),
             });
         }
     }
@@ -771,46 +427,4 @@ fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool
         ColumnData::F64Opt(rows.iter().map(|r| r.comfort.map(|c| c.1)).collect()),
     ];
     crate::output::parquet::write_table(path, &cols, data, &md, force)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::analysis::moments::SpectralMoments;
-
-    /// Student-t interval: n = 4 values 1..4, t₀.₉₇₅(3) = 3.182446, half-width t·s/√n = 2.054260.
-    #[test]
-    fn mean_interval_is_student_t() {
-        let (m, lo, hi) = mean_interval(&[1.0, 2.0, 3.0, 4.0], 0.95);
-        let h = 3.182446 * (5.0f64 / 3.0).sqrt() / 2.0;
-        assert!((m - 2.5).abs() < 1e-15);
-        assert!((lo.unwrap() - (2.5 - h)).abs() < 1e-6 && (hi.unwrap() - (2.5 + h)).abs() < 1e-6);
-        assert_eq!(mean_interval(&[1.0], 0.95), (1.0, None, None));
-    }
-
-    /// Rice/Poisson for the three barriers against the closed forms, zero-mean unit σ, ν0 = 1 Hz.
-    #[test]
-    fn gaussian_estimates_per_barrier() {
-        // flat one-sided PSD on [0.5, 1.5] Hz with m0 = 1: ν0 = √(m2/m0)
-        let m = SpectralMoments::from_density(|_| 1.0, 0.5, 1.5);
-        let nu0 = m.nu0_plus_hz();
-        let t = 10.0;
-        let at = |barrier, b| Level {
-            barrier,
-            threshold: b,
-            level_sigma: None,
-        };
-        let (up, pu, _) = gaussian_estimates(&at(Barrier::Upper, 2.0), 0.0, &m, t);
-        let (lo, pl, _) = gaussian_estimates(&at(Barrier::Lower, -2.0), 0.0, &m, t);
-        let (ab, pa, va) = gaussian_estimates(&at(Barrier::Abs, 2.0), 0.0, &m, t);
-        let rice = nu0 * (-2.0f64).exp();
-        assert!((up - rice).abs() < 1e-15 && (lo - rice).abs() < 1e-15);
-        assert!((ab - 2.0 * rice).abs() < 1e-15);
-        assert!((pu - (1.0 - (-rice * t).exp())).abs() < 1e-15 && (pl - pu).abs() < 1e-15);
-        assert!((pa - (1.0 - (-2.0 * rice * t).exp())).abs() < 1e-15);
-        assert!(va < pa, "clumping lowers the Vanmarcke estimate");
-        // with a mean, abs is asymmetric: the nearer barrier dominates
-        let (ab_shift, _, _) = gaussian_estimates(&at(Barrier::Abs, 2.0), 1.0, &m, t);
-        assert!((ab_shift - nu0 * ((-0.5f64).exp() + (-4.5f64).exp())).abs() < 1e-15);
-    }
 }

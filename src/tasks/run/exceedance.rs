@@ -1,0 +1,273 @@
+//! `exceedance.parquet`: per speed, channel and level, the Monte Carlo exceedance probability
+//! with its intervals beside the counted and Rice crossing rates and the Poisson, Vanmarcke and
+//! GEV estimates (analysis.md §7, §9–11).
+
+use std::path::Path;
+
+use super::reduce::{ChannelReduction, SpeedResult};
+use super::tables::{ChannelStats, PER_ROW, RunContext};
+use crate::analysis::ensemble::WindowStats;
+use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
+use crate::analysis::first_passage::vanmarcke_single;
+use crate::analysis::intervals::{clopper_pearson, wilson};
+use crate::analysis::moments::SpectralMoments;
+use crate::error::Result;
+use crate::output::TableWriter;
+use crate::output::parquet::{ColumnData, ColumnSpec};
+use crate::scenario::Barrier;
+use crate::units::{m_s_to_km_h, unit};
+
+/// One exceedance level of one channel.
+#[derive(Debug, Clone, Copy)]
+struct Level {
+    barrier: Barrier,
+    threshold: f64,
+    /// k for the default σ-levels; `None` for a scenario limit.
+    level_sigma: Option<f64>,
+}
+
+/// The window statistic a barrier is about: max (upper), −min (lower), |x|max (abs), so that
+/// "exceeds" is always "statistic > level" with level b, −b, b.
+fn statistic(barrier: Barrier, w: &WindowStats) -> f64 {
+    match barrier {
+        Barrier::Upper => w.max,
+        Barrier::Lower => -w.min,
+        Barrier::Abs => w.absmax(),
+    }
+}
+
+fn oriented_level(barrier: Barrier, b: f64) -> f64 {
+    if barrier == Barrier::Lower { -b } else { b }
+}
+
+/// Counted crossing rate [Hz] of a level: up-crossings of b (upper), down-crossings of b
+/// (lower), both out of [−b, b] (abs); the σ-levels interpolate the pilot grid, the limits are
+/// counted exactly. `None` if a σ-level falls outside the grid.
+fn counted_rate_hz(c: &ChannelReduction, level: &Level, duration_s: f64) -> Option<f64> {
+    let counter = if level.level_sigma.is_some() {
+        &c.grid
+    } else {
+        &c.limits
+    };
+    let b = level.threshold;
+    let count = match level.barrier {
+        Barrier::Upper => counter.interpolated(b, true)?,
+        Barrier::Lower => counter.interpolated(b, false)?,
+        Barrier::Abs => counter.interpolated(b, true)? + counter.interpolated(-b, false)?,
+    };
+    let records = counter.records();
+    (records > 0).then(|| count / (records as f64 * duration_s))
+}
+
+/// Rice rate and first-passage estimates of a level for a stationary Gaussian response of mean
+/// μ and the given moments (analysis.md §7, §9): `(ν_rice, p_poisson, p_vanmarcke)`. For abs the
+/// two barriers b and −b are taken as independent (exact for Poisson).
+fn gaussian_estimates(
+    level: &Level,
+    mu: f64,
+    m: &SpectralMoments,
+    duration_s: f64,
+) -> (f64, f64, f64) {
+    let (nu0, sigma, de) = (m.nu0_plus_hz(), m.sigma(), m.delta_e());
+    let rice = |r: f64| nu0 * (-r * r / 2.0).exp();
+    // a level at or below the mean is exceeded almost surely
+    let vanmarcke = |r: f64| {
+        if r > 0.0 {
+            vanmarcke_single(nu0, duration_s, r, de)
+        } else {
+            1.0
+        }
+    };
+    let b = level.threshold;
+    let rs: Vec<f64> = match level.barrier {
+        Barrier::Upper => vec![(b - mu) / sigma],
+        Barrier::Lower => vec![(mu - b) / sigma],
+        Barrier::Abs => vec![(b - mu) / sigma, (b + mu) / sigma],
+    };
+    let nu: f64 = rs.iter().map(|&r| rice(r)).sum();
+    let survive: f64 = rs.iter().map(|&r| 1.0 - vanmarcke(r)).product();
+    (nu, -(-nu * duration_s).exp_m1(), 1.0 - survive)
+}
+
+pub(super) fn write_exceedance(
+    path: &Path,
+    results: &[SpeedResult],
+    stats: &[Vec<ChannelStats>],
+    ctx: &RunContext,
+    force: bool,
+) -> Result<()> {
+    let a = &ctx.analysis;
+    let confidence = a.confidence_level;
+    let mut md = ctx.metadata("exceedance");
+    md.set_f64("confidence_level", Some(confidence))
+        .set("barrier", PER_ROW)
+        .set("moment_method", "trapezoid")
+        .set(
+            "upcrossing_count_method",
+            "sigma levels: counted on the grid mu0 + j*sigma0/20 (|j| <= 200) anchored on the \
+             pilot realisations, interpolated log-linearly; limits: counted exactly; complete \
+             passages only",
+        )
+        .set(
+            "failed_passage_handling",
+            "a passage that ended early counts as exceeding every level",
+        );
+    let cols = [
+        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
+        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
+        ColumnSpec::utf8("channel"),
+        ColumnSpec::utf8("quantity_unit"),
+        ColumnSpec::utf8("barrier"),
+        ColumnSpec::utf8("level_source"),
+        ColumnSpec::f64("threshold", PER_ROW),
+        ColumnSpec::f64_nullable("level_sigma", unit::ONE),
+        ColumnSpec::f64("duration_s", unit::S),
+        ColumnSpec::i64("n_runs"),
+        ColumnSpec::i64("k_exceed"),
+        ColumnSpec::f64("p_mc", unit::ONE),
+        ColumnSpec::f64("wilson_low", unit::ONE),
+        ColumnSpec::f64("wilson_high", unit::ONE),
+        ColumnSpec::f64("cp_low", unit::ONE),
+        ColumnSpec::f64("cp_high", unit::ONE),
+        ColumnSpec::f64_nullable("upcrossing_rate_counted_hz", unit::HZ),
+        ColumnSpec::f64("upcrossing_rate_rice_hz", unit::HZ),
+        ColumnSpec::f64("p_poisson", unit::ONE),
+        ColumnSpec::f64("p_vanmarcke", unit::ONE),
+        ColumnSpec::f64_nullable("p_gev", unit::ONE),
+        ColumnSpec::f64_nullable("p_gev_low", unit::ONE),
+        ColumnSpec::f64_nullable("p_gev_high", unit::ONE),
+        ColumnSpec::f64("mean", PER_ROW),
+        ColumnSpec::f64("sigma", PER_ROW),
+        ColumnSpec::f64("nu0_plus_hz", unit::HZ),
+        ColumnSpec::f64("q_vanmarcke", unit::ONE),
+        ColumnSpec::f64("moment_f_low_hz", unit::HZ),
+        ColumnSpec::f64("moment_f_high_hz", unit::HZ),
+    ];
+    let mut w = TableWriter::create(path, &cols, &md, force)?;
+    for (s, st) in results.iter().zip(stats) {
+        let failed = s.n_failed() as u64;
+        for (c, cs) in s.channels.iter().zip(st) {
+            let (mu, sigma) = (cs.mean, cs.moments.sigma());
+            let passages = c.ensemble.passages();
+            let duration = passages[0].1.duration_s;
+            let n_runs = passages.len() as u64 + failed;
+            let mut levels: Vec<Level> = a
+                .levels_sigma
+                .iter()
+                .map(|&k| Level {
+                    barrier: Barrier::Upper,
+                    threshold: mu + k * sigma,
+                    level_sigma: Some(k),
+                })
+                .collect();
+            levels.extend(
+                a.limits
+                    .iter()
+                    .filter(|l| l.channel == c.name)
+                    .map(|l| Level {
+                        barrier: l.barrier,
+                        threshold: l.threshold,
+                        level_sigma: None,
+                    }),
+            );
+            let mut fits: Vec<(Barrier, Option<ExtremeFit>)> = Vec::new();
+            let mut rows: Vec<Vec<ColumnData>> = Vec::new();
+            for level in &levels {
+                let sample: Vec<f64> = passages
+                    .iter()
+                    .map(|p| statistic(level.barrier, &p.1))
+                    .collect();
+                let b = oriented_level(level.barrier, level.threshold);
+                let k = sample.iter().filter(|&&x| x > b).count() as u64 + failed;
+                let (wl, wh) = wilson(k, n_runs, confidence);
+                let (cl, ch) = clopper_pearson(k, n_runs, confidence);
+                let (rice, p_poisson, p_vanmarcke) =
+                    gaussian_estimates(level, mu, &cs.moments, duration);
+                if !fits.iter().any(|f| f.0 == level.barrier) {
+                    let fit = (sample.len() >= MIN_FIT_SAMPLES)
+                        .then(|| ExtremeFit::fit(&sample).ok())
+                        .flatten();
+                    fits.push((level.barrier, fit));
+                }
+                let fit = fits
+                    .iter()
+                    .find(|f| f.0 == level.barrier)
+                    .and_then(|f| f.1.as_ref());
+                let gev = fit.map(|f| f.exceedance_interval(b, confidence));
+                rows.push(vec![
+                    ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s)]),
+                    ColumnData::F64(vec![s.speed_m_s]),
+                    ColumnData::Utf8(vec![c.name.clone()]),
+                    ColumnData::Utf8(vec![c.unit.clone()]),
+                    ColumnData::Utf8(vec![level.barrier.as_str().into()]),
+                    ColumnData::Utf8(vec![
+                        if level.level_sigma.is_some() {
+                            "sigma_grid"
+                        } else {
+                            "limit"
+                        }
+                        .into(),
+                    ]),
+                    ColumnData::F64(vec![level.threshold]),
+                    ColumnData::F64Opt(vec![level.level_sigma]),
+                    ColumnData::F64(vec![duration]),
+                    ColumnData::I64(vec![n_runs as i64]),
+                    ColumnData::I64(vec![k as i64]),
+                    ColumnData::F64(vec![k as f64 / n_runs as f64]),
+                    ColumnData::F64(vec![wl]),
+                    ColumnData::F64(vec![wh]),
+                    ColumnData::F64(vec![cl]),
+                    ColumnData::F64(vec![ch]),
+                    ColumnData::F64Opt(vec![counted_rate_hz(c, level, duration)]),
+                    ColumnData::F64(vec![rice]),
+                    ColumnData::F64(vec![p_poisson]),
+                    ColumnData::F64(vec![p_vanmarcke]),
+                    ColumnData::F64Opt(vec![gev.map(|g| g.0)]),
+                    ColumnData::F64Opt(vec![gev.map(|g| g.1)]),
+                    ColumnData::F64Opt(vec![gev.map(|g| g.2)]),
+                    ColumnData::F64(vec![mu]),
+                    ColumnData::F64(vec![sigma]),
+                    ColumnData::F64(vec![cs.moments.nu0_plus_hz()]),
+                    ColumnData::F64(vec![cs.moments.q_vanmarcke()]),
+                    ColumnData::F64(vec![cs.moments.f_low_hz]),
+                    ColumnData::F64(vec![cs.moments.f_high_hz]),
+                ]);
+            }
+            for r in rows {
+                w.write(r)?;
+            }
+        }
+    }
+    w.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rice/Poisson for the three barriers against the closed forms, zero-mean unit σ, ν0 = 1 Hz.
+    #[test]
+    fn gaussian_estimates_per_barrier() {
+        // flat one-sided PSD on [0.5, 1.5] Hz with m0 = 1: ν0 = √(m2/m0)
+        let m = SpectralMoments::from_density(|_| 1.0, 0.5, 1.5);
+        let nu0 = m.nu0_plus_hz();
+        let t = 10.0;
+        let at = |barrier, b| Level {
+            barrier,
+            threshold: b,
+            level_sigma: None,
+        };
+        let (up, pu, _) = gaussian_estimates(&at(Barrier::Upper, 2.0), 0.0, &m, t);
+        let (lo, pl, _) = gaussian_estimates(&at(Barrier::Lower, -2.0), 0.0, &m, t);
+        let (ab, pa, va) = gaussian_estimates(&at(Barrier::Abs, 2.0), 0.0, &m, t);
+        let rice = nu0 * (-2.0f64).exp();
+        assert!((up - rice).abs() < 1e-15 && (lo - rice).abs() < 1e-15);
+        assert!((ab - 2.0 * rice).abs() < 1e-15);
+        assert!((pu - (1.0 - (-rice * t).exp())).abs() < 1e-15 && (pl - pu).abs() < 1e-15);
+        assert!((pa - (1.0 - (-2.0 * rice * t).exp())).abs() < 1e-15);
+        assert!(va < pa, "clumping lowers the Vanmarcke estimate");
+        // with a mean, abs is asymmetric: the nearer barrier dominates
+        let (ab_shift, _, _) = gaussian_estimates(&at(Barrier::Abs, 2.0), 1.0, &m, t);
+        assert!((ab_shift - nu0 * ((-0.5f64).exp() + (-4.5f64).exp())).abs() < 1e-15);
+    }
+}
