@@ -21,14 +21,15 @@ use maglev_stochastic::scenario::Scenario;
 use maglev_stochastic::spectra::{Catalogue, WavelengthBand};
 use maglev_stochastic::vehicle::{MaglevCar, MaglevCarParams};
 
-/// CPU time of this thread [s] from /proc (utime + stime, clock ticks of 10 ms); on a shared
+/// CPU time of this thread [s] from /proc/thread-self/schedstat (time on a CPU, ns); on a shared
 /// machine it excludes the time the thread waited for a core, which wall time does not.
 fn thread_cpu_s() -> f64 {
-    let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap_or_default();
-    let after = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = after.split_whitespace().collect();
-    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (tick(11) + tick(12)) / 100.0
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
+    let ns = stat
+        .split_whitespace()
+        .next()
+        .and_then(|v| v.parse::<f64>().ok());
+    ns.unwrap_or(0.0) * 1e-9
 }
 
 fn element_step_ns(le: f64, steps: usize) -> (f64, f64) {
@@ -121,12 +122,14 @@ fn main() {
     for le in [1.0, 0.5] {
         let (wall, cpu, steps) = passage_s(le);
         println!(
-            "5-span car passage at 60 km/h, l_e = {le} m: {wall:.3} s wall, {cpu:.2} s CPU, {steps} steps"
+            "5-span car passage at 60 km/h, l_e = {le} m: {wall:.3} s wall, {cpu:.3} s CPU, {steps} steps"
         );
     }
-    let (wall, cpu, steps, d) = random_passage_s(60.0);
-    println!(
-        "random passage at 60 km/h (bundled scenario, seed 1, realisation 0): {wall:.3} s wall, \
-         {cpu:.2} s CPU, {steps} steps, digest {d:016x}"
-    );
+    for _ in 0..3 {
+        let (wall, cpu, steps, d) = random_passage_s(60.0);
+        println!(
+            "random passage at 60 km/h (bundled scenario, seed 1, realisation 0): {wall:.3} s \
+             wall, {cpu:.3} s CPU, {steps} steps, digest {d:016x}"
+        );
+    }
 }
