@@ -1,7 +1,8 @@
 //! One passage of a vehicle over the guideway (model-vfife.md §3.6–3.7).
 //!
 //! Per step n (t_n = nΔt, x_ref = x₀ + v t_n), fully explicit:
-//! 1. rail at every point: w, ∂w/∂x by Hermite interpolation of X_n, r and r′ from the profile;
+//! 1. rail at every point: w, ∂w/∂x by Hermite interpolation of X_n, then r and r′ of all points
+//!    from the profile in one call;
 //! 2. vehicle forces from its state at n (air springs, gaps, PD currents, magnet forces);
 //! 3. −F_i as consistent nodal loads on the guideway (rigid ground outside [0, N_sL));
 //! 4. guideway update X_{n+1}, supports; 5. vehicle update; 6. record every k-th step.
@@ -218,26 +219,22 @@ pub fn run_passage(
     for n in 0..=steps {
         let t = n as f64 * dt;
         let x_ref = x0 + v * t;
-        for (i, (s, mp)) in rail.iter_mut().zip(&mut mesh).enumerate() {
+        for i in 0..rail.len() {
             let x = x_ref + offsets[i];
-            *mp = guideway.locate(x);
-            let (w, slope) = mp.map_or((0.0, 0.0), |mp| guideway.deflection_and_slope_at(mp));
+            mesh[i] = guideway.locate(x);
+            let (w, slope) = mesh[i].map_or((0.0, 0.0), |mp| guideway.deflection_and_slope_at(mp));
             if !(w.is_finite() && slope.is_finite()) {
+                // Points ahead of this one that are off the profile are reported first.
+                irr.sample_rail(&mut rail[..i])?;
                 return Err(Error::Numerical(format!(
                     "guideway diverged (non-finite deflection) at t = {t:.6} s under point {} at \
                      x = {x:.3} m; Δt = {dt:.4e} s",
                     i + 1
                 )));
             }
-            let (r, r_slope) = irr.value_and_slope(x)?;
-            *s = RailSample {
-                x_m: x,
-                w_m: w,
-                slope,
-                r_m: r,
-                r_slope,
-            };
+            (rail[i].x_m, rail[i].w_m, rail[i].slope) = (x, w, slope);
         }
+        irr.sample_rail(&mut rail)?;
         vehicle.compute_forces(t, &rail, &mut force)?;
         for (mp, f) in mesh.iter().zip(&force) {
             if let Some(mp) = *mp {

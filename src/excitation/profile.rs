@@ -19,8 +19,8 @@ use realfft::num_complex::Complex64;
 use realfft::{ComplexToReal, RealFftPlanner};
 
 use crate::error::{Error, Result};
-use crate::numerics::next_5_smooth;
 use crate::numerics::quadrature::gauss_legendre_8;
+use crate::numerics::{Divisor, next_5_smooth};
 use crate::spectra::{Spectrum, WavelengthBand};
 
 /// How the harmonic amplitudes are drawn (spectra.md §5.1; metadata `srm_amplitudes`).
@@ -274,11 +274,7 @@ impl ProfileSynthesizer {
         let mut values = vec![0.0; self.grid.n];
         let mut slopes = vec![0.0; self.grid.n];
         self.generate_into(rng, &mut values, Some(&mut slopes));
-        Profile {
-            grid: self.grid,
-            values,
-            slopes,
-        }
+        Profile::new(self.grid, values, slopes)
     }
 }
 
@@ -288,9 +284,20 @@ pub struct Profile {
     grid: ProfileGrid,
     values: Vec<f64>,
     slopes: Vec<f64>,
+    /// Division by Δx (a multiplication for Δx = λ_min/8 of a power-of-two λ_min).
+    dx: Divisor,
 }
 
 impl Profile {
+    fn new(grid: ProfileGrid, values: Vec<f64>, slopes: Vec<f64>) -> Self {
+        Self {
+            dx: Divisor::new(grid.dx_m),
+            grid,
+            values,
+            slopes,
+        }
+    }
+
     /// A profile from samples and slopes on `grid` (lengths must equal N).
     pub fn from_samples(grid: ProfileGrid, values: Vec<f64>, slopes: Vec<f64>) -> Result<Self> {
         if values.len() != grid.n || slopes.len() != grid.n {
@@ -300,21 +307,13 @@ impl Profile {
                 format!("need exactly N = {} values and slopes", grid.n),
             ));
         }
-        Ok(Self {
-            grid,
-            values,
-            slopes,
-        })
+        Ok(Self::new(grid, values, slopes))
     }
 
     /// A zero (smooth) profile covering [x_start, x_start + length).
     pub fn smooth(x_start_m: f64, length_m: f64) -> Result<Self> {
         let grid = ProfileGrid::new(length_m, length_m / 4.0, x_start_m)?;
-        Ok(Self {
-            grid,
-            values: vec![0.0; grid.n],
-            slopes: vec![0.0; grid.n],
-        })
+        Ok(Self::new(grid, vec![0.0; grid.n], vec![0.0; grid.n]))
     }
 
     /// The grid.
@@ -343,25 +342,25 @@ impl Profile {
     /// r(x) and r′(x) by cubic Hermite interpolation of (r_j, r′_j) (spectra.md §5.6).
     ///
     /// Outside [x_start, x_start + L) this is an error: the sample is periodic, and wrapping
-    /// around would repeat the guideway (spectra.md §5.2, test G12).
+    /// around would repeat the guideway (spectra.md §5.2, test G12). Always inlined: a passage
+    /// evaluates it for every point and step, and a call returns the pair through memory.
+    #[inline(always)]
     pub fn value_and_slope(&self, x_m: f64) -> Result<(f64, f64)> {
         let (x0, x1) = self.domain_m();
         if !(x_m >= x0 && x_m < x1) {
-            return Err(Error::invalid(
-                "profile station x_m",
-                x_m,
-                format!(
-                    "the irregularity profile covers [{x0}, {x1}) m; lengthen the profile (no wrap-around)"
-                ),
-            ));
+            return Err(self.off_profile(x_m));
         }
         let h = self.grid.dx_m;
-        let u = (x_m - x0) / h;
-        let j = (u.floor() as usize).min(self.grid.n - 1);
+        let u = (x_m - x0) / self.dx;
+        // u ≥ 0 here, so the truncating cast is ⌊u⌋ (without a libm call).
+        // N = values.len() = slopes.len(): the indices below need no bounds checks.
+        let (values, slopes) = (&self.values[..], &self.slopes[..self.values.len()]);
+        let n = values.len();
+        let j = (u as usize).min(n - 1);
         let t = u - j as f64;
-        let j1 = if j + 1 == self.grid.n { 0 } else { j + 1 };
-        let (p0, p1) = (self.values[j], self.values[j1]);
-        let (m0, m1) = (self.slopes[j] * h, self.slopes[j1] * h);
+        let j1 = if j + 1 == n { 0 } else { j + 1 };
+        let (p0, p1) = (values[j], values[j1]);
+        let (m0, m1) = (slopes[j] * h, slopes[j1] * h);
         let (t2, t3) = (t * t, t * t * t);
         let value = (2.0 * t3 - 3.0 * t2 + 1.0) * p0
             + (t3 - 2.0 * t2 + t) * m0
@@ -371,7 +370,21 @@ impl Profile {
             + (3.0 * t2 - 4.0 * t + 1.0) * m0
             + (-6.0 * t2 + 6.0 * t) * p1
             + (3.0 * t2 - 2.0 * t) * m1;
-        Ok((value, dvalue / h))
+        Ok((value, dvalue / self.dx))
+    }
+
+    /// The error for a station outside the domain (kept out of line: the hot path stays small).
+    #[cold]
+    #[inline(never)]
+    fn off_profile(&self, x_m: f64) -> Error {
+        let (x0, x1) = self.domain_m();
+        Error::invalid(
+            "profile station x_m",
+            x_m,
+            format!(
+                "the irregularity profile covers [{x0}, {x1}) m; lengthen the profile (no wrap-around)"
+            ),
+        )
     }
 
     /// Multiplies the first `taper_length_m` by a raised-cosine ramp from 0 to 1 (spectra.md §5.6),

@@ -25,9 +25,82 @@ pub fn next_5_smooth(n: usize) -> usize {
     }
 }
 
+/// Division by a fixed divisor d, as x·(1/d) when d is a power of two, else as x/d.
+///
+/// For d = 2^k the reciprocal 2^−k is exact, so x·(1/d) and x/d are the correctly rounded value of
+/// the same real number x·2^−k: bit-identical, without the division's latency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Divisor {
+    d: f64,
+    exact_inverse: Option<f64>,
+}
+
+impl Divisor {
+    /// The divisor `d`; its reciprocal is used only if d is a normal power of two.
+    pub fn new(d: f64) -> Self {
+        const MANTISSA: u64 = (1 << 52) - 1;
+        let pow2 = d.is_normal() && d.to_bits() & MANTISSA == 0;
+        Self {
+            d,
+            exact_inverse: pow2.then(|| 1.0 / d),
+        }
+    }
+}
+
+/// x/d, bit-identical to the division by the f64 d.
+impl std::ops::Div<Divisor> for f64 {
+    type Output = f64;
+
+    #[inline(always)]
+    fn div(self, d: Divisor) -> f64 {
+        match d.exact_inverse {
+            Some(inv) => self * inv,
+            None => self / d.d,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// x / Divisor::new(d) equals x/d bit for bit: powers of two (reciprocal path, down to the subnormal
+    /// results of tiny x and the overflow of huge x) and other divisors (division path).
+    #[test]
+    fn divisor_is_bit_identical_to_division() {
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+        let divisors = [
+            0.125,
+            0.5,
+            1.0,
+            2.0,
+            1024.0,
+            2f64.powi(-1022),
+            2f64.powi(1023),
+            -0.25,
+        ];
+        let others = [24.0, 0.1, 3.0, 1.0 + f64::EPSILON, f64::MIN_POSITIVE / 2.0];
+        for &d in &divisors {
+            assert!(Divisor::new(d).exact_inverse.is_some(), "{d}");
+        }
+        for &d in &others {
+            assert!(Divisor::new(d).exact_inverse.is_none(), "{d}");
+        }
+        for &d in divisors.iter().chain(&others) {
+            let q = Divisor::new(d);
+            for _ in 0..20_000 {
+                let x = f64::from_bits(rng.next_u64());
+                if x.is_nan() {
+                    continue;
+                }
+                assert_eq!((x / q).to_bits(), (x / d).to_bits(), "{x:e} / {d:e}");
+            }
+            for x in [0.0, -0.0, 1.0, 3.7, 1e-310, f64::MAX, f64::INFINITY] {
+                assert_eq!((x / q).to_bits(), (x / d).to_bits(), "{x:e} / {d:e}");
+            }
+        }
+    }
 
     #[test]
     fn smooth_numbers() {
