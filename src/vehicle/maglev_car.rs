@@ -323,25 +323,28 @@ impl Vehicle for MaglevCar {
             self.p.air_spring_damping_n_s_m,
         );
         let inv_dt = 1.0 / self.dt_s;
-        self.q[0] = -self.p.carriage_mass_kg * g;
-        self.q[1] = 0.0;
+        // The generalised forces are summed in locals (in the order of the equations), so the
+        // sums stay in registers: the stores to the per-magnet outputs could alias `q`.
+        let mut q0 = -self.p.carriage_mass_kg * g;
+        let mut q1 = 0.0;
         for i in 0..self.p.bogies {
             let (zi, ti) = (2 + 2 * i, 3 + 2 * i);
-            self.q[zi] = -self.p.bogie_mass_kg * g;
-            self.q[ti] = 0.0;
+            let (z_b, theta_b) = (self.y[zi], self.y[ti]);
+            let mut qz = -self.p.bogie_mass_kg * g;
+            let mut qt = 0.0;
             for r in [a, -a] {
                 let d = self.spring_compression(&self.y, i, r);
                 let d_prev = self.spring_compression(&self.y_prev, i, r);
                 let f = self.f0_n + kc * d + cc * (d - d_prev) * inv_dt;
-                self.q[0] += f;
-                self.q[1] += (self.bogie_s_m[i] + r) * f;
-                self.q[zi] -= f;
-                self.q[ti] -= r * f;
+                q0 += f;
+                q1 += (self.bogie_s_m[i] + r) * f;
+                qz -= f;
+                qt -= r * f;
             }
             for (j, dj) in self.magnet_d_m.iter().enumerate() {
                 let m = 4 * i + j;
                 let s = &rail[m];
-                let z_m = self.y[zi] + dj * self.y[ti];
+                let z_m = z_b + dj * theta_b;
                 let h = self.gap_eq_m + s.w_m + s.r_m - z_m;
                 if h.is_nan() || h <= 0.0 {
                     return Err(Error::Contact(format!(
@@ -365,10 +368,14 @@ impl Vehicle for MaglevCar {
                 self.current_a[m] = out.current_a;
                 self.force_n[m] = out.force_n;
                 force_n[m] = out.force_n;
-                self.q[zi] += out.force_n;
-                self.q[ti] += dj * out.force_n;
+                qz += out.force_n;
+                qt += dj * out.force_n;
             }
+            self.q[zi] = qz;
+            self.q[ti] = qt;
         }
+        self.q[0] = q0;
+        self.q[1] = q1;
         if let Some(bf) = &self.body_forces {
             bf.forces_n(t_s, &mut self.body_buf);
             self.q[0] += self.body_buf[0];
