@@ -100,6 +100,8 @@ fn push_counter(rows: &mut Rows, key: (f64, &str, &str), prefix: &str, c: &Level
 /// Writes the reductions of `results` to `path` with metadata `md` (file kind `run_state`).
 pub fn write_state(path: &Path, results: &[SpeedResult], md: &Metadata, force: bool) -> Result<()> {
     let mut w = TableWriter::create(path, &columns(), md, force)?;
+    // one batch per block and per channel's counters, so memory stays at a block's rows
+    let mut flush = |rows: Rows| w.write(rows.into_columns());
     for s in results {
         let mut rows = Rows::default();
         let (cfg, fs) = s.welch;
@@ -109,8 +111,10 @@ pub fn write_state(path: &Path, results: &[SpeedResult], md: &Metadata, force: b
             [0; 3],
             &[s.window_start_s, fs, n as f64, cfg.nperseg as f64],
         );
+        flush(rows)?;
         for c in &s.channels {
             let key = (s.speed_m_s, c.name.as_str(), c.unit.as_str());
+            let mut rows = Rows::default();
             push_counter(&mut rows, key, "grid", &c.grid);
             push_counter(&mut rows, key, "limit", &c.limits);
             for (i, ci) in &c.comfort {
@@ -121,7 +125,9 @@ pub fn write_state(path: &Path, results: &[SpeedResult], md: &Metadata, force: b
                     &[ci.sperling_wz, ci.iso_aw_m_s2],
                 );
             }
+            flush(rows)?;
             for b in c.ensemble.sums().blocks() {
+                let mut rows = Rows::default();
                 let tag = [b.start as i64, i64::from(b.level), b.n_contributed as i64];
                 match &b.sum {
                     Some(v) => rows.push((key.0, key.1, key.2, "block"), tag, v),
@@ -130,9 +136,9 @@ pub fn write_state(path: &Path, results: &[SpeedResult], md: &Metadata, force: b
                         *rows.index.last_mut().expect("pushed") = -1;
                     }
                 }
+                flush(rows)?;
             }
         }
-        w.write(rows.into_columns())?;
     }
     w.finish()
 }
