@@ -374,15 +374,15 @@ impl RunRequest {
                 .map_init(
                     || WelchPlan::new(cfg),
                     |plan, &i| {
-                        let r = match pilots.iter().find(|p| p.0 == i) {
-                            Some(p) => Ok(Ok(p.1.clone())),
-                            None => passage(scenario, catalogue, self.seed, i, v),
+                        let digest = match pilots.iter().find(|p| p.0 == i) {
+                            Some((_, r)) => Ok(s.digest(r, plan)?),
+                            None => match passage(scenario, catalogue, self.seed, i, v)? {
+                                Ok(r) => Ok(s.digest(&r, plan)?),
+                                Err(status) => Err(status),
+                            },
                         };
                         progress.advance(1);
-                        match r? {
-                            Ok(r) => Ok((i, Ok(s.digest(&r, plan)?))),
-                            Err(status) => Ok((i, Err(status))),
-                        }
+                        Ok((i, digest))
                     },
                 )
                 .collect::<Result<_>>()?;
