@@ -6,7 +6,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int64Type};
+use arrow_array::types::{ArrowPrimitiveType, Float64Type, Int64Type};
 use arrow_array::{Array, RecordBatch};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
@@ -74,44 +74,48 @@ impl Table {
         Error::bad_file(&self.path, name, format!("column is not {want}"))
     }
 
-    /// A nullable float column.
-    pub fn f64_opt(&self, name: &str) -> Result<Vec<Option<f64>>> {
+    /// A nullable column of Arrow primitive type `T` (named `want` in errors).
+    fn primitive_opt<T: ArrowPrimitiveType>(
+        &self,
+        name: &str,
+        want: &str,
+    ) -> Result<Vec<Option<T::Native>>> {
         let mut out = Vec::new();
         for c in self.columns(name)? {
             let a = c
-                .as_primitive_opt::<Float64Type>()
-                .ok_or_else(|| self.wrong_type(name, "float64"))?;
+                .as_primitive_opt::<T>()
+                .ok_or_else(|| self.wrong_type(name, want))?;
             out.extend(a.iter());
         }
         Ok(out)
+    }
+
+    /// The values of a column that must have no nulls.
+    fn required<V>(&self, name: &str, values: Vec<Option<V>>) -> Result<Vec<V>> {
+        values
+            .into_iter()
+            .map(|v| v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null")))
+            .collect()
+    }
+
+    /// A nullable float column.
+    pub fn f64_opt(&self, name: &str) -> Result<Vec<Option<f64>>> {
+        self.primitive_opt::<Float64Type>(name, "float64")
     }
 
     /// A float column without nulls.
     pub fn f64(&self, name: &str) -> Result<Vec<f64>> {
-        self.f64_opt(name)?
-            .into_iter()
-            .map(|v| v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null")))
-            .collect()
+        self.required(name, self.f64_opt(name)?)
     }
 
     /// A nullable integer column.
     pub fn i64_opt(&self, name: &str) -> Result<Vec<Option<i64>>> {
-        let mut out = Vec::new();
-        for c in self.columns(name)? {
-            let a = c
-                .as_primitive_opt::<Int64Type>()
-                .ok_or_else(|| self.wrong_type(name, "int64"))?;
-            out.extend(a.iter());
-        }
-        Ok(out)
+        self.primitive_opt::<Int64Type>(name, "int64")
     }
 
     /// An integer column without nulls.
     pub fn i64(&self, name: &str) -> Result<Vec<i64>> {
-        self.i64_opt(name)?
-            .into_iter()
-            .map(|v| v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null")))
-            .collect()
+        self.required(name, self.i64_opt(name)?)
     }
 
     /// A text column without nulls.
@@ -121,14 +125,9 @@ impl Table {
             let a = c
                 .as_string_opt::<i32>()
                 .ok_or_else(|| self.wrong_type(name, "utf8"))?;
-            for v in a.iter() {
-                out.push(
-                    v.ok_or_else(|| Error::bad_file(&self.path, name, "unexpected null"))?
-                        .to_string(),
-                );
-            }
+            out.extend(a.iter().map(|v| v.map(str::to_string)));
         }
-        Ok(out)
+        self.required(name, out)
     }
 
     /// The file.
