@@ -85,6 +85,23 @@ pub enum Error {
 }
 
 impl Error {
+    /// Re-labels an [`Error::InvalidInput`] as an [`Error::BadFile`] of `path`, the input's name
+    /// (without a leading `--`) becoming the key; other errors pass unchanged.
+    pub fn in_file(self, path: &std::path::Path) -> Error {
+        match self {
+            Error::InvalidInput {
+                what,
+                value,
+                allowed,
+            } => Error::bad_file(
+                path,
+                what.trim_start_matches("--"),
+                format!("= {value}: {allowed}"),
+            ),
+            other => other,
+        }
+    }
+
     /// Exit code of the CLI for this error: 2 for a user's mistake (including a file that cannot be
     /// read or written where the user pointed), 1 for an internal failure.
     pub fn exit_code(&self) -> i32 {

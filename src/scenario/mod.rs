@@ -111,23 +111,21 @@ pub struct Scenario {
     pub analysis: AnalysisConfig,
 }
 
-/// Re-labels an [`Error::InvalidInput`] from validation as a [`Error::BadFile`] of `path`.
+/// Re-labels an [`Error::InvalidInput`] from validation as a [`Error::BadFile`] of `path`, the
+/// time-step keys placed in their `[simulation]` section.
 pub(crate) fn in_file(path: &Path, e: Error) -> Error {
     match e {
         Error::InvalidInput {
             what,
             value,
             allowed,
-        } => {
-            let key = what.trim_start_matches("--").to_string();
-            let key = if key == "time_step_s" || key == "time_step_safety_factor" {
-                format!("simulation.{key}")
-            } else {
-                key
-            };
-            Error::bad_file(path, key, format!("= {value}: {allowed}"))
+        } if what == "time_step_s" || what == "time_step_safety_factor" => Error::InvalidInput {
+            what: format!("simulation.{what}"),
+            value,
+            allowed,
         }
-        other => other,
+        .in_file(path),
+        other => other.in_file(path),
     }
 }
 

@@ -463,18 +463,8 @@ impl MergeRequest {
                 ));
             }
             for (a, b) in acc.iter_mut().zip(&results) {
-                a.merge(b).map_err(|e| match e {
-                    Error::InvalidInput {
-                        what,
-                        value,
-                        allowed,
-                    } => Error::bad_file(
-                        dir.join("state.parquet"),
-                        what,
-                        format!("{value}: {allowed}"),
-                    ),
-                    other => other,
-                })?;
+                a.merge(b)
+                    .map_err(|e| e.in_file(&dir.join("state.parquet")))?;
             }
         }
         let (results, md) = merged.expect("at least two inputs");
