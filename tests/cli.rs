@@ -579,6 +579,40 @@ fn passages_ending_in_contact_are_recorded_counted_and_merged() {
     }
 }
 
+/// The run state is not a picture, and realisation indices beyond 2^63 are refused: exit 2 with
+/// the file or flag named.
+#[test]
+fn plot_of_a_run_state_and_huge_first_realization_are_refused() {
+    let (_d, dir) = tmp();
+    small_scenario(&dir, "");
+    small_run(&dir, "2", 0, 2, "r");
+    let o = maglev(&["plot", "r/state.parquet", "--out", "s.png"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("state.parquet") && stderr(&o).contains("maglev merge"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("s.png").exists());
+    let o = maglev(
+        &[
+            "run",
+            "small.toml",
+            "--first-realization",
+            "9223372036854775807",
+            "--out",
+            "never",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--first-realization") && stderr(&o).contains("2^63"),
+        "{}",
+        stderr(&o)
+    );
+}
+
 /// Scenario limits become exceedance rows (barrier, exact counted crossings); a channel that does
 /// not exist, a bad barrier and an out-of-range probability are exit code 2 naming the key.
 #[test]
