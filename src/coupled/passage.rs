@@ -8,6 +8,17 @@
 //! 4. guideway update X_{n+1}, supports; 5. vehicle update; 6. record every k-th step.
 //!
 //! The run lasts until the last point has passed x = N_sL, then `free_vibration_s` more.
+//!
+//! **Vehicle alone on rigid ground** ([`PassageConfig::rigid_ground_multirate`], a choice beyond
+//! §3.6): while every point is still ahead of the guideway by more than [`RIGID_GROUND_GUARD_S`]·v
+//! over a whole step (the lead-in), nothing couples vehicle and guideway, so the vehicle takes
+//! steps of kΔt: k the largest divisor of the recording decimation with
+//! kΔt ≤ [`RIGID_GROUND_STEP_FRACTION`] of its own limit
+//! ([`Vehicle::rigid_ground_step_limit_s`]), while the guideway (unloaded there) still takes k
+//! steps of Δt. Every sample is still at a multiple of the recording interval. The guideway is
+//! untouched by this; the vehicle's lead-in differs by the O(Δt) of its lagged damping, which
+//! fades within the guard (tested against the single-rate run). The run-out after the guideway
+//! keeps Δt: it lies inside the analysis window.
 
 use super::irregularity::GuidewayIrregularity;
 use super::stats::ChannelSummary;
@@ -30,7 +41,18 @@ pub struct PassageConfig {
     pub free_vibration_s: f64,
     /// Recording interval [s]; rounded to a whole number of steps (at least one).
     pub output_interval_s: f64,
+    /// Coarser vehicle steps on the rigid ground ahead of the guideway (module docs); false: Δt
+    /// throughout, as §3.6 states it.
+    pub rigid_ground_multirate: bool,
 }
+
+/// Distance in time [s] (at the passage speed) that the vehicle keeps from the guideway while it
+/// takes coarse steps: a hundred time constants m_b/(4c_m) ≈ 0.45 ms of the magnet loop, so the
+/// switch to Δt has faded before the first point reaches x = 0.
+pub const RIGID_GROUND_GUARD_S: f64 = 0.05;
+
+/// Fraction of the vehicle's own stability limit used for its coarse steps on rigid ground.
+pub const RIGID_GROUND_STEP_FRACTION: f64 = 0.5;
 
 impl PassageConfig {
     /// The standard run of §3.7 at `speed_m_s`, recording every `output_interval_s`.
@@ -41,6 +63,7 @@ impl PassageConfig {
             lead_in_m: 0.0,
             free_vibration_s: 1.0,
             output_interval_s,
+            rigid_ground_multirate: false,
         }
     }
 }
@@ -80,8 +103,10 @@ impl PassageConfig {
 pub struct PassageResult {
     /// Integrator time step [s].
     pub dt_s: f64,
-    /// Integrator steps taken.
+    /// Steps of Δt on the time grid (the guideway takes every one).
     pub steps: u64,
+    /// Steps the vehicle took (fewer than `steps` with coarse steps on rigid ground).
+    pub vehicle_steps: u64,
     /// Reference position x₀ at t = 0 [m].
     pub start_position_m: f64,
     /// Sample times [s].
@@ -216,9 +241,18 @@ pub fn run_passage(
     // Where each point is on the mesh this step (located once, used for rail and load).
     let mut mesh = vec![None; offsets.len()];
 
-    for n in 0..=steps {
+    let mut coarse = RigidGroundSteps::new(cfg, vehicle, &offsets, &tl, dt, every, steps);
+    let mut substeps = 1;
+    let mut vehicle_steps = 0;
+    let mut n = 0;
+    while n <= steps {
         let t = n as f64 * dt;
         let x_ref = x0 + v * t;
+        let h = coarse.substeps(n);
+        if h != substeps {
+            vehicle.change_time_step(h as f64 * dt)?;
+            substeps = h;
+        }
         for i in 0..rail.len() {
             let x = x_ref + offsets[i];
             mesh[i] = guideway.locate(x);
@@ -250,7 +284,6 @@ pub fn run_passage(
             }
         }
         guideway.advance();
-        vehicle.advance(t)?;
         if record {
             if let Some((span, p)) = guideway.first_non_finite() {
                 return Err(Error::Numerical(format!(
@@ -262,20 +295,88 @@ pub fn run_passage(
             for k in 0..spans {
                 row[4 * k + 1] = guideway.mid_acceleration_m_s2(k);
             }
+        }
+        // the unloaded guideway's remaining steps of a coarse vehicle step (none record)
+        for _ in 1..h {
+            guideway.advance();
+        }
+        vehicle.advance(t)?;
+        vehicle_steps += 1;
+        if record {
             vehicle.record(&mut row[n_g..]);
             t_rec.push(t);
             for (d, x) in data.iter_mut().zip(&row) {
                 d.push(*x);
             }
         }
+        n += h;
     }
     Ok(PassageResult {
         dt_s: dt,
         steps: steps + 1,
+        vehicle_steps,
         start_position_m: x0,
         t_s: t_rec,
         channels,
         data,
         events: vehicle.events().to_vec(),
     })
+}
+
+/// Where the vehicle takes coarse steps of kΔt: ahead of the guideway (module docs); k = 1
+/// turns them off.
+struct RigidGroundSteps {
+    k: u64,
+    last_step: u64,
+    x0_m: f64,
+    speed_m_s: f64,
+    dt_s: f64,
+    front_m: f64,
+    guard_m: f64,
+}
+
+impl RigidGroundSteps {
+    fn new(
+        cfg: &PassageConfig,
+        vehicle: &dyn Vehicle,
+        offsets_m: &[f64],
+        tl: &Timeline,
+        dt_s: f64,
+        every: u64,
+        last_step: u64,
+    ) -> Self {
+        let k = match vehicle.rigid_ground_step_limit_s() {
+            Some(limit) if cfg.rigid_ground_multirate => {
+                let k_max = RIGID_GROUND_STEP_FRACTION * limit / dt_s;
+                (1..=every)
+                    .filter(|k| every.is_multiple_of(*k) && (*k as f64) <= k_max)
+                    .max()
+                    .unwrap_or(1)
+            }
+            _ => 1,
+        };
+        Self {
+            k,
+            last_step,
+            x0_m: tl.x0_m,
+            speed_m_s: cfg.speed_m_s,
+            dt_s,
+            front_m: offsets_m.iter().copied().fold(f64::MIN, f64::max),
+            guard_m: RIGID_GROUND_GUARD_S * cfg.speed_m_s,
+        }
+    }
+
+    /// Steps of Δt the vehicle takes from step n (the steps so far were all of this call's
+    /// answers): k while every point is still ahead of the guideway by the guard at n + k, then 1
+    /// for good.
+    fn substeps(&mut self, n: u64) -> u64 {
+        if self.k > 1 {
+            // the same expression as the passage loop's x_ref
+            let x_ref = self.x0_m + self.speed_m_s * ((n + self.k) as f64 * self.dt_s);
+            if n + self.k > self.last_step || x_ref + self.front_m >= -self.guard_m {
+                self.k = 1;
+            }
+        }
+        self.k
+    }
 }

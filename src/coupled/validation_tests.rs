@@ -95,6 +95,7 @@ fn force_passage(p: &GuidewayParams, alpha: f64, dt_factor: f64, free_s: f64) ->
         lead_in_m: 0.0,
         free_vibration_s: free_s,
         output_interval_s: 0.0,
+        rigid_ground_multirate: false,
     };
     run_passage(&mut g, &mut veh, &Smooth, &cfg).unwrap()
 }

@@ -19,9 +19,13 @@ pub fn shape(xi: f64, l_e_m: f64) -> [f64; 4] {
     ]
 }
 
-/// Derivatives dN/dx = (dN/dξ)/l_e at ξ (slope weights for u_yp, β_p, u_yq, β_q).
+/// Derivatives dN/dx = (dN/dξ)/l_e at ξ (slope weights for u_yp, β_p, u_yq, β_q); `l_e_m` is the
+/// f64 length or its [`Divisor`](crate::numerics::Divisor) (the same values, bit for bit).
 #[inline(always)]
-pub fn shape_dx(xi: f64, l_e_m: f64) -> [f64; 4] {
+pub fn shape_dx<D: Copy>(xi: f64, l_e_m: D) -> [f64; 4]
+where
+    f64: std::ops::Div<D, Output = f64>,
+{
     let x2 = xi * xi;
     [
         (-6.0 * xi + 6.0 * x2) / l_e_m,

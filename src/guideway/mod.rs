@@ -23,6 +23,7 @@ pub use params::{GuidewayParams, RotaryInertia};
 use std::ops::Range;
 
 use crate::error::{Error, Result};
+use crate::numerics::Divisor;
 use element::Section;
 
 /// Where a track position falls on the mesh (§2.10).
@@ -34,6 +35,8 @@ pub struct MeshPoint {
     pub particle: usize,
     /// Position in the element, ξ ∈ [0, 1].
     pub xi: f64,
+    /// Shape functions N₁…N₄ at ξ ([`hermite::shape`]): interpolation and load weights.
+    pub shape: [f64; 4],
 }
 
 /// The discretised guideway and its dynamic state.
@@ -42,6 +45,8 @@ pub struct Guideway {
     params: GuidewayParams,
     section: Section,
     n_e: usize,
+    /// l_e as a divisor (a multiplication for the power-of-two lengths 1 m, 0.5 m, …).
+    element_length: Divisor,
     dt_s: f64,
     c1: f64,
     c2: f64,
@@ -61,6 +66,39 @@ pub struct Guideway {
     mid_accel_m_s2: Vec<f64>,
     // Element end forces of the span being advanced (scratch).
     span_forces: SpanForces,
+    /// Vector instructions the span update is compiled for, detected once.
+    simd: Simd,
+}
+
+/// The widest vector instruction set the span update runs with, detected at run time. The update
+/// is the same source compiled once per level; Rust never contracts a multiply and an add into
+/// an FMA on its own, and vector lanes round like scalars, so every level gives the same bits
+/// (tested).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Simd {
+    /// The target's baseline (SSE2 on x86_64).
+    Baseline,
+    /// AVX2 (4 lanes).
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    /// AVX-512F (8 lanes).
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Simd {
+    fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Simd::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Simd::Avx2;
+            }
+        }
+        Simd::Baseline
+    }
 }
 
 impl Guideway {
@@ -94,6 +132,7 @@ impl Guideway {
         Ok(Self {
             section: linear::section(&params),
             n_e,
+            element_length: Divisor::new(params.element_length_m),
             dt_s,
             c1,
             c2: c1 * (1.0 - h),
@@ -111,6 +150,7 @@ impl Guideway {
             active: vec![false; params.spans],
             mid_accel_m_s2: vec![0.0; params.spans],
             span_forces: SpanForces::new(n_e),
+            simd: Simd::detect(),
             params,
         })
     }
@@ -146,12 +186,14 @@ impl Guideway {
         }
         let span = ((x_m / self.params.span_length_m) as usize).min(self.params.spans - 1);
         let xl = x_m - span as f64 * self.params.span_length_m;
-        let s = xl / self.params.element_length_m;
+        let s = xl / self.element_length;
         let e = (s as usize).min(self.n_e - 1);
+        let xi = s - e as f64;
         Some(MeshPoint {
             span,
             particle: span * (self.n_e + 1) + e,
-            xi: s - e as f64,
+            xi,
+            shape: hermite::shape(xi, self.params.element_length_m),
         })
     }
 
@@ -166,11 +208,10 @@ impl Guideway {
     /// [`deflection_and_slope`](Self::deflection_and_slope) at a located point.
     #[inline]
     pub fn deflection_and_slope_at(&self, mp: MeshPoint) -> (f64, f64) {
-        let le = self.params.element_length_m;
         let p = mp.particle;
         let d = [self.uy[p], self.beta[p], self.uy[p + 1], self.beta[p + 1]];
-        let n = hermite::shape(mp.xi, le);
-        let dn = hermite::shape_dx(mp.xi, le);
+        let n = mp.shape;
+        let dn = hermite::shape_dx(mp.xi, self.element_length);
         let w = n[0] * d[0] + n[1] * d[1] + n[2] * d[2] + n[3] * d[3];
         let s = dn[0] * d[0] + dn[1] * d[1] + dn[2] * d[2] + dn[3] * d[3];
         (w, s)
@@ -189,7 +230,7 @@ impl Guideway {
     #[inline]
     pub fn add_point_load_at(&mut self, mp: MeshPoint, py_n: f64) {
         self.active[mp.span] = true;
-        let n = hermite::shape(mp.xi, self.params.element_length_m);
+        let n = mp.shape;
         let p = mp.particle;
         self.fy[p] += n[0] * py_n;
         self.mz[p] += n[1] * py_n;
@@ -216,11 +257,38 @@ impl Guideway {
         std::mem::swap(&mut self.beta, &mut self.beta_prev);
     }
 
-    /// One span (particles `r`): element pass, then the particle pass of each DOF into the
-    /// `*_prev` vectors (which then hold X_{n+1}), loads cleared; supports (§2.7): u_x = u_y = 0
-    /// at the pin, u_y = 0 at the roller. Allocates nothing.
+    /// [`advance_span_passes`](Self::advance_span_passes) with the widest [`Simd`] level.
     #[inline]
     fn advance_span(&mut self, r: Range<usize>) {
+        match self.simd {
+            // SAFETY: `Simd::detect` found the feature on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { self.advance_span_avx512(r) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => unsafe { self.advance_span_avx2(r) },
+            Simd::Baseline => self.advance_span_passes(r),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn advance_span_avx512(&mut self, r: Range<usize>) {
+        self.advance_span_passes(r)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn advance_span_avx2(&mut self, r: Range<usize>) {
+        self.advance_span_passes(r)
+    }
+
+    /// One span (particles `r`): element pass, then the particle pass of each DOF into the
+    /// `*_prev` vectors (which then hold X_{n+1}), loads cleared; supports (§2.7): u_x = u_y = 0
+    /// at the pin, u_y = 0 at the roller. Allocates nothing. Always inlined, so that each
+    /// [`Simd`] entry compiles it (and the passes it inlines) for its instruction set.
+    #[inline(always)]
+    fn advance_span_passes(&mut self, r: Range<usize>) {
         let f = &mut self.span_forces;
         let x = [
             &self.ux[r.clone()],
@@ -406,6 +474,7 @@ impl SpanForces {
 /// Element pass (§2.5): end forces of every element of a span at X_n = `x` (u_x, u_y, β) into
 /// `f`, by the branch-free series of [`Section::deformation_fast`] for all, then by
 /// [`Section::deformation_exact`] for those outside its range, if any.
+#[inline(always)]
 fn element_pass(sec: &Section, x: [&[f64]; 3], f: &mut SpanForces) {
     let n = x[0].len();
     let (fx, fy) = (&mut f.fx[1..n], &mut f.fy[1..n]);
@@ -429,7 +498,7 @@ fn element_ends(x: [&[f64]; 3], n_e: usize) -> ([&[f64]; 3], [&[f64]; 3]) {
 
 /// Fast path for every element, branch-free (vectorises); whether all were in its range.
 /// The outputs are separate `&mut` parameters so that the compiler knows they alias nothing.
-#[inline]
+#[inline(always)]
 fn element_forces_fast(
     sec: &Section,
     x: [&[f64]; 3],
@@ -475,7 +544,7 @@ fn element_forces_exact_outside(
 /// Particle pass of one DOF (§2.6–2.7): F = F_ext + hi[i + 1] − lo[i] (see [`SpanForces`]),
 /// X_{n+1} = c₁(2X_n + Δt²F/M) − c₂X_{n−1} written over X_{n−1} in `x_prev`, load cleared.
 /// `dt2_over_m` is Δt²/M (or Δt²/J); `c` is (c₁, c₂).
-#[inline]
+#[inline(always)]
 fn update_dof(
     c: (f64, f64),
     x: &[f64],

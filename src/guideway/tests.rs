@@ -249,3 +249,65 @@ fn advance_matches_per_element_assembly() {
     }
     assert!(g.fx.iter().chain(&g.fy).chain(&g.mz).all(|&v| zero(v)));
 }
+
+/// Every vector level the CPU offers gives the baseline's bits: 200 steps of all five spans
+/// from a state with elements on both sides of the fast range, under moving point loads.
+#[test]
+fn every_simd_level_gives_the_same_bits() {
+    let p = GuidewayParams::paper002(1.0);
+    let dt = 0.8 * critical_time_step_s(&p).unwrap();
+    let mut base = Guideway::new(p.clone(), dt).unwrap();
+    let n_p = base.elements_per_span() + 1;
+    let spans: Vec<_> = (0..p.spans)
+        .map(|k| random_deformed_span(n_p, 40 + k as u64))
+        .collect();
+    for d in 0..3 {
+        let all: Vec<f64> = spans.iter().flat_map(|s| s[d].clone()).collect();
+        let (x, x_prev) = match d {
+            0 => (&mut base.ux, &mut base.ux_prev),
+            1 => (&mut base.uy, &mut base.uy_prev),
+            _ => (&mut base.beta, &mut base.beta_prev),
+        };
+        x.copy_from_slice(&all);
+        x_prev.copy_from_slice(&all);
+    }
+    base.active.fill(true);
+    base.simd = Simd::Baseline;
+    let mut levels = vec![];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            levels.push(Simd::Avx2);
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            levels.push(Simd::Avx512);
+        }
+    }
+    assert!(levels.contains(&Simd::detect()) || Simd::detect() == Simd::Baseline);
+    let mut others: Vec<Guideway> = levels
+        .into_iter()
+        .map(|simd| Guideway {
+            simd,
+            ..base.clone()
+        })
+        .collect();
+    for n in 0..200 {
+        for g in std::iter::once(&mut base).chain(others.iter_mut()) {
+            g.add_point_load(30.3 + 0.01 * n as f64, -2e5);
+            g.add_point_load(71.9 - 0.02 * n as f64, -1e5);
+            g.advance();
+        }
+    }
+    let bits = |g: &Guideway| -> Vec<u64> {
+        let (ux, uy, beta) = g.state();
+        ux.iter()
+            .chain(uy)
+            .chain(beta)
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    assert!(base.uy.iter().any(|v| v.abs() > 1e-4), "the state moves");
+    for g in &others {
+        assert_eq!(bits(g), bits(&base), "{:?}", g.simd);
+    }
+}

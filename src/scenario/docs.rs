@@ -247,6 +247,14 @@ pub const KEYS: &[KeyDoc] = &[
         "0.05",
     ),
     k(
+        "simulation.rigid_ground_multirate",
+        "true: on the rigid ground ahead of the guideway (until 0.05 s before it) the car takes \
+         steps of k·Δt up to half its own stability limit, the guideway keeps Δt; false: one Δt \
+         throughout",
+        "-",
+        "true",
+    ),
+    k(
         "irregularity.spectrum",
         "catalogue id of the irregularity PSD (spectra.md)",
         "-",

@@ -55,6 +55,8 @@ pub struct SimulationConfig {
     pub free_vibration_s: f64,
     /// Front point before x = 0 at t = 0 [m].
     pub start_clearance_m: f64,
+    /// Coarse vehicle steps while it is alone on rigid ground ([`PassageConfig`]).
+    pub rigid_ground_multirate: bool,
 }
 
 /// Irregularity request (synthesised by the excitation module, spectra.md).
@@ -184,6 +186,7 @@ impl Scenario {
             lead_in_m: 0.0,
             free_vibration_s: self.simulation.free_vibration_s,
             output_interval_s: self.simulation.output_interval_s,
+            rigid_ground_multirate: self.simulation.rigid_ground_multirate,
         }
     }
 

@@ -94,6 +94,7 @@ struct RawSimulation {
     output_interval_s: Option<f64>,
     free_vibration_s: Option<f64>,
     start_clearance_m: Option<f64>,
+    rigid_ground_multirate: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -180,6 +181,7 @@ impl RawScenario {
                 "simulation.start_clearance_m",
                 rs.start_clearance_m.unwrap_or(0.05),
             )?,
+            rigid_ground_multirate: rs.rigid_ground_multirate.unwrap_or(true),
         };
         let irregularity = self.irregularity.map(|r| r.into_config()).transpose()?;
         let mass_excitation = match self.mass_excitation {

@@ -537,4 +537,49 @@ mod rough_tests {
             crate::output::read_record(&dir.path().join("a/timeseries.parquet"), &["t_s"]).unwrap();
         assert_eq!(rec.columns[0].len(), a.result.t_s.len());
     }
+
+    /// Coarse vehicle steps on the rigid ground ahead of the guideway (PassageConfig::
+    /// rigid_ground_multirate) against Δt throughout, on the bundled car over a random profile
+    /// (two spans to keep the test short) at 100 km/h. Inside the analysis window (from the end
+    /// of the taper on) every channel's RMS agrees to 1e-4: a tenth of the standard error of a mean
+    /// RMS over 10⁴ passages whose RMS varies by ≥ 10 %; no sample differs by more than 1 % of
+    /// its channel's RMS. Measured on the bundled 5 spans: ≤ 1.4e-5 and ≤ 1.0e-3.
+    #[test]
+    fn coarse_lead_in_steps_leave_the_analysis_window_unchanged() {
+        let text = crate::tasks::run::DEFAULT_SCENARIO
+            .replace("spans = 5", "spans = 2")
+            .replace("free_vibration_s = 1.0", "free_vibration_s = 0.3");
+        let mut scenario = Scenario::parse(&text, std::path::Path::new("two-span.toml")).unwrap();
+        let cat = Catalogue::bundled().unwrap();
+        let v = 100.0 / 3.6;
+        let mut passage = |multirate: bool| {
+            scenario.simulation.rigid_ground_multirate = multirate;
+            PreparedPassage::new(&scenario, &cat, v, Some((11, 0)))
+                .unwrap()
+                .run()
+                .unwrap()
+        };
+        let (coarse, fine) = (passage(true), passage(false));
+        assert_eq!(coarse.t_s, fine.t_s);
+        assert_eq!(fine.vehicle_steps, fine.steps);
+        assert!(
+            coarse.vehicle_steps < fine.steps * 3 / 4,
+            "{} of {} steps",
+            coarse.vehicle_steps,
+            fine.steps
+        );
+        let k0 = fine.t_s.partition_point(|&t| t < 2.0 * 80.0 / v);
+        for (c, (a, b)) in fine.channels.iter().zip(coarse.data.iter().zip(&fine.data)) {
+            let (a, b) = (&a[k0..], &b[k0..]);
+            let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+            let (ra, rb) = (rms(a), rms(b));
+            assert!((ra - rb).abs() <= 1e-4 * rb, "{}: RMS {ra} vs {rb}", c.name);
+            let worst = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(worst <= 1e-2 * rb, "{}: {worst} vs RMS {rb}", c.name);
+        }
+    }
 }

@@ -190,7 +190,10 @@ pub struct MaglevCar {
     gap_eq_m: f64,
     f_s_n: f64,
     f0_n: f64,
+    /// Length of the step that ended at n (the backward differences span it) [s].
     dt_s: f64,
+    /// Length of the next step (differs after [`Vehicle::change_time_step`]) [s].
+    dt_next_s: f64,
     y: Vec<f64>,
     y_prev: Vec<f64>,
     q: Vec<f64>,
@@ -238,6 +241,7 @@ impl MaglevCar {
             f_s_n,
             f0_n: p.carriage_mass_kg * p.gravity_m_s2 / (2 * n) as f64,
             dt_s: f64::NAN,
+            dt_next_s: f64::NAN,
             y: vec![0.0; n_dof],
             y_prev: vec![0.0; n_dof],
             q: vec![0.0; n_dof],
@@ -304,6 +308,7 @@ impl Vehicle for MaglevCar {
             return Err(Error::invalid("time_step_s", dt_s, "must be > 0 s"));
         }
         self.dt_s = dt_s;
+        self.dt_next_s = dt_s;
         self.y.fill(0.0);
         self.y_prev.fill(0.0);
         self.gap_m.fill(self.gap_eq_m);
@@ -387,9 +392,16 @@ impl Vehicle for MaglevCar {
     }
 
     fn advance(&mut self, t_s: f64) -> Result<()> {
-        let dt2 = self.dt_s * self.dt_s;
+        let (dt, dt_next) = (self.dt_s, self.dt_next_s);
         for k in 0..self.y.len() {
-            let next = 2.0 * self.y[k] - self.y_prev[k] + dt2 * self.q[k] / self.mass[k];
+            let next = super::central_difference_step(
+                self.y[k],
+                self.y_prev[k],
+                self.q[k],
+                self.mass[k],
+                dt,
+                dt_next,
+            );
             if !next.is_finite() {
                 return Err(Error::Numerical(format!(
                     "vehicle state became non-finite at t = {t_s:.6} s (DOF {k}); \
@@ -400,6 +412,7 @@ impl Vehicle for MaglevCar {
             self.y[k] = next;
         }
         self.gap_prev_m.copy_from_slice(&self.gap_m);
+        self.dt_s = dt_next;
         self.car_accel_m_s2 = self.q[0] / self.mass[0];
         self.car_pitch_accel_rad_s2 = self.q[1] / self.mass[1];
         Ok(())
@@ -441,6 +454,47 @@ impl Vehicle for MaglevCar {
 
     fn events(&self) -> &[Event] {
         self.events.events()
+    }
+
+    /// The smallest limit over carriage bounce and pitch on the air springs and bogie bounce and
+    /// pitch on the air springs and the linearised magnets (k_m, c_m of §3.5), each mode taken
+    /// alone: about 9e-4 s for paper 002, set by the magnet damping on a bogie (§2.9).
+    fn rigid_ground_step_limit_s(&self) -> Option<f64> {
+        let p = &self.p;
+        let (k_m, c_m) = self.p.magnet.linearised(self.gap_eq_m, self.f_s_n);
+        let (k_a, c_a) = (p.air_spring_stiffness_n_m, p.air_spring_damping_n_s_m);
+        let a = p.air_spring_offset_m;
+        let d2: f64 = self.magnet_d_m.iter().map(|d| d * d).sum();
+        let springs = 2.0 * p.bogies as f64;
+        let s2: f64 = self
+            .bogie_s_m
+            .iter()
+            .map(|s| (s + a).powi(2) + (s - a).powi(2))
+            .sum();
+        // (stiffness, damping, inertia) of each mode
+        let modes = [
+            (springs * k_a, springs * c_a, p.carriage_mass_kg),
+            (s2 * k_a, s2 * c_a, p.carriage_pitch_inertia_kg_m2),
+            (
+                4.0 * k_m + 2.0 * k_a,
+                4.0 * c_m + 2.0 * c_a,
+                p.bogie_mass_kg,
+            ),
+            (
+                d2 * k_m + 2.0 * a * a * k_a,
+                d2 * c_m + 2.0 * a * a * c_a,
+                p.bogie_pitch_inertia_kg_m2,
+            ),
+        ];
+        modes
+            .iter()
+            .map(|&(k, c, m)| super::lagged_damping_step_limit_s(k / m, c / m))
+            .reduce(f64::min)
+    }
+
+    fn change_time_step(&mut self, dt_s: f64) -> Result<()> {
+        self.dt_next_s = super::check_time_step(dt_s)?;
+        Ok(())
     }
 }
 

@@ -156,4 +156,105 @@ pub trait Vehicle {
 
     /// Non-fatal events counted so far.
     fn events(&self) -> &[Event];
+
+    /// Largest time step at which this vehicle alone, on rigid ground, stays stable: the smallest
+    /// [`lagged_damping_step_limit_s`] of its modes, linearised about equilibrium. `None` if it
+    /// has no dynamics (a coarser step would save nothing).
+    fn rigid_ground_step_limit_s(&self) -> Option<f64>;
+
+    /// Makes the next step n → n+1 (the next [`advance`](Vehicle::advance)) and those after it
+    /// `dt_s` long; called between `advance` and [`compute_forces`](Vehicle::compute_forces).
+    /// The backward differences of step n still span the step before; that advance takes the
+    /// non-uniform central difference of [`central_difference_step`].
+    fn change_time_step(&mut self, dt_s: f64) -> Result<()>;
+}
+
+/// Stability limit of central differences for one mode with stiffness rate ω² = k/m and a damping
+/// rate γ = c/m acting on a backward-difference (lagged) velocity:
+/// x_{n+1} − 2x_n + x_{n−1} + γΔt (x_n − x_{n−1}) + ω²Δt² x_n = 0 has both roots in the unit disc
+/// iff 0 < γΔt and 2γΔt + ω²Δt² < 4 (Jury), i.e. Δt < 4/(γ + √(γ² + 4ω²)): 2/ω for γ = 0 and
+/// 2/γ for ω = 0 (model-vfife.md §2.9: 2m_b/(4c_m) ≈ 9e-4 s for a bogie on its magnets).
+pub fn lagged_damping_step_limit_s(omega2_per_s2: f64, gamma_per_s: f64) -> f64 {
+    4.0 / (gamma_per_s + (gamma_per_s * gamma_per_s + 4.0 * omega2_per_s2).sqrt())
+}
+
+/// y_{n+1} of a central-difference step of length `dt_next_s` after one of length `dt_s`, for
+/// generalised force `q` on inertia `m`. Non-uniform leapfrog: v_{n+½} = v_{n−½} + (Q/M)(Δt_n +
+/// Δt_{n+1})/2, y_{n+1} = y_n + Δt_{n+1} v_{n+½}; for equal steps the classical
+/// 2y_n − y_{n−1} + Δt² Q/M (model-vfife.md §3.6 step 5), evaluated as before, bit for bit.
+#[inline(always)]
+pub(crate) fn central_difference_step(
+    y: f64,
+    y_prev: f64,
+    q: f64,
+    m: f64,
+    dt_s: f64,
+    dt_next_s: f64,
+) -> f64 {
+    if dt_next_s.to_bits() == dt_s.to_bits() {
+        2.0 * y - y_prev + dt_s * dt_s * q / m
+    } else {
+        y + (dt_next_s / dt_s) * (y - y_prev) + 0.5 * dt_next_s * (dt_s + dt_next_s) * q / m
+    }
+}
+
+/// Checks a time step given to [`Vehicle::change_time_step`].
+fn check_time_step(dt_s: f64) -> Result<f64> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(crate::error::Error::invalid(
+            "time_step_s",
+            dt_s,
+            "must be > 0 s",
+        ));
+    }
+    Ok(dt_s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The recursion x_{n+1} = 2x_n − x_{n−1} − γΔt(x_n − x_{n−1}) − ω²Δt² x_n itself, from
+    /// x₀ = x₋₁ = 1: bounded just below the limit, growing just above it, for a damping-governed,
+    /// an undamped and a mixed mode (the bogie on its magnets, §2.9).
+    #[test]
+    fn lagged_damping_limit_separates_bounded_from_growing() {
+        let peak = |omega2: f64, gamma: f64, dt: f64| {
+            let (mut x, mut x_prev, mut peak) = (1.0f64, 1.0f64, 1.0f64);
+            for _ in 0..20_000 {
+                let next = 2.0 * x - x_prev - gamma * dt * (x - x_prev) - omega2 * dt * dt * x;
+                (x_prev, x) = (x, next);
+                peak = peak.max(x.abs());
+            }
+            peak
+        };
+        for (omega2, gamma) in [(100.0, 1e4), (1e4, 0.0), (9.14e4, 2219.0)] {
+            let limit = lagged_damping_step_limit_s(omega2, gamma);
+            assert!(peak(omega2, gamma, 0.99 * limit) < 1e3, "{omega2} {gamma}");
+            assert!(peak(omega2, gamma, 1.01 * limit) > 1e6, "{omega2} {gamma}");
+        }
+        assert!((lagged_damping_step_limit_s(1e4, 0.0) - 2e-2).abs() < 1e-15);
+        assert!((lagged_damping_step_limit_s(0.0, 50.0) - 4e-2).abs() < 1e-15);
+    }
+
+    /// Constant acceleration a: leapfrog is exact, y_n = a t_n²/2, also across changes of Δt
+    /// (v_{n+½} = a t_{n+½} needs the mean of the two steps); equal steps keep the classical
+    /// formula bit for bit.
+    #[test]
+    fn non_uniform_central_difference_is_exact_for_constant_acceleration() {
+        let (a, m) = (3.7, 2.0);
+        let steps = [1e-3, 1e-3, 5e-3, 5e-3, 5e-3, 1e-3, 2e-4, 2e-4, 7e-3];
+        let (mut t, mut y) = (0.0f64, 0.0f64);
+        let mut y_prev = 0.5 * a * steps[0] * steps[0]; // y(−Δt₀) for a start at rest
+        for w in steps.windows(2) {
+            let next = central_difference_step(y, y_prev, a * m, m, w[0], w[1]);
+            (y_prev, y, t) = (y, next, t + w[1]);
+            assert!((y - 0.5 * a * t * t).abs() < 1e-15, "t = {t}: {y}");
+        }
+        let (y, y_prev, q, dt) = (0.3, 0.1, 7.0, 1e-3);
+        assert_eq!(
+            central_difference_step(y, y_prev, q, m, dt, dt).to_bits(),
+            (2.0 * y - y_prev + dt * dt * q / m).to_bits()
+        );
+    }
 }

@@ -73,4 +73,12 @@ impl Vehicle for MovingForces {
     fn events(&self) -> &[Event] {
         &[]
     }
+
+    fn rigid_ground_step_limit_s(&self) -> Option<f64> {
+        None
+    }
+
+    fn change_time_step(&mut self, dt_s: f64) -> Result<()> {
+        super::check_time_step(dt_s).map(|_| ())
+    }
 }

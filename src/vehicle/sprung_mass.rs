@@ -30,6 +30,8 @@ pub struct SprungMass {
     z: f64,
     z_prev: f64,
     u_c_prev: Option<f64>,
+    /// Length of the next step (differs from `dt_s` after [`Vehicle::change_time_step`]) [s].
+    dt_next_s: f64,
     q_n: f64,
     contact_n: f64,
     events: EventLog,
@@ -61,6 +63,7 @@ impl SprungMass {
             z: 0.0,
             z_prev: 0.0,
             u_c_prev: None,
+            dt_next_s: f64::NAN,
             q_n: 0.0,
             contact_n: p.mass_kg * p.gravity_m_s2,
             events: EventLog::default(),
@@ -83,6 +86,7 @@ impl Vehicle for SprungMass {
             return Err(Error::invalid("time_step_s", dt_s, "must be > 0 s"));
         }
         self.dt_s = dt_s;
+        self.dt_next_s = dt_s;
         self.z = 0.0;
         self.z_prev = 0.0;
         self.u_c_prev = None;
@@ -107,7 +111,14 @@ impl Vehicle for SprungMass {
     }
 
     fn advance(&mut self, t_s: f64) -> Result<()> {
-        let next = 2.0 * self.z - self.z_prev + self.dt_s * self.dt_s * self.q_n / self.p.mass_kg;
+        let next = super::central_difference_step(
+            self.z,
+            self.z_prev,
+            self.q_n,
+            self.p.mass_kg,
+            self.dt_s,
+            self.dt_next_s,
+        );
         if !next.is_finite() {
             return Err(Error::Numerical(format!(
                 "sprung mass state became non-finite at t = {t_s:.6} s"
@@ -115,6 +126,7 @@ impl Vehicle for SprungMass {
         }
         self.z_prev = self.z;
         self.z = next;
+        self.dt_s = self.dt_next_s;
         Ok(())
     }
 
@@ -134,5 +146,18 @@ impl Vehicle for SprungMass {
 
     fn events(&self) -> &[Event] {
         self.events.events()
+    }
+
+    fn rigid_ground_step_limit_s(&self) -> Option<f64> {
+        let m = self.p.mass_kg;
+        Some(super::lagged_damping_step_limit_s(
+            self.p.stiffness_n_m / m,
+            self.p.damping_n_s_m / m,
+        ))
+    }
+
+    fn change_time_step(&mut self, dt_s: f64) -> Result<()> {
+        self.dt_next_s = super::check_time_step(dt_s)?;
+        Ok(())
     }
 }

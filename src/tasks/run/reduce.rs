@@ -405,6 +405,7 @@ mod tests {
         PassageResult {
             dt_s: 1.0 / FS,
             steps: n as u64,
+            vehicle_steps: n as u64,
             start_position_m: 0.0,
             t_s: t,
             channels: vec![ChannelSpec::new("x_m", "m")],

@@ -137,3 +137,52 @@ fn invalid_gain_is_refused_with_range() {
         "{e}"
     );
 }
+
+/// §2.9: the car alone allows about 9e-4 s, set by 2m_b/(4c_m) of a bogie on its magnets. The
+/// per-mode estimate is that, less the stiffness's share. Beyond it the root z < −1 of the bogie
+/// bounce appears in the nonlinear car as a period-2 oscillation (bounded by the magnet law):
+/// after a 0.1 mm rail step it has died out at 0.95 of the limit and persists at 1.05 (the
+/// threshold is sharp at 1.0).
+#[test]
+fn rigid_ground_step_limit_holds_for_the_nonlinear_car() {
+    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+    let limit = car.rigid_ground_step_limit_s().unwrap();
+    let (k_m, c_m) = car
+        .params()
+        .magnet
+        .linearised(car.equilibrium_gap_m(), car.static_magnet_force_n());
+    let (m_b, k_a, c_a) = (2230.0, 1.6e5, 1.0e4);
+    assert!(limit < 2.0 * m_b / (4.0 * c_m) && limit > 8.0e-4, "{limit}");
+    let bounce = crate::vehicle::lagged_damping_step_limit_s(
+        (4.0 * k_m + 2.0 * k_a) / m_b,
+        (4.0 * c_m + 2.0 * c_a) / m_b,
+    );
+    assert_eq!(
+        limit.to_bits(),
+        bounce.to_bits(),
+        "the bogie bounce governs"
+    );
+    // largest |Δh| between consecutive steps over the last half second of 1.5 s
+    let mut period2_amplitude = |dt: f64| -> f64 {
+        car.prepare(dt).unwrap();
+        let rail = rigid_rail(car.point_offsets_m(), -100.0, 1e-4);
+        let mut f = vec![0.0; rail.len()];
+        let mut out = vec![0.0; car.channels().len()];
+        let (mut prev, mut amplitude) = (0.0, 0.0f64);
+        let steps = (1.5 / dt) as usize;
+        for n in 0..steps {
+            let t = n as f64 * dt;
+            car.compute_forces(t, &rail, &mut f).unwrap();
+            car.advance(t).unwrap();
+            car.record(&mut out);
+            if n > 2 * steps / 3 {
+                amplitude = amplitude.max((out[6] - prev).abs());
+            }
+            prev = out[6];
+        }
+        amplitude
+    };
+    // measured: 9e-12 (the carriage still settling) at 0.95, 3e-7 at 1.0, 4.9e-6 at 1.05
+    assert!(period2_amplitude(0.95 * limit) < 1e-10);
+    assert!(period2_amplitude(1.05 * limit) > 1e-6);
+}
