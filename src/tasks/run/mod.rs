@@ -3,14 +3,16 @@
 //! and `maglev merge` of runs over disjoint realisation ranges.
 //!
 //! Realisation i of seed S draws its profile (and any mass excitation) from
-//! `realization_rng(S, i)` at every speed (common random numbers). Passages run in parallel in
-//! chunks; every reduction is keyed by realisation index ([`reduce`]), so every output is
+//! `realization_rng(S, i)` at every speed (common random numbers). Passages run in parallel and
+//! are added in index order ([`ordered`]); every reduction is keyed by realisation index
+//! ([`reduce`]), so every output is
 //! identical for any thread count, and the merge of runs over [0, N) and [N, 2N) is bit-identical
 //! to the run over [0, 2N). A passage that ends in magnet contact or divergence is recorded with
 //! its status and counted, never dropped; PSDs use complete passages only.
 
 mod comfort;
 mod exceedance;
+mod ordered;
 mod reduce;
 mod state;
 mod tables;
@@ -40,9 +42,6 @@ pub const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/lowspeed-ton
 /// Its name as a path in messages.
 pub const DEFAULT_SCENARIO_PATH: &str = "bundled:scenarios/lowspeed-tongji-5span.toml";
 
-/// Passages simulated and digested together before being added (bounds memory: a digest holds
-/// the analysed channels' windows only).
-const CHUNK: usize = 32;
 /// Realisations tried for the two pilot passages before giving up.
 const PILOT_TRIES: u64 = 8;
 /// Tables of a run, in the order [`tables::write_all`] writes them, then the state.
@@ -342,7 +341,7 @@ impl RunRequest {
         v: f64,
         progress: &dyn Progress,
     ) -> Result<SpeedResult> {
-        let mut pilot: BTreeMap<u64, PassageResult> =
+        let pilot: BTreeMap<u64, PassageResult> =
             self.pilot(scenario, catalogue, v)?.into_iter().collect();
         let taper = scenario
             .irregularity
@@ -359,40 +358,35 @@ impl RunRequest {
                 [p[0], p[1]],
             )?
         };
+        // workers digest with the empty reduction's settings while `s` takes the digests
+        let shape = s.clone();
         let cfg = s.welch.0;
-        let indices: Vec<u64> =
-            (self.first_realization..self.first_realization + self.realizations).collect();
-        for chunk in indices.chunks(CHUNK) {
-            // each passage is simulated and digested in parallel (pilot passages inside the
-            // range are reused, not simulated twice); the digests are added in index order
-            let pilots: Vec<(u64, PassageResult)> = chunk
-                .iter()
-                .filter_map(|i| pilot.remove(i).map(|r| (*i, r)))
-                .collect();
-            let digested: Vec<(u64, std::result::Result<PassageDigest, PassageStatus>)> = chunk
-                .par_iter()
-                .map_init(
-                    || WelchPlan::new(cfg),
-                    |plan, &i| {
-                        let digest = match pilots.iter().find(|p| p.0 == i) {
-                            Some((_, r)) => Ok(s.digest(r, plan)?),
-                            None => match passage(scenario, catalogue, self.seed, i, v)? {
-                                Ok(r) => Ok(s.digest(&r, plan)?),
-                                Err(status) => Err(status),
-                            },
-                        };
-                        progress.advance(1);
-                        Ok((i, digest))
+        // pilot passages inside the range are reused (and then dropped), not simulated twice
+        let pilot = std::sync::Mutex::new(pilot);
+        let first = self.first_realization;
+        ordered::for_each_in_order(
+            first..first + self.realizations,
+            || WelchPlan::new(cfg),
+            |plan, i| {
+                let reused = pilot
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+                    .remove(&i);
+                let digest = match reused {
+                    Some(r) => Ok(shape.digest(&r, plan)?),
+                    None => match passage(scenario, catalogue, self.seed, i, v)? {
+                        Ok(r) => Ok(shape.digest(&r, plan)?),
+                        Err(status) => Err(status),
                     },
-                )
-                .collect::<Result<_>>()?;
-            for (i, d) in digested {
-                match d {
-                    Ok(d) => s.add_digest(i, d)?,
-                    Err(status) => s.add_failed(i, status)?,
-                }
-            }
-        }
+                };
+                progress.advance(1);
+                Ok(digest)
+            },
+            |i, digest: std::result::Result<PassageDigest, PassageStatus>| match digest {
+                Ok(d) => s.add_digest(i, d),
+                Err(status) => s.add_failed(i, status),
+            },
+        )?;
         if s.channels.first().is_some_and(|c| c.ensemble.count() == 0) {
             return Err(Error::Numerical(format!(
                 "no passage completed at {:.1} km/h",
