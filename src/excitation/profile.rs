@@ -286,12 +286,35 @@ pub struct Profile {
     slopes: Vec<f64>,
     /// Division by Δx (a multiplication for Δx = λ_min/8 of a power-of-two λ_min).
     dx: Divisor,
+    /// The cubic Hermite interpolant on cell j (from x_j to x_{j+1}, periodic) in monomial form,
+    /// [`hermite_cells`]: one load of four coefficients and a Horner evaluation per point.
+    cells: Vec<[f64; 4]>,
+}
+
+/// Cell j of samples (r_j, r′_j) at spacing Δx = `h`: with t = (x − x_j)/Δx, m_j = Δx r′_j and
+/// j + 1 taken modulo N, the Hermite cubic (spectra.md §5.6) is r = a₀ + a₁t + a₂t² + a₃t³ with
+/// a₀ = r_j, a₁ = m_j, a₂ = 3(r_{j+1} − r_j) − 2m_j − m_{j+1}, a₃ = 2(r_j − r_{j+1}) + m_j + m_{j+1}.
+fn hermite_cells(values: &[f64], slopes: &[f64], h: f64) -> Vec<[f64; 4]> {
+    let n = values.len();
+    (0..n)
+        .map(|j| {
+            let k = (j + 1) % n;
+            let (p0, p1, m0, m1) = (values[j], values[k], h * slopes[j], h * slopes[k]);
+            [
+                p0,
+                m0,
+                3.0 * (p1 - p0) - 2.0 * m0 - m1,
+                2.0 * (p0 - p1) + m0 + m1,
+            ]
+        })
+        .collect()
 }
 
 impl Profile {
     fn new(grid: ProfileGrid, values: Vec<f64>, slopes: Vec<f64>) -> Self {
         Self {
             dx: Divisor::new(grid.dx_m),
+            cells: hermite_cells(&values, &slopes, grid.dx_m),
             grid,
             values,
             slopes,
@@ -350,26 +373,13 @@ impl Profile {
         if !(x_m >= x0 && x_m < x1) {
             return Err(self.off_profile(x_m));
         }
-        let h = self.grid.dx_m;
         let u = (x_m - x0) / self.dx;
         // u ≥ 0 here, so the truncating cast is ⌊u⌋ (without a libm call).
-        // N = values.len() = slopes.len(): the indices below need no bounds checks.
-        let (values, slopes) = (&self.values[..], &self.slopes[..self.values.len()]);
-        let n = values.len();
-        let j = (u as usize).min(n - 1);
+        let j = (u as usize).min(self.cells.len() - 1);
         let t = u - j as f64;
-        let j1 = if j + 1 == n { 0 } else { j + 1 };
-        let (p0, p1) = (values[j], values[j1]);
-        let (m0, m1) = (slopes[j] * h, slopes[j1] * h);
-        let (t2, t3) = (t * t, t * t * t);
-        let value = (2.0 * t3 - 3.0 * t2 + 1.0) * p0
-            + (t3 - 2.0 * t2 + t) * m0
-            + (-2.0 * t3 + 3.0 * t2) * p1
-            + (t3 - t2) * m1;
-        let dvalue = (6.0 * t2 - 6.0 * t) * p0
-            + (3.0 * t2 - 4.0 * t + 1.0) * m0
-            + (-6.0 * t2 + 6.0 * t) * p1
-            + (3.0 * t2 - 2.0 * t) * m1;
+        let [a0, a1, a2, a3] = self.cells[j];
+        let value = ((a3 * t + a2) * t + a1) * t + a0;
+        let dvalue = (3.0 * a3 * t + 2.0 * a2) * t + a1;
         Ok((value, dvalue / self.dx))
     }
 
@@ -414,6 +424,7 @@ impl Profile {
             self.slopes[j] = ramp * self.slopes[j] + dramp * self.values[j];
             self.values[j] *= ramp;
         }
+        self.cells = hermite_cells(&self.values, &self.slopes, self.grid.dx_m);
         Ok(())
     }
 }

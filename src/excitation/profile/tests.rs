@@ -239,6 +239,58 @@ fn hermite_interpolation_accuracy() {
     }
 }
 
+/// The monomial cells evaluate the cubic Hermite interpolant of spectra.md §5.6 in its basis
+/// form (h00 r_j + h10 m_j + h01 r_{j+1} + h11 m_{j+1}, and its derivative), to round-off, on
+/// random stations, on nodes (exactly r_j, r′_j) and in the last (periodic) cell; also after the
+/// lead-in taper has changed the samples.
+#[test]
+fn monomial_cells_equal_the_hermite_basis() {
+    use rand::{RngExt, SeedableRng, rngs::ChaCha8Rng};
+    let mut syn = synth(
+        "german_low_vertical",
+        (2.0, 40.0),
+        320.0,
+        0.25,
+        Amplitudes::Random,
+    );
+    let mut p = syn.generate(&mut realization_rng(8, 0).unwrap());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for tapered in [false, true] {
+        if tapered {
+            p.apply_lead_in_taper(80.0).unwrap();
+        }
+        let (r, dr, n, h) = (p.values(), p.slopes(), p.grid().n, 0.25);
+        let (x0, x1) = p.domain_m();
+        let scale = r.iter().chain(dr).fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut xs: Vec<f64> = (0..300).map(|_| rng.random_range(x0..x1)).collect();
+        xs.extend([x1 - 0.3 * h, x1.next_down(), x0 + 7.0 * h]);
+        for x in xs {
+            let u = (x - x0) / h;
+            let j = (u.floor() as usize).min(n - 1);
+            let (t, k) = (u - j as f64, (j + 1) % n);
+            let (m0, m1) = (h * dr[j], h * dr[k]);
+            let (t2, t3) = (t * t, t * t * t);
+            let want = (2.0 * t3 - 3.0 * t2 + 1.0) * r[j]
+                + (t3 - 2.0 * t2 + t) * m0
+                + (3.0 * t2 - 2.0 * t3) * r[k]
+                + (t3 - t2) * m1;
+            let want_slope = ((6.0 * t2 - 6.0 * t) * r[j]
+                + (3.0 * t2 - 4.0 * t + 1.0) * m0
+                + (6.0 * t - 6.0 * t2) * r[k]
+                + (3.0 * t2 - 2.0 * t) * m1)
+                / h;
+            let (v, s) = p.value_and_slope(x).unwrap();
+            assert!((v - want).abs() <= 1e-14 * scale, "x = {x}: {v} vs {want}");
+            assert!(
+                (s - want_slope).abs() <= 1e-13 * scale / h,
+                "x = {x}: {s} vs {want_slope}"
+            );
+        }
+        let (v, s) = p.value_and_slope(x0 + 7.0 * h).unwrap();
+        assert_eq!((v, s), (r[7], dr[7]));
+    }
+}
+
 /// G12: no wrap-around; grid errors name the largest allowed Δx and the shortest length.
 #[test]
 fn grid_and_domain_errors() {
