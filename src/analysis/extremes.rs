@@ -63,13 +63,16 @@ impl Gev {
                 .sum();
             return -n * self.sigma.ln() - s;
         }
+        // t^(−1/ξ) as exp(−ln t/ξ): one ln and one exp per maximum (a powf costs both again)
+        let inv_xi = 1.0 / self.xi;
         let mut acc = -n * self.sigma.ln();
         for &v in x {
             let t = 1.0 + self.xi * (v - self.mu) / self.sigma;
             if t <= 0.0 {
                 return f64::NEG_INFINITY;
             }
-            acc -= (1.0 + 1.0 / self.xi) * t.ln() + t.powf(-1.0 / self.xi);
+            let ln_t = t.ln();
+            acc -= (1.0 + inv_xi) * ln_t + (-ln_t * inv_xi).exp();
         }
         acc
     }

@@ -4,6 +4,8 @@
 
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use super::reduce::{ChannelReduction, SpeedResult};
 use super::tables::{ChannelStats, PER_ROW, RunContext};
 use crate::analysis::ensemble::WindowStats;
@@ -14,7 +16,7 @@ use crate::analysis::moments::SpectralMoments;
 use crate::error::Result;
 use crate::output::TableWriter;
 use crate::output::parquet::{ColumnData, ColumnSpec};
-use crate::scenario::Barrier;
+use crate::scenario::{AnalysisConfig, Barrier};
 use crate::units::{m_s_to_km_h, unit};
 
 /// One exceedance level of one channel.
@@ -143,102 +145,120 @@ pub(super) fn write_exceedance(
         ColumnSpec::f64("moment_f_low_hz", unit::HZ),
         ColumnSpec::f64("moment_f_high_hz", unit::HZ),
     ];
+    // one job per speed and channel (the GEV fits and profile-likelihood intervals dominate);
+    // rows are written in speed, channel, level order whatever the thread count
+    let jobs: Vec<(&SpeedResult, &ChannelReduction, &ChannelStats)> = results
+        .iter()
+        .zip(stats)
+        .flat_map(|(s, st)| s.channels.iter().zip(st).map(move |(c, cs)| (s, c, cs)))
+        .collect();
+    let tables: Vec<Vec<Vec<ColumnData>>> = jobs
+        .par_iter()
+        .map(|&(s, c, cs)| channel_rows(s, c, cs, a))
+        .collect();
     let mut w = TableWriter::create(path, &cols, &md, force)?;
-    for (s, st) in results.iter().zip(stats) {
-        let failed = s.n_failed() as u64;
-        for (c, cs) in s.channels.iter().zip(st) {
-            let (mu, sigma) = (cs.mean, cs.moments.sigma());
-            let passages = c.ensemble.passages();
-            let duration = passages[0].1.duration_s;
-            let n_runs = passages.len() as u64 + failed;
-            let mut levels: Vec<Level> = a
-                .levels_sigma
-                .iter()
-                .map(|&k| Level {
-                    barrier: Barrier::Upper,
-                    threshold: mu + k * sigma,
-                    level_sigma: Some(k),
-                })
-                .collect();
-            levels.extend(
-                a.limits
-                    .iter()
-                    .filter(|l| l.channel == c.name)
-                    .map(|l| Level {
-                        barrier: l.barrier,
-                        threshold: l.threshold,
-                        level_sigma: None,
-                    }),
-            );
-            let mut fits: Vec<(Barrier, Option<ExtremeFit>)> = Vec::new();
-            let mut rows: Vec<Vec<ColumnData>> = Vec::new();
-            for level in &levels {
-                let sample: Vec<f64> = passages
-                    .iter()
-                    .map(|p| statistic(level.barrier, &p.1))
-                    .collect();
-                let b = oriented_level(level.barrier, level.threshold);
-                let k = sample.iter().filter(|&&x| x > b).count() as u64 + failed;
-                let (wl, wh) = wilson(k, n_runs, confidence);
-                let (cl, ch) = clopper_pearson(k, n_runs, confidence);
-                let (rice, p_poisson, p_vanmarcke) =
-                    gaussian_estimates(level, mu, &cs.moments, duration);
-                if !fits.iter().any(|f| f.0 == level.barrier) {
-                    let fit = (sample.len() >= MIN_FIT_SAMPLES)
-                        .then(|| ExtremeFit::fit(&sample).ok())
-                        .flatten();
-                    fits.push((level.barrier, fit));
-                }
-                let fit = fits
-                    .iter()
-                    .find(|f| f.0 == level.barrier)
-                    .and_then(|f| f.1.as_ref());
-                let gev = fit.map(|f| f.exceedance_interval(b, confidence));
-                rows.push(vec![
-                    ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s)]),
-                    ColumnData::F64(vec![s.speed_m_s]),
-                    ColumnData::Utf8(vec![c.name.clone()]),
-                    ColumnData::Utf8(vec![c.unit.clone()]),
-                    ColumnData::Utf8(vec![level.barrier.as_str().into()]),
-                    ColumnData::Utf8(vec![
-                        if level.level_sigma.is_some() {
-                            "sigma_grid"
-                        } else {
-                            "limit"
-                        }
-                        .into(),
-                    ]),
-                    ColumnData::F64(vec![level.threshold]),
-                    ColumnData::F64Opt(vec![level.level_sigma]),
-                    ColumnData::F64(vec![duration]),
-                    ColumnData::I64(vec![n_runs as i64]),
-                    ColumnData::I64(vec![k as i64]),
-                    ColumnData::F64(vec![k as f64 / n_runs as f64]),
-                    ColumnData::F64(vec![wl]),
-                    ColumnData::F64(vec![wh]),
-                    ColumnData::F64(vec![cl]),
-                    ColumnData::F64(vec![ch]),
-                    ColumnData::F64Opt(vec![counted_rate_hz(c, level, duration)]),
-                    ColumnData::F64(vec![rice]),
-                    ColumnData::F64(vec![p_poisson]),
-                    ColumnData::F64(vec![p_vanmarcke]),
-                    ColumnData::F64Opt(vec![gev.map(|g| g.0)]),
-                    ColumnData::F64Opt(vec![gev.map(|g| g.1)]),
-                    ColumnData::F64Opt(vec![gev.map(|g| g.2)]),
-                    ColumnData::F64(vec![mu]),
-                    ColumnData::F64(vec![sigma]),
-                    ColumnData::F64(vec![cs.moments.nu0_plus_hz()]),
-                    ColumnData::F64(vec![cs.moments.q_vanmarcke()]),
-                    ColumnData::F64(vec![cs.moments.f_low_hz]),
-                    ColumnData::F64(vec![cs.moments.f_high_hz]),
-                ]);
-            }
-            for r in rows {
-                w.write(r)?;
-            }
-        }
+    for r in tables.into_iter().flatten() {
+        w.write(r)?;
     }
     w.finish()
+}
+
+/// The exceedance rows of channel `c` at speed `s`: the σ-grid levels of every barrier, then the
+/// channel's limits; one GEV/Gumbel fit per barrier.
+fn channel_rows(
+    s: &SpeedResult,
+    c: &ChannelReduction,
+    cs: &ChannelStats,
+    a: &AnalysisConfig,
+) -> Vec<Vec<ColumnData>> {
+    let confidence = a.confidence_level;
+    let failed = s.n_failed() as u64;
+    let (mu, sigma) = (cs.mean, cs.moments.sigma());
+    let passages = c.ensemble.passages();
+    let duration = passages[0].1.duration_s;
+    let n_runs = passages.len() as u64 + failed;
+    let mut levels: Vec<Level> = a
+        .levels_sigma
+        .iter()
+        .map(|&k| Level {
+            barrier: Barrier::Upper,
+            threshold: mu + k * sigma,
+            level_sigma: Some(k),
+        })
+        .collect();
+    levels.extend(
+        a.limits
+            .iter()
+            .filter(|l| l.channel == c.name)
+            .map(|l| Level {
+                barrier: l.barrier,
+                threshold: l.threshold,
+                level_sigma: None,
+            }),
+    );
+    let mut fits: Vec<(Barrier, Option<ExtremeFit>)> = Vec::new();
+    let mut rows: Vec<Vec<ColumnData>> = Vec::new();
+    for level in &levels {
+        let sample: Vec<f64> = passages
+            .iter()
+            .map(|p| statistic(level.barrier, &p.1))
+            .collect();
+        let b = oriented_level(level.barrier, level.threshold);
+        let k = sample.iter().filter(|&&x| x > b).count() as u64 + failed;
+        let (wl, wh) = wilson(k, n_runs, confidence);
+        let (cl, ch) = clopper_pearson(k, n_runs, confidence);
+        let (rice, p_poisson, p_vanmarcke) = gaussian_estimates(level, mu, &cs.moments, duration);
+        if !fits.iter().any(|f| f.0 == level.barrier) {
+            let fit = (sample.len() >= MIN_FIT_SAMPLES)
+                .then(|| ExtremeFit::fit(&sample).ok())
+                .flatten();
+            fits.push((level.barrier, fit));
+        }
+        let fit = fits
+            .iter()
+            .find(|f| f.0 == level.barrier)
+            .and_then(|f| f.1.as_ref());
+        let gev = fit.map(|f| f.exceedance_interval(b, confidence));
+        rows.push(vec![
+            ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s)]),
+            ColumnData::F64(vec![s.speed_m_s]),
+            ColumnData::Utf8(vec![c.name.clone()]),
+            ColumnData::Utf8(vec![c.unit.clone()]),
+            ColumnData::Utf8(vec![level.barrier.as_str().into()]),
+            ColumnData::Utf8(vec![
+                if level.level_sigma.is_some() {
+                    "sigma_grid"
+                } else {
+                    "limit"
+                }
+                .into(),
+            ]),
+            ColumnData::F64(vec![level.threshold]),
+            ColumnData::F64Opt(vec![level.level_sigma]),
+            ColumnData::F64(vec![duration]),
+            ColumnData::I64(vec![n_runs as i64]),
+            ColumnData::I64(vec![k as i64]),
+            ColumnData::F64(vec![k as f64 / n_runs as f64]),
+            ColumnData::F64(vec![wl]),
+            ColumnData::F64(vec![wh]),
+            ColumnData::F64(vec![cl]),
+            ColumnData::F64(vec![ch]),
+            ColumnData::F64Opt(vec![counted_rate_hz(c, level, duration)]),
+            ColumnData::F64(vec![rice]),
+            ColumnData::F64(vec![p_poisson]),
+            ColumnData::F64(vec![p_vanmarcke]),
+            ColumnData::F64Opt(vec![gev.map(|g| g.0)]),
+            ColumnData::F64Opt(vec![gev.map(|g| g.1)]),
+            ColumnData::F64Opt(vec![gev.map(|g| g.2)]),
+            ColumnData::F64(vec![mu]),
+            ColumnData::F64(vec![sigma]),
+            ColumnData::F64(vec![cs.moments.nu0_plus_hz()]),
+            ColumnData::F64(vec![cs.moments.q_vanmarcke()]),
+            ColumnData::F64(vec![cs.moments.f_low_hz]),
+            ColumnData::F64(vec![cs.moments.f_high_hz]),
+        ]);
+    }
+    rows
 }
 
 #[cfg(test)]
