@@ -361,11 +361,12 @@ impl SimulateReport {
     pub fn render(&self) -> String {
         let r = &self.result;
         let mut s = format!(
-            "{} at {:.1} km/h: Δt = {:.4e} s, {} steps, {} samples\n",
+            "{} at {:.1} km/h: Δt = {:.4e} s, {} steps ({} of the vehicle), {} samples\n",
             self.scenario_name,
             m_s_to_km_h(self.speed_m_s),
             r.dt_s,
             r.steps,
+            r.vehicle_steps,
             r.t_s.len()
         );
         let sum = r.summary();
