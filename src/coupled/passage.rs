@@ -54,6 +54,9 @@ pub const RIGID_GROUND_GUARD_S: f64 = 0.05;
 /// Fraction of the vehicle's own stability limit used for its coarse steps on rigid ground.
 pub const RIGID_GROUND_STEP_FRACTION: f64 = 0.5;
 
+/// Largest k of a coarse step kΔt (a vehicle without a finite limit, e.g. a massless one).
+const MAX_RIGID_GROUND_SUBSTEPS: u64 = 1024;
+
 impl PassageConfig {
     /// The standard run of §3.7 at `speed_m_s`, recording every `output_interval_s`.
     pub fn standard(speed_m_s: f64, output_interval_s: f64) -> Self {
@@ -345,18 +348,11 @@ impl RigidGroundSteps {
         every: u64,
         last_step: u64,
     ) -> Self {
-        let k = match vehicle.rigid_ground_step_limit_s() {
-            Some(limit) if cfg.rigid_ground_multirate => {
-                let k_max = RIGID_GROUND_STEP_FRACTION * limit / dt_s;
-                (1..=every)
-                    .filter(|k| every.is_multiple_of(*k) && (*k as f64) <= k_max)
-                    .max()
-                    .unwrap_or(1)
-            }
-            _ => 1,
-        };
+        let limit = vehicle
+            .rigid_ground_step_limit_s()
+            .filter(|_| cfg.rigid_ground_multirate);
         Self {
-            k,
+            k: coarse_factor(every, limit, dt_s),
             last_step,
             x0_m: tl.x0_m,
             speed_m_s: cfg.speed_m_s,
@@ -378,5 +374,44 @@ impl RigidGroundSteps {
             }
         }
         self.k
+    }
+}
+
+/// k of the coarse steps kΔt: the largest divisor of the recording decimation `every` with
+/// kΔt ≤ [`RIGID_GROUND_STEP_FRACTION`]·`limit_s` and k ≤ [`MAX_RIGID_GROUND_SUBSTEPS`]; 1 without
+/// a limit (or a NaN one).
+fn coarse_factor(every: u64, limit_s: Option<f64>, dt_s: f64) -> u64 {
+    match limit_s {
+        Some(limit) if limit > 0.0 => {
+            let k_max = (RIGID_GROUND_STEP_FRACTION * limit / dt_s)
+                .min(every.min(MAX_RIGID_GROUND_SUBSTEPS) as f64)
+                .floor() as u64;
+            (1..=k_max)
+                .rev()
+                .find(|k| every.is_multiple_of(*k))
+                .unwrap_or(1)
+        }
+        _ => 1,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bundled car: limit 8.85e-4 s, Δt = 5.095e-5 s, 20 steps per sample → k = 5 (8 of the
+    /// half limit would not divide 20); other decimations, no or NaN limits, unbounded limits.
+    #[test]
+    fn coarse_factor_divides_the_decimation_within_half_the_limit() {
+        let dt = 5.0952e-5;
+        assert_eq!(coarse_factor(20, Some(8.85e-4), dt), 5);
+        assert_eq!(coarse_factor(16, Some(8.85e-4), dt), 8);
+        assert_eq!(coarse_factor(7, Some(8.85e-4), dt), 7);
+        assert_eq!(coarse_factor(7, Some(6e-4), dt), 1);
+        assert_eq!(coarse_factor(1, Some(8.85e-4), dt), 1);
+        assert_eq!(coarse_factor(20, None, dt), 1);
+        assert_eq!(coarse_factor(20, Some(f64::NAN), dt), 1);
+        assert_eq!(coarse_factor(20, Some(f64::INFINITY), dt), 20);
+        assert_eq!(coarse_factor(1 << 40, Some(f64::INFINITY), dt), 1024);
     }
 }
