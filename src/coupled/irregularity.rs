@@ -9,12 +9,27 @@ pub trait GuidewayIrregularity {
     /// r(x) [m] and r′(x) [1] at track position `x_m`; errors outside the profile's domain.
     fn value_and_slope(&self, x_m: f64) -> Result<(f64, f64)>;
 
+    /// r(x) [m] alone (the same value as [`value_and_slope`](Self::value_and_slope)).
+    #[inline]
+    fn value(&self, x_m: f64) -> Result<f64> {
+        self.value_and_slope(x_m).map(|(r, _)| r)
+    }
+
     /// r and r′ at every station `rail[i].x_m`, into `rail[i].r_m` and `rail[i].r_slope`; the
     /// first station off the profile is the error. One call per step, dispatched statically inside.
     #[inline]
     fn sample_rail(&self, rail: &mut [RailSample]) -> Result<()> {
         for s in rail {
             (s.r_m, s.r_slope) = self.value_and_slope(s.x_m)?;
+        }
+        Ok(())
+    }
+
+    /// [`sample_rail`](Self::sample_rail) without the slopes (`r_slope` is left as it is).
+    #[inline]
+    fn sample_rail_values(&self, rail: &mut [RailSample]) -> Result<()> {
+        for s in rail {
+            s.r_m = self.value(s.x_m)?;
         }
         Ok(())
     }
@@ -35,6 +50,11 @@ impl GuidewayIrregularity for Profile {
     #[inline(always)]
     fn value_and_slope(&self, x_m: f64) -> Result<(f64, f64)> {
         Profile::value_and_slope(self, x_m)
+    }
+
+    #[inline(always)]
+    fn value(&self, x_m: f64) -> Result<f64> {
+        Profile::value(self, x_m)
     }
 }
 

@@ -244,6 +244,8 @@ pub fn run_passage(
     // Where each point is on the mesh this step (located once, used for rail and load).
     let mut mesh = vec![None; offsets.len()];
 
+    // the slopes ∂w/∂x and r′ are interpolated only for a vehicle that reads them
+    let slopes = vehicle.needs_rail_slopes();
     let mut coarse = RigidGroundSteps::new(cfg, vehicle, &offsets, &tl, dt, every, steps);
     let mut substeps = 1;
     let mut vehicle_steps = 0;
@@ -259,7 +261,11 @@ pub fn run_passage(
         for i in 0..rail.len() {
             let x = x_ref + offsets[i];
             mesh[i] = guideway.locate(x);
-            let (w, slope) = mesh[i].map_or((0.0, 0.0), |mp| guideway.deflection_and_slope_at(mp));
+            let (w, slope) = match mesh[i] {
+                Some(mp) if slopes => guideway.deflection_and_slope_at(mp),
+                Some(mp) => (guideway.deflection_at(mp), 0.0),
+                None => (0.0, 0.0),
+            };
             if !(w.is_finite() && slope.is_finite()) {
                 // Points ahead of this one that are off the profile are reported first.
                 irr.sample_rail(&mut rail[..i])?;
@@ -271,7 +277,11 @@ pub fn run_passage(
             }
             (rail[i].x_m, rail[i].w_m, rail[i].slope) = (x, w, slope);
         }
-        irr.sample_rail(&mut rail)?;
+        if slopes {
+            irr.sample_rail(&mut rail)?;
+        } else {
+            irr.sample_rail_values(&mut rail)?;
+        }
         vehicle.compute_forces(t, &rail, &mut force)?;
         for (mp, f) in mesh.iter().zip(&force) {
             if let Some(mp) = *mp {
@@ -398,6 +408,80 @@ fn coarse_factor(every: u64, limit_s: Option<f64>, dt_s: f64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::{ChannelSpec, Event, MaglevCar, MaglevCarParams};
+
+    /// The car, but asking for the rail slopes.
+    struct WithSlopes(MaglevCar);
+
+    impl Vehicle for WithSlopes {
+        fn point_offsets_m(&self) -> &[f64] {
+            self.0.point_offsets_m()
+        }
+        fn prepare(&mut self, dt_s: f64) -> Result<()> {
+            self.0.prepare(dt_s)
+        }
+        fn compute_forces(&mut self, t_s: f64, rail: &[RailSample], f: &mut [f64]) -> Result<()> {
+            assert!(
+                rail.iter().any(|s| s.r_slope != 0.0),
+                "slopes are interpolated"
+            );
+            self.0.compute_forces(t_s, rail, f)
+        }
+        fn advance(&mut self, t_s: f64) -> Result<()> {
+            self.0.advance(t_s)
+        }
+        fn channels(&self) -> Vec<ChannelSpec> {
+            self.0.channels()
+        }
+        fn record(&self, out: &mut [f64]) {
+            self.0.record(out)
+        }
+        fn events(&self) -> &[Event] {
+            self.0.events()
+        }
+        fn rigid_ground_step_limit_s(&self) -> Option<f64> {
+            self.0.rigid_ground_step_limit_s()
+        }
+        fn change_time_step(&mut self, dt_s: f64) -> Result<()> {
+            self.0.change_time_step(dt_s)
+        }
+    }
+
+    /// A car that reads no slopes gets the passage it would get with them, bit for bit (the
+    /// slopes are skipped, not approximated), on a sinusoidal profile over one span.
+    #[test]
+    fn skipping_unread_slopes_changes_nothing() {
+        let p = crate::guideway::GuidewayParams {
+            spans: 1,
+            ..crate::guideway::GuidewayParams::paper002(1.0)
+        };
+        let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+        let grid = crate::excitation::ProfileGrid::new(80.0, 0.125, -30.0).unwrap();
+        let xs = (0..grid.n).map(|j| -30.0 + j as f64 * 0.125);
+        let values = xs.clone().map(|x| 1e-3 * (0.5 * x).sin()).collect();
+        let slopes = xs.map(|x| 0.5e-3 * (0.5 * x).cos()).collect();
+        let profile = crate::excitation::Profile::from_samples(grid, values, slopes).unwrap();
+        let cfg = PassageConfig {
+            free_vibration_s: 0.2,
+            ..PassageConfig::standard(80.0 / 3.6, 1e-3)
+        };
+        let car = || MaglevCar::new(MaglevCarParams::paper002()).unwrap();
+        let mut without = car();
+        assert!(!without.needs_rail_slopes());
+        let a = run_passage(
+            &mut Guideway::new(p.clone(), dt).unwrap(),
+            &mut without,
+            &profile,
+            &cfg,
+        );
+        let b = run_passage(
+            &mut Guideway::new(p, dt).unwrap(),
+            &mut WithSlopes(car()),
+            &profile,
+            &cfg,
+        );
+        assert_eq!(a.unwrap(), b.unwrap());
+    }
 
     /// The bundled car: limit 8.85e-4 s, Δt = 5.095e-5 s, 20 steps per sample → k = 5 (8 of the
     /// half limit would not divide 20); other decimations, no or NaN limits, unbounded limits.

@@ -369,6 +369,22 @@ impl Profile {
     /// evaluates it for every point and step, and a call returns the pair through memory.
     #[inline(always)]
     pub fn value_and_slope(&self, x_m: f64) -> Result<(f64, f64)> {
+        let ([a0, a1, a2, a3], t) = self.cell_at(x_m)?;
+        let value = ((a3 * t + a2) * t + a1) * t + a0;
+        let dvalue = (3.0 * a3 * t + 2.0 * a2) * t + a1;
+        Ok((value, dvalue / self.dx))
+    }
+
+    /// r(x) alone: the value of [`value_and_slope`](Self::value_and_slope), bit for bit.
+    #[inline(always)]
+    pub fn value(&self, x_m: f64) -> Result<f64> {
+        let ([a0, a1, a2, a3], t) = self.cell_at(x_m)?;
+        Ok(((a3 * t + a2) * t + a1) * t + a0)
+    }
+
+    /// The cell containing `x_m` and t = (x − x_j)/Δx ∈ [0, 1); an error outside the domain.
+    #[inline(always)]
+    fn cell_at(&self, x_m: f64) -> Result<([f64; 4], f64)> {
         let (x0, x1) = self.domain_m();
         if !(x_m >= x0 && x_m < x1) {
             return Err(self.off_profile(x_m));
@@ -376,11 +392,7 @@ impl Profile {
         let u = (x_m - x0) / self.dx;
         // u ≥ 0 here, so the truncating cast is ⌊u⌋ (without a libm call).
         let j = (u as usize).min(self.cells.len() - 1);
-        let t = u - j as f64;
-        let [a0, a1, a2, a3] = self.cells[j];
-        let value = ((a3 * t + a2) * t + a1) * t + a0;
-        let dvalue = (3.0 * a3 * t + 2.0 * a2) * t + a1;
-        Ok((value, dvalue / self.dx))
+        Ok((self.cells[j], u - j as f64))
     }
 
     /// The error for a station outside the domain (kept out of line: the hot path stays small).

@@ -205,6 +205,14 @@ impl Guideway {
             .map_or((0.0, 0.0), |mp| self.deflection_and_slope_at(mp))
     }
 
+    /// The deflection of [`deflection_and_slope_at`](Self::deflection_and_slope_at) alone.
+    #[inline]
+    pub fn deflection_at(&self, mp: MeshPoint) -> f64 {
+        let p = mp.particle;
+        let n = mp.shape;
+        n[0] * self.uy[p] + n[1] * self.beta[p] + n[2] * self.uy[p + 1] + n[3] * self.beta[p + 1]
+    }
+
     /// [`deflection_and_slope`](Self::deflection_and_slope) at a located point.
     #[inline]
     pub fn deflection_and_slope_at(&self, mp: MeshPoint) -> (f64, f64) {

@@ -456,6 +456,11 @@ impl Vehicle for MaglevCar {
         self.events.events()
     }
 
+    /// Gap and spring rates are backward differences (§3.5): no slopes.
+    fn needs_rail_slopes(&self) -> bool {
+        false
+    }
+
     /// The smallest limit over carriage bounce and pitch on the air springs and bogie bounce and
     /// pitch on the air springs and the linearised magnets (k_m, c_m of §3.5), each mode taken
     /// alone: about 9e-4 s for paper 002, set by the magnet damping on a bogie (§2.9).

@@ -28,11 +28,12 @@ pub struct RailSample {
     pub x_m: f64,
     /// Guideway deflection w = u_y [m] (upward positive; 0 on rigid ground).
     pub w_m: f64,
-    /// Guideway slope ∂w/∂x [1].
+    /// Guideway slope ∂w/∂x [1] (0 for a vehicle that does not ask for slopes,
+    /// [`Vehicle::needs_rail_slopes`]).
     pub slope: f64,
     /// Irregularity r [m] (upward positive).
     pub r_m: f64,
-    /// Irregularity slope r′ [1].
+    /// Irregularity slope r′ [1] (0 unless the vehicle asks for slopes).
     pub r_slope: f64,
 }
 
@@ -156,6 +157,13 @@ pub trait Vehicle {
 
     /// Non-fatal events counted so far.
     fn events(&self) -> &[Event];
+
+    /// Whether [`compute_forces`](Vehicle::compute_forces) reads the slopes ∂w/∂x and r′ of the
+    /// rail (else the passage leaves them 0 and saves their interpolation). Rates from backward
+    /// differences (§3.5) need none.
+    fn needs_rail_slopes(&self) -> bool {
+        true
+    }
 
     /// Largest time step at which this vehicle alone, on rigid ground, stays stable: the smallest
     /// [`lagged_damping_step_limit_s`] of its modes, linearised about equilibrium. `None` if it

@@ -74,6 +74,11 @@ impl Vehicle for MovingForces {
         &[]
     }
 
+    /// Constant forces read no rail at all.
+    fn needs_rail_slopes(&self) -> bool {
+        false
+    }
+
     fn rigid_ground_step_limit_s(&self) -> Option<f64> {
         None
     }

@@ -148,6 +148,11 @@ impl Vehicle for SprungMass {
         self.events.events()
     }
 
+    /// u̇_c is a backward difference: no slopes.
+    fn needs_rail_slopes(&self) -> bool {
+        false
+    }
+
     fn rigid_ground_step_limit_s(&self) -> Option<f64> {
         let m = self.p.mass_kg;
         Some(super::lagged_damping_step_limit_s(
