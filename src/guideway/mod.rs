@@ -205,7 +205,8 @@ impl Guideway {
             .map_or((0.0, 0.0), |mp| self.deflection_and_slope_at(mp))
     }
 
-    /// The deflection of [`deflection_and_slope_at`](Self::deflection_and_slope_at) alone.
+    /// The deflection of [`deflection_and_slope_at`](Self::deflection_and_slope_at) alone:
+    /// w = N·(u_yp, β_p, u_yq, β_q).
     #[inline]
     pub fn deflection_at(&self, mp: MeshPoint) -> f64 {
         let p = mp.particle;
@@ -218,11 +219,9 @@ impl Guideway {
     pub fn deflection_and_slope_at(&self, mp: MeshPoint) -> (f64, f64) {
         let p = mp.particle;
         let d = [self.uy[p], self.beta[p], self.uy[p + 1], self.beta[p + 1]];
-        let n = mp.shape;
         let dn = hermite::shape_dx(mp.xi, self.element_length);
-        let w = n[0] * d[0] + n[1] * d[1] + n[2] * d[2] + n[3] * d[3];
         let s = dn[0] * d[0] + dn[1] * d[1] + dn[2] * d[2] + dn[3] * d[3];
-        (w, s)
+        (self.deflection_at(mp), s)
     }
 
     /// Adds a vertical point force `py_n` (upward positive; a magnet gives P_y = −F) at `x_m` as

@@ -304,10 +304,7 @@ impl Vehicle for MaglevCar {
     }
 
     fn prepare(&mut self, dt_s: f64) -> Result<()> {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(Error::invalid("time_step_s", dt_s, "must be > 0 s"));
-        }
-        self.dt_s = dt_s;
+        self.dt_s = super::check_time_step(dt_s)?;
         self.dt_next_s = dt_s;
         self.y.fill(0.0);
         self.y_prev.fill(0.0);

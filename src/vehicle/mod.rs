@@ -206,7 +206,7 @@ pub(crate) fn central_difference_step(
     }
 }
 
-/// Checks a time step given to [`Vehicle::change_time_step`].
+/// Checks a time step given to [`Vehicle::prepare`] or [`Vehicle::change_time_step`].
 fn check_time_step(dt_s: f64) -> Result<f64> {
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(crate::error::Error::invalid(
