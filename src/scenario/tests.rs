@@ -84,6 +84,22 @@ fn missing_key_is_named_with_its_range() {
     );
 }
 
+/// A switch given as text names the key, the value and that a boolean (with its meaning) is wanted.
+#[test]
+fn non_boolean_multirate_switch_is_refused() {
+    let msg = bad(
+        &base().replace(
+            "start_clearance_m = 0.05",
+            "start_clearance_m = 0.05\nrigid_ground_multirate = \"yes\"",
+        ),
+        "simulation.rigid_ground_multirate",
+    );
+    assert!(
+        msg.contains("\"yes\"") && msg.contains("expected a boolean") && msg.contains("one Δt"),
+        "{msg}"
+    );
+}
+
 #[test]
 fn negative_stiffness_is_refused_with_range() {
     let msg = bad(

@@ -212,17 +212,23 @@ fn random_amplitudes_have_gaussian_scatter_g4() {
     assert!(p > 0.01, "KS p = {p}");
 }
 
-/// Hermite interpolation reproduces a band-limited profile between nodes (Δx = λ_min/8) to
-/// < 0.1 % of its amplitude (spectra.md §5.6), checked against the direct sum at mid-cell points.
-#[test]
-fn hermite_interpolation_accuracy() {
-    let mut syn = synth(
+/// German low vertical, 2–40 m, over 320 m at Δx = 0.25 m, random amplitudes: the profile of the
+/// interpolation tests.
+fn german_low_320m() -> ProfileSynthesizer {
+    synth(
         "german_low_vertical",
         (2.0, 40.0),
         320.0,
         0.25,
         Amplitudes::Random,
-    );
+    )
+}
+
+/// Hermite interpolation reproduces a band-limited profile between nodes (Δx = λ_min/8) to
+/// < 0.1 % of its amplitude (spectra.md §5.6), checked against the direct sum at mid-cell points.
+#[test]
+fn hermite_interpolation_accuracy() {
+    let mut syn = german_low_320m();
     let p = syn.generate(&mut realization_rng(8, 0).unwrap());
     let dw = syn.grid().d_omega_rad_m();
     let n = syn.grid().n;
@@ -246,13 +252,7 @@ fn hermite_interpolation_accuracy() {
 #[test]
 fn monomial_cells_equal_the_hermite_basis() {
     use rand::{RngExt, SeedableRng, rngs::ChaCha8Rng};
-    let mut syn = synth(
-        "german_low_vertical",
-        (2.0, 40.0),
-        320.0,
-        0.25,
-        Amplitudes::Random,
-    );
+    let mut syn = german_low_320m();
     let mut p = syn.generate(&mut realization_rng(8, 0).unwrap());
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     for tapered in [false, true] {
