@@ -544,7 +544,8 @@ mod rough_tests {
     /// (two spans to keep the test short) at 100 km/h. Inside the analysis window (from the end
     /// of the taper on) every channel's RMS agrees to 1e-4: a tenth of the standard error of a mean
     /// RMS over 10⁴ passages whose RMS varies by ≥ 10 %; no sample differs by more than 1 % of
-    /// its channel's RMS. Measured on the bundled 5 spans: ≤ 1.4e-5 and ≤ 1.0e-3.
+    /// its channel's RMS. Measured on the bundled 5 spans (`benches/multirate_window.sh`):
+    /// ≤ 1.3e-5 and ≤ 1.04e-3.
     #[test]
     fn coarse_lead_in_steps_leave_the_analysis_window_unchanged() {
         let text = crate::tasks::run::DEFAULT_SCENARIO
