@@ -45,6 +45,19 @@ pub fn m_s_to_km_h(speed_m_s: f64) -> f64 {
     speed_m_s * 3.6
 }
 
+/// The km/h label of a speed given in km/h and converted to m/s: m/s → km/h rounded to 9
+/// decimals, which recovers the value the user wrote (60, not 60.00000000000001) for any input
+/// with at most 9 decimals, since the round trip errs by an ulp only.
+pub fn speed_label_km_h(speed_m_s: f64) -> f64 {
+    let v = m_s_to_km_h(speed_m_s);
+    let scaled = (v * 1e9).round();
+    if scaled.is_finite() && scaled.abs() < 2f64.powi(53) {
+        scaled / 1e9
+    } else {
+        v
+    }
+}
+
 /// mm → m.
 pub fn mm_to_m(value_mm: f64) -> f64 {
     value_mm * 1e-3
@@ -93,5 +106,25 @@ mod tests {
             std::f64::consts::PI,
             max_relative = 1e-15
         );
+    }
+
+    proptest::proptest! {
+        /// Any speed written with up to 3 decimals below 10 000 km/h comes back bit for bit.
+        #[test]
+        fn speed_labels_are_the_written_values(millis in 1u64..10_000_000) {
+            let written = millis as f64 / 1000.0;
+            let label = speed_label_km_h(km_h_to_m_s(written));
+            proptest::prop_assert_eq!(label.to_bits(), written.to_bits());
+        }
+    }
+
+    #[test]
+    fn speed_label_of_60_km_h_is_60() {
+        assert_eq!(
+            speed_label_km_h(km_h_to_m_s(60.0)).to_bits(),
+            60f64.to_bits()
+        );
+        // the raw round trip is an ulp off, which is why labels are rounded
+        assert_ne!(m_s_to_km_h(km_h_to_m_s(60.0)).to_bits(), 60f64.to_bits());
     }
 }

@@ -223,3 +223,88 @@ fn first_passage_of_sdof_blocks() {
         );
     }
 }
+
+/// analysis.md §9.5: the non-stationary Poisson and Vanmarcke estimates against the exact
+/// first-passage probability of a modulated Gaussian process with a moving mean,
+/// x(t) = μ(t) + a(t) z(t) on [0, T], z the unit-variance displacement of an SDOF (f_n = 2 Hz,
+/// ζ = 0.25) under white noise, μ(t) = M sin²(πt/T), a(t) = 1 + ½ sin²(πt/T), so that
+/// σ(t) = a and σ_ẏ(t) = √(ȧ² + a²ω_n²) exactly. The exact probability is counted over 10⁵
+/// paths (exact discretisation, 40 samples per period, started in the stationary law).
+#[test]
+fn non_stationary_first_passage_of_a_modulated_process() {
+    use maglev_stochastic::analysis::first_passage::NonStationaryGaussian;
+    use maglev_stochastic::numerics::linear_sde::{psd_factor, van_loan};
+    use rayon::prelude::*;
+    let (f_n, zeta, t_end, m_amp) = (2.0, 0.25, 10.0, 2.0);
+    let wn = 2.0 * PI * f_n;
+    let dt = 1.0 / (40.0 * f_n);
+    let n = (t_end / dt) as usize + 1;
+    // q = 4ζω³ gives Var z = q/(4ζω³) = 1 and Var ż = q/(4ζω) = ω²
+    let a_mat = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -wn * wn, -2.0 * zeta * wn]);
+    let q_c = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 4.0 * zeta * wn.powi(3)]);
+    let (phi, q_d) = van_loan(&a_mat, &q_c, dt);
+    let l = psd_factor(&q_d);
+    let s2 = |t: f64| (PI * t / t_end).sin().powi(2);
+    let mean: Vec<f64> = (0..n).map(|k| m_amp * s2(k as f64 * dt)).collect();
+    let amp: Vec<f64> = (0..n).map(|k| 1.0 + 0.5 * s2(k as f64 * dt)).collect();
+    // ȧ = ½ (π/T) sin(2πt/T)
+    let amp_rate = |t: f64| 0.5 * PI / t_end * (2.0 * PI * t / t_end).sin();
+    let sigma_dot: Vec<f64> = (0..n)
+        .map(|k| (amp_rate(k as f64 * dt).powi(2) + (amp[k] * wn).powi(2)).sqrt())
+        .collect();
+    let levels = [5.0, 5.75, 6.5];
+    let paths = 100_000u64;
+    let exceed: Vec<[u64; 3]> = (0..paths)
+        .into_par_iter()
+        .map(|p| {
+            let mut rng = realization_rng(2026, p).unwrap();
+            let mut z: f64 = rng.sample(StandardNormal);
+            let mut zd: f64 = wn * rng.sample::<f64, _>(StandardNormal);
+            let mut max = f64::MIN;
+            for k in 0..n {
+                max = max.max(mean[k] + amp[k] * z);
+                let (e1, e2): (f64, f64) = (rng.sample(StandardNormal), rng.sample(StandardNormal));
+                let nz = phi[(0, 0)] * z + phi[(0, 1)] * zd + l[(0, 0)] * e1 + l[(0, 1)] * e2;
+                zd = phi[(1, 0)] * z + phi[(1, 1)] * zd + l[(1, 0)] * e1 + l[(1, 1)] * e2;
+                z = nz;
+            }
+            levels.map(|b| u64::from(max > b))
+        })
+        .collect();
+    let g = NonStationaryGaussian::new(dt, mean.clone(), amp.clone(), sigma_dot).unwrap();
+    let delta_e = {
+        // SDOF bandwidth q = √(1 − λ1²/(λ0λ2)) ≈ √(4ζ/π) for small ζ; exact enough here
+        (4.0 * zeta / PI).sqrt().powf(1.2)
+    };
+    for (j, &b) in levels.iter().enumerate() {
+        let k: u64 = exceed.iter().map(|e| e[j]).sum();
+        let p_mc = k as f64 / paths as f64;
+        let (lo, hi) = wilson(k, paths, 0.9973);
+        let poisson = g.p_poisson_single(b, true);
+        let vanmarcke = g.p_vanmarcke_single(b, true, delta_e);
+        println!(
+            "b = {b}: MC {p_mc:.5} [{lo:.5}, {hi:.5}], Poisson {poisson:.5}, Vanmarcke {vanmarcke:.5}"
+        );
+        // measured: MC 0.5138/0.1823/0.0438, Poisson 0.5120/0.1844/0.0448 — the Poisson
+        // estimate with the exact non-stationary crossing rate lies inside the MC's 3σ interval
+        assert!(
+            lo <= poisson && poisson <= hi,
+            "b = {b}: Poisson {poisson} outside [{lo}, {hi}]"
+        );
+        // Vanmarcke's start factor (Rayleigh envelope) is crude at low levels: checked at r ≥ 2.5
+        if b > 5.5 {
+            assert!(
+                lo <= vanmarcke && vanmarcke <= hi,
+                "b = {b}: Vanmarcke {vanmarcke} outside [{lo}, {hi}]"
+            );
+        }
+        // the stationary estimate with the window's mean and σ misses the passage's peak by far
+        let (mu_bar, sigma_bar) = (
+            mean.iter().sum::<f64>() / n as f64,
+            amp.iter().sum::<f64>() / n as f64,
+        );
+        let r = (b - mu_bar) / sigma_bar;
+        let stationary = 1.0 - (-f_n * t_end * (-r * r / 2.0f64).exp()).exp();
+        assert!(stationary < 0.2 * lo, "b = {b}: stationary {stationary}");
+    }
+}

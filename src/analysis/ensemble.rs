@@ -12,6 +12,20 @@ use super::dyadic::DyadicSum;
 use super::welch::WelchPlan;
 use crate::error::{Error, Result};
 
+/// Series per passage in an [`EnsembleChannel`]'s sums before the Welch bins: x, x², d².
+const SERIES: usize = 3;
+
+/// Central differences (x_{k+1} − x_{k−1})/2 of `x` (at least 2 samples), one-sided at the ends
+/// (x₁ − x₀, x_{n−1} − x_{n−2}), as `numpy.gradient` with unit spacing.
+fn central_difference(x: &[f64]) -> impl Iterator<Item = f64> + '_ {
+    let n = x.len();
+    (0..n).map(move |k| match k {
+        0 => x[1] - x[0],
+        k if k == n - 1 => x[n - 1] - x[n - 2],
+        k => 0.5 * (x[k + 1] - x[k - 1]),
+    })
+}
+
 /// Extremes and RMS of one channel over the analysis window of one passage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowStats {
@@ -66,14 +80,18 @@ impl WindowStats {
     }
 }
 
-/// Ensemble sums of one channel: Welch sums, the summed record, and per-passage statistics.
+/// Ensemble sums of one channel: Welch sums, the summed record and its second moments, and
+/// per-passage statistics.
 ///
-/// The two sums are one [`DyadicSum`] of the concatenation [x_r(t) | Welch(x_r)], so runs over
+/// The sums are one [`DyadicSum`] of the concatenation [x_r(t) | x_r(t)² | d_r(t)² | Welch(x_r)],
+/// d_r the central difference of x_r (x_{k+1} − x_{k−1})/2, one-sided at the ends — the time-wise
+/// ensemble μ(t), σ(t) and σ_ẋ(t) of the random part follow (analysis.md §9.5) — so runs over
 /// disjoint realisation ranges merge bit-identically into the run over their union.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnsembleChannel {
     n_samples: usize,
-    /// Σ_r [x_r(t) | Welch(x_r)] over complete passages; failed ones cover their index only.
+    /// Σ_r [x_r | x_r² | d_r² | Welch(x_r)] over complete passages; failed ones cover their index
+    /// only.
     sums: DyadicSum,
     /// (realisation, statistics) of complete passages, in realisation order.
     passages: Vec<(u64, WindowStats)>,
@@ -84,9 +102,14 @@ impl EnsembleChannel {
     pub fn new(n_samples: usize, n_bins: usize) -> Self {
         Self {
             n_samples,
-            sums: DyadicSum::new(n_samples + n_bins),
+            sums: DyadicSum::new(Self::sums_width(n_samples, n_bins)),
             passages: Vec::new(),
         }
+    }
+
+    /// Width of the dyadic sums of records of `n_samples` and Welch estimates of `n_bins`.
+    pub fn sums_width(n_samples: usize, n_bins: usize) -> usize {
+        SERIES * n_samples + n_bins
     }
 
     /// Rebuilds an accumulator from stored sums and statistics (the inverse of
@@ -97,7 +120,7 @@ impl EnsembleChannel {
         mut passages: Vec<(u64, WindowStats)>,
     ) -> Result<Self> {
         passages.sort_by_key(|p| p.0);
-        if sums.width() < n_samples || sums.n_contributed() != passages.len() as u64 {
+        if sums.width() < SERIES * n_samples || sums.n_contributed() != passages.len() as u64 {
             return Err(Error::invalid(
                 "stored ensemble",
                 format!(
@@ -123,17 +146,20 @@ impl EnsembleChannel {
         psd: &[f64],
         stats: WindowStats,
     ) -> Result<()> {
-        if x.len() != self.n_samples || psd.len() + x.len() != self.sums.width() {
+        let n = self.n_samples;
+        if x.len() != n || n < 2 || psd.len() + SERIES * n != self.sums.width() {
             return Err(Error::Numerical(format!(
                 "passage {realization}: {} samples / {} bins, the ensemble has {} / {}",
                 x.len(),
                 psd.len(),
-                self.n_samples,
-                self.sums.width() - self.n_samples
+                n,
+                self.sums.width() - SERIES * n
             )));
         }
         let mut leaf = Vec::with_capacity(self.sums.width());
         leaf.extend_from_slice(x);
+        leaf.extend(x.iter().map(|v| v * v));
+        leaf.extend(central_difference(x).map(|d| d * d));
         leaf.extend_from_slice(psd);
         self.sums.add(realization, Some(&leaf))?;
         let at = self.passages.partition_point(|p| p.0 < realization);
@@ -190,10 +216,36 @@ impl EnsembleChannel {
         t
     }
 
+    /// Unbiased ensemble standard deviations of the random part at every sample, (σ(t), σ_ẋ(t)):
+    /// σ² = (Σx² − (Σx)²/R)/(R − 1), and likewise for the central-difference derivative (whose
+    /// ensemble sum is the difference of Σx), divided by the sample interval `dt_s`. Needs R ≥ 2.
+    pub fn sigma_series(&self, dt_s: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+        let r = self.count();
+        if r < 2 {
+            return Err(Error::invalid(
+                "realizations",
+                r,
+                "the ensemble standard deviation needs at least 2 passages",
+            ));
+        }
+        let n = self.n_samples;
+        let total = self.sums.total();
+        let (sum, rest) = total.split_at(n);
+        let (sum_sq, rest) = rest.split_at(n);
+        let sum_d_sq = &rest[..n];
+        let rf = r as f64;
+        let var = |s: f64, s2: f64| ((s2 - s * s / rf) / (rf - 1.0)).max(0.0);
+        let sigma = sum.iter().zip(sum_sq).map(|(&s, &s2)| var(s, s2).sqrt());
+        let sigma_dot = central_difference(sum)
+            .zip(sum_d_sq)
+            .map(|(s, &s2)| var(s, s2).sqrt() / dt_s);
+        Ok((sigma.collect(), sigma_dot.collect()))
+    }
+
     /// Welch average of the total response, mean_r Welch(x_r).
     pub fn total_psd(&self) -> Vec<f64> {
         let r = self.count().max(1) as f64;
-        self.sums.total()[self.n_samples..]
+        self.sums.total()[SERIES * self.n_samples..]
             .iter()
             .map(|s| s / r)
             .collect()
@@ -281,6 +333,57 @@ mod tests {
         let k_line =
             (0.07 / (2.0 * std::f64::consts::PI) * 100.0 / (100.0 / 256.0)).round() as usize;
         assert!(acc.total_psd()[k_line] > 20.0 * streamed[k_line]);
+    }
+
+    /// σ(t) and σ_ẋ(t) from the streamed sums equal the direct sample standard deviations of the
+    /// records and of their central differences at every sample.
+    #[test]
+    fn ensemble_sigma_series_equal_direct() {
+        let (n, r, dt) = (300, 9, 0.01);
+        let cfg = WelchConfig::new(
+            n,
+            64,
+            0.5,
+            None,
+            Window::HannPeriodic,
+            Detrend::Constant,
+            Average::Mean,
+        )
+        .unwrap();
+        let mut plan = WelchPlan::new(cfg);
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+        let records: Vec<Vec<f64>> = (0..r).map(|i| record(i, n)).collect();
+        let mut acc = EnsembleChannel::new(n, cfg.n_bins());
+        for (i, x) in records.iter().enumerate() {
+            let psd = plan.estimate(x, 1.0 / dt).unwrap().psd;
+            acc.add(i as u64, x, &psd, WindowStats::of(&t, x).unwrap())
+                .unwrap();
+        }
+        let (sigma, sigma_dot) = acc.sigma_series(dt).unwrap();
+        let sd = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)).sqrt()
+        };
+        for k in [0, 1, 150, n - 1] {
+            let xs: Vec<f64> = records.iter().map(|x| x[k]).collect();
+            let ds: Vec<f64> = records
+                .iter()
+                .map(|x| {
+                    let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                    (x[b] - x[a]) / ((b - a) as f64 * dt)
+                })
+                .collect();
+            assert!((sigma[k] - sd(&xs)).abs() < 1e-12, "σ at {k}");
+            assert!(
+                (sigma_dot[k] - sd(&ds)).abs() < 1e-9 * sd(&ds),
+                "σ_ẋ at {k}"
+            );
+        }
+        assert!(
+            EnsembleChannel::new(n, cfg.n_bins())
+                .sigma_series(dt)
+                .is_err()
+        );
     }
 
     /// Merging accumulators over [0, 5) and [5, 12) equals one accumulator over [0, 12).

@@ -10,6 +10,7 @@ pub use irregularity::{GuidewayIrregularity, Smooth};
 pub use modes::{FrozenMode, FrozenModeKind, FrozenModes, frozen_car_modes};
 pub use passage::{
     PassageConfig, PassageResult, Timeline, choose_time_step_s, guideway_channels, run_passage,
+    time_step_dividing_s,
 };
 pub use stats::ChannelSummary;
 

@@ -132,6 +132,17 @@ impl PassageResult {
             .map(|i| self.data[i].as_slice())
     }
 
+    /// The true interval between recorded samples [s]: the whole number k of steps Δt per
+    /// recorded sample (`PassageConfig::output_interval_s` rounded) times Δt. Every analysis of
+    /// the record takes its sampling rate from here (or from `t_s`), never from the nominal
+    /// interval. 0 for a record of fewer than two samples.
+    pub fn sample_interval_s(&self) -> f64 {
+        match self.t_s.as_slice() {
+            [t0, t1, ..] => ((t1 - t0) / self.dt_s).round() * self.dt_s,
+            _ => 0.0,
+        }
+    }
+
     /// max, min, mean, RMS of every channel.
     pub fn summary(&self) -> Vec<ChannelSummary> {
         self.channels
@@ -139,6 +150,18 @@ impl PassageResult {
             .zip(&self.data)
             .map(|(c, d)| ChannelSummary::of(&c.name, c.unit, d))
             .collect()
+    }
+}
+
+/// The largest Δt ≤ `dt_max_s` of which `output_interval_s` is a whole multiple:
+/// Δt = T_out/⌈T_out/Δt_max⌉, so that the recorded samples lie exactly every T_out (the interval the
+/// user asked for) and every statistic of the record has the sampling rate 1/T_out. `dt_max_s`
+/// itself when `output_interval_s` is 0 (every step recorded) or not above `dt_max_s`.
+pub fn time_step_dividing_s(dt_max_s: f64, output_interval_s: f64) -> f64 {
+    if output_interval_s > dt_max_s {
+        output_interval_s / (output_interval_s / dt_max_s).ceil()
+    } else {
+        dt_max_s
     }
 }
 

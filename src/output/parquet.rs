@@ -32,6 +32,9 @@ pub struct ColumnSpec {
     pub unit: Option<String>,
     /// Whether nulls are allowed.
     pub nullable: bool,
+    /// For a column whose unit differs per row (`unit` = "per_row"): the text column holding
+    /// each row's unit (field metadata `unit_column`).
+    pub unit_column: Option<String>,
 }
 
 impl ColumnSpec {
@@ -42,6 +45,7 @@ impl ColumnSpec {
             data_type: DataType::Float64,
             unit: Some(unit.into()),
             nullable: false,
+            unit_column: None,
         }
     }
 
@@ -50,6 +54,14 @@ impl ColumnSpec {
         Self {
             nullable: true,
             ..Self::f64(name, unit)
+        }
+    }
+
+    /// The same column with its per-row unit in the text column `column` (conventions.md §8.3).
+    pub fn unit_in(self, column: &str) -> Self {
+        Self {
+            unit_column: Some(column.into()),
+            ..self
         }
     }
 
@@ -68,6 +80,7 @@ impl ColumnSpec {
             data_type: DataType::Int64,
             unit: None,
             nullable: false,
+            unit_column: None,
         }
     }
 
@@ -78,6 +91,7 @@ impl ColumnSpec {
             data_type: DataType::Utf8,
             unit: None,
             nullable: false,
+            unit_column: None,
         }
     }
 
@@ -88,6 +102,7 @@ impl ColumnSpec {
             data_type: DataType::Boolean,
             unit: None,
             nullable: false,
+            unit_column: None,
         }
     }
 
@@ -96,6 +111,11 @@ impl ColumnSpec {
             .unit
             .iter()
             .map(|u| ("unit".to_string(), u.clone()))
+            .chain(
+                self.unit_column
+                    .iter()
+                    .map(|c| ("unit_column".to_string(), c.clone())),
+            )
             .collect();
         Field::new(&self.name, self.data_type.clone(), self.nullable).with_metadata(md)
     }
@@ -369,6 +389,15 @@ mod tests {
             unit: None,
             ..ColumnSpec::f64("x", "m")
         };
+        let per_row = ColumnSpec::f64("v", "per_row").unit_in("quantity_unit");
+        assert_eq!(
+            per_row
+                .field()
+                .metadata()
+                .get("unit_column")
+                .map(String::as_str),
+            Some("quantity_unit")
+        );
         assert!(TableWriter::create(&dir.path().join("a.parquet"), &[spec], &md(), false).is_err());
     }
 }

@@ -35,6 +35,22 @@ impl Barrier {
     }
 }
 
+/// The design barrier of a channel by its physics (conventions.md §2: z up, gap = rail − magnet):
+/// deflections (`*_disp_m` of a span) are downward, so `lower`; the absolute gap closes, so
+/// `lower`; forces and currents load the guideway and the magnet, so `upper`; accelerations,
+/// gap deviations, rotations and vehicle displacements oscillate about equilibrium, so `abs`.
+/// Overridden per channel by `[analysis.barriers]`.
+pub fn physical_barrier(channel: &str) -> Barrier {
+    let span_deflection = channel.starts_with("span") && channel.ends_with("_disp_m");
+    if span_deflection || channel.ends_with("_gap_m") {
+        Barrier::Lower
+    } else if channel.ends_with("_force_n") || channel.ends_with("_current_a") {
+        Barrier::Upper
+    } else {
+        Barrier::Abs
+    }
+}
+
 /// An engineering limit: a threshold of one channel, in the channel's SI unit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -60,7 +76,17 @@ pub struct AnalysisConfig {
     pub confidence_level: f64,
     /// Scenario limits (absolute levels).
     pub limits: Vec<Limit>,
+    /// Largest bin spacing of the run's PSDs [Hz] (nperseg = ⌈fs/Δf⌉, at most the window).
+    pub psd_resolution_hz: f64,
+    /// Design barriers chosen in the scenario, overriding [`physical_barrier`].
+    #[serde(default)]
+    pub barriers: std::collections::BTreeMap<String, Barrier>,
 }
+
+/// Default PSD bin spacing of `maglev run` [Hz]: fine enough to separate the car's body modes
+/// (about 1.5 and 2 Hz) and the bare and loaded span frequencies (7.13 and 6.68 Hz, 0.45 Hz
+/// apart: three bins, beyond the Hann main lobe's half width of two bins).
+pub const DEFAULT_PSD_RESOLUTION_HZ: f64 = 0.125;
 
 /// Default σ-levels k = 1.0, 1.5, …, 5.0 (analysis.md §11).
 pub const DEFAULT_LEVELS_SIGMA: [f64; 9] = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0];
@@ -73,6 +99,8 @@ impl Default for AnalysisConfig {
             design_p_exceed: 0.05,
             confidence_level: 0.95,
             limits: Vec::new(),
+            psd_resolution_hz: DEFAULT_PSD_RESOLUTION_HZ,
+            barriers: Default::default(),
         }
     }
 }
@@ -87,6 +115,9 @@ pub(super) struct RawAnalysis {
     confidence_level: Option<f64>,
     #[serde(default)]
     limits: Vec<Limit>,
+    psd_resolution_hz: Option<f64>,
+    #[serde(default)]
+    barriers: std::collections::BTreeMap<String, Barrier>,
 }
 
 fn open_unit(key: &str, v: f64) -> Result<f64> {
@@ -149,11 +180,30 @@ impl RawAnalysis {
                 self.confidence_level.unwrap_or(d.confidence_level),
             )?,
             limits: self.limits,
+            psd_resolution_hz: match self.psd_resolution_hz.unwrap_or(d.psd_resolution_hz) {
+                v if v.is_finite() && v > 0.0 && v <= 10.0 => v,
+                v => {
+                    return Err(Error::invalid(
+                        "analysis.psd_resolution_hz",
+                        v,
+                        "a bin spacing in (0, 10] Hz",
+                    ));
+                }
+            },
+            barriers: self.barriers,
         })
     }
 }
 
 impl AnalysisConfig {
+    /// The design barrier of `channel`: the scenario's choice, else its [`physical_barrier`].
+    pub fn barrier(&self, channel: &str) -> Barrier {
+        self.barriers
+            .get(channel)
+            .copied()
+            .unwrap_or_else(|| physical_barrier(channel))
+    }
+
     /// Checks that every named channel is one of `available`; the error names the key.
     pub fn check_channels(&self, available: &[String]) -> Result<()> {
         let named = self
@@ -166,6 +216,11 @@ impl AnalysisConfig {
                     .iter()
                     .enumerate()
                     .map(|(i, l)| (format!("analysis.limits[{i}].channel"), &l.channel)),
+            )
+            .chain(
+                self.barriers
+                    .keys()
+                    .map(|c| (format!("analysis.barriers.{c}"), c)),
             );
         for (key, c) in named {
             if !available.contains(c) {

@@ -316,7 +316,7 @@ pub const KEYS: &[KeyDoc] = &[
     ),
     k(
         "analysis.levels_sigma",
-        "default exceedance levels k·σ above the ensemble mean, ascending, each in (0, 8]",
+        "default exceedance levels: k·σ of the random part beyond the ensemble mean's extreme, on the channel's barrier side (above for upper, below for lower, beyond ± for abs), ascending, each in (0, 8]",
         "1",
         "[1.0, 1.5, ..., 5.0]",
     ),
@@ -331,6 +331,18 @@ pub const KEYS: &[KeyDoc] = &[
         "confidence level of every interval (PSD, Wilson, Clopper-Pearson, GEV), in (0, 1)",
         "1",
         "0.95",
+    ),
+    k(
+        "analysis.psd_resolution_hz",
+        "largest PSD bin spacing of maglev run (nperseg = ceil(fs/df), at most the analysis window), in (0, 10]",
+        "Hz",
+        "0.125",
+    ),
+    k(
+        "analysis.barriers",
+        "design barrier per channel, overriding the physical default: a table such as { span3_mid_disp_m = \"lower\" } with \"upper\", \"lower\" or \"abs\"",
+        "-",
+        "span deflections and absolute gaps lower; forces and currents upper; everything else abs",
     ),
     k(
         "analysis.limits",

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 pub use analysis::{AnalysisConfig, Barrier, DEFAULT_LEVELS_SIGMA, Limit};
 
-use crate::coupled::{PassageConfig, choose_time_step_s};
+use crate::coupled::{PassageConfig, choose_time_step_s, time_step_dividing_s};
 use crate::error::{Error, Result};
 use crate::guideway::{Guideway, GuidewayParams};
 use crate::vehicle::{
@@ -149,14 +149,20 @@ impl Scenario {
         Ok(s)
     }
 
-    /// Δt: the requested one (checked against the stability limit) or safety factor × limit.
+    /// Δt: the requested one (checked against the stability limit), or the largest step below
+    /// safety factor × limit that divides `output_interval_s` exactly (so samples are recorded at
+    /// exactly the interval asked for; see [`time_step_dividing_s`]).
     pub fn time_step_s(&self) -> Result<f64> {
-        choose_time_step_s(
+        let dt = choose_time_step_s(
             &self.guideway,
             self.simulation.time_step_s,
             self.simulation.time_step_safety_factor,
         )
-        .map_err(|e| in_file(&self.path, e))
+        .map_err(|e| in_file(&self.path, e))?;
+        Ok(match self.simulation.time_step_s {
+            Some(_) => dt,
+            None => time_step_dividing_s(dt, self.simulation.output_interval_s),
+        })
     }
 
     /// The guideway at rest with the scenario's time step.

@@ -197,16 +197,64 @@ check(len(tables["maxima"]) == n_real * len(channels), "maxima: one row per pass
 for r in tables["maxima"]:
     check(r["status"] == "ok" and abs(r["absmax"] - max(abs(r["max"]), abs(r["min"]))) == 0, "maxima row")
 for r in tables["psd"]:
-    check(r["ci_lower"] <= r["psd"] <= r["ci_upper"] and r["realization"] == -1, "psd CI brackets the estimate")
+    check(r["ci_lower"] <= r["psd"] <= r["ci_upper"] and r["realization"] is None, "psd CI brackets the estimate")
+    check(r["speed_km_h"] == 80.0, f"psd speed label {r['speed_km_h']!r} is the value written")
 for r in tables["exceedance"]:
     check(r["k_exceed"] / r["n_runs"] == r["p_mc"] and r["wilson_low"] <= r["p_mc"] <= r["wilson_high"],
           "exceedance: p_mc and its Wilson interval")
+    for col in ("p_poisson_nonstationary", "p_vanmarcke_nonstationary", "p_poisson_stationary"):
+        check(r[col] is not None and 0.0 <= r[col] <= 1.0, f"exceedance {col} = {r[col]}")
+    check(r["gev_note"] is not None and r["p_gev"] is None, "exceedance: GEV null with its reason for 3 passages")
+_, psd_md, psd_units = read("mc/psd.parquet")
+_, ex_md, ex_units = read("mc/exceedance.parquet")
+check(psd_units["psd"] == "per_row" and psd_md["fs_hz"] and abs(float(psd_md["fs_hz"]) - 1000.0) < 1e-9,
+      f"psd fs_hz {psd_md['fs_hz']} is the true 1/output_interval")
+pq_fields = {f.name: f.metadata for f in pq.read_schema(work / "mc/psd.parquet")}
+check(pq_fields["psd"][b"unit_column"] == b"psd_unit", "psd: per-row unit named by unit_column")
+summary = {r["channel"]: r for r in tables["summary"]}
+check(summary["span1_mid_disp_m"]["barrier"] == "lower" and summary["span1_mid_disp_m"]["mean_extreme"] < 0,
+      f"summary: the deflection's extreme is downward {summary['span2_mid_disp_m']}")
+check(summary["magnet1_gap_dev_m"]["barrier"] == "abs" and summary["magnet1_force_n"]["barrier"] == "upper",
+      "summary: gap deviation on abs, force on upper")
+maxima = tables["maxima"]
+for ch, r in summary.items():
+    rows = [m for m in maxima if m["channel"] == ch]
+    col = {"lower": "min", "upper": "max", "abs": "absmax"}[r["barrier"]]
+    check(abs(r["mean_extreme"] - float(np.mean([m[col] for m in rows]))) <= 1e-12 * abs(r["mean_extreme"]),
+          f"summary {ch}: mean_extreme is the mean of the maxima's {col}")
+    check(all(m["clamp_events"] is not None for m in rows), f"maxima {ch}: clamp_events present")
+
+# defect 1 of issue 11: run's PSD of the random part equals scipy.signal.welch of the same passages
+# reproduced by `maglev simulate --realization i`, ensemble mean removed, times R/(R-1), on the same axis
+psd_rows = tables["psd"]
+passages = []
+for i in range(n_real):
+    run("simulate", "small.toml", "--speed-km-h", "80", "--irregularity-seed", "3", "--realization", str(i),
+        "--out", f"sim{i}")
+    passages.append(pq.read_table(work / f"sim{i}" / "timeseries.parquet"))
+t_sim = passages[0].column("t_s").to_numpy()
+dt_true = np.median(np.diff(t_sim))
+check(abs(dt_true - 1e-3) < 1e-12, f"simulate records every {dt_true} s, not the asked 1 ms")
+for ch in channels:
+    rows = [r for r in psd_rows if r["channel"] == ch]
+    t0 = rows[0]["analysis_t_start_s"]
+    k0 = int(np.searchsorted(t_sim, t0))
+    x = np.array([p.column(ch).to_numpy()[k0:] for p in passages])
+    check(x.shape[1] == rows[0]["n_samples"], f"psd {ch}: window of {x.shape[1]} vs {rows[0]['n_samples']} samples")
+    x = x - x.mean(axis=0)
+    f, P = signal.welch(x, fs=1.0 / dt_true, window="hann", nperseg=rows[0]["nperseg"],
+                        noverlap=rows[0]["noverlap"], nfft=rows[0]["nfft"], detrend="constant", axis=-1)
+    ref = P.mean(axis=0) * n_real / (n_real - 1)
+    got_f = np.array([r["frequency_hz"] for r in rows])
+    got = np.array([r["psd"] for r in rows])
+    check(np.max(np.abs(got_f - f)) <= 1e-9 * f[-1], f"psd {ch}: frequency axis differs from scipy's")
+    check(np.max(np.abs(got - ref)) <= 1e-9 * ref.max(), f"psd {ch}: {np.max(np.abs(got - ref)) / ref.max()} of peak off scipy")
 limit = [r for r in tables["exceedance"] if r["level_source"] == "limit"]
 check(len(limit) == 1 and limit[0]["barrier"] == "abs" and limit[0]["level_sigma"] is None, "limit row")
 for point in ("centre", "front", "rear"):
     rows = [r for r in tables["comfort"] if r["point"] == point]
-    per = [r["sperling_wz"] for r in rows if r["realization"] >= 0]
-    ens = [r for r in rows if r["realization"] == -1]
+    per = [r["sperling_wz"] for r in rows if r["realization"] is not None]
+    ens = [r for r in rows if r["realization"] is None]
     check(len(per) == n_real and len(ens) == 1, f"comfort {point}: rows")
     check(abs(ens[0]["sperling_wz"] - float(np.mean(per))) <= 1e-12 * ens[0]["sperling_wz"], f"comfort {point}: mean")
     check(ens[0]["sperling_wz_ci_low"] < ens[0]["sperling_wz"] < ens[0]["sperling_wz_ci_high"], f"comfort {point}: CI")

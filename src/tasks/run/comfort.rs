@@ -8,7 +8,7 @@ use super::tables::RunContext;
 use crate::error::Result;
 use crate::output::TableWriter;
 use crate::output::parquet::{ColumnData, ColumnSpec};
-use crate::units::{m_s_to_km_h, unit};
+use crate::units::{speed_label_km_h, unit};
 
 /// Mean of per-passage values with its Student-t interval at `confidence` (`None` bounds for
 /// fewer than two values): (mean, low, high).
@@ -71,7 +71,7 @@ pub(super) fn write_comfort(
         ColumnSpec::utf8("point"),
         ColumnSpec::utf8("channel"),
         ColumnSpec::utf8("direction"),
-        ColumnSpec::i64("realization"),
+        ColumnSpec::i64("realization").nullable(),
         ColumnSpec::i64("n_realizations"),
         ColumnSpec::f64("sperling_wz", unit::ONE),
         ColumnSpec::f64_nullable("sperling_wz_ci_low", unit::ONE),
@@ -91,28 +91,29 @@ pub(super) fn write_comfort(
             else {
                 continue;
             };
-            let mut rows: Vec<(i64, ComfortSummary)> = c
+            let mut rows: Vec<(Option<i64>, ComfortSummary)> = c
                 .comfort
                 .iter()
                 .map(|(i, ci)| {
                     (
-                        *i as i64,
+                        Some(*i as i64),
                         [(ci.sperling_wz, None, None), (ci.iso_aw_m_s2, None, None)],
                     )
                 })
                 .collect();
-            rows.push((-1, ens));
+            // the ensemble row belongs to no realisation
+            rows.push((None, ens));
             let n = rows.len();
             let col = |k: usize, f: fn(&WithInterval) -> Option<f64>| {
                 ColumnData::F64Opt(rows.iter().map(|r| f(&r.1[k])).collect())
             };
             w.write(vec![
-                ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s); n]),
+                ColumnData::F64(vec![speed_label_km_h(s.speed_m_s); n]),
                 ColumnData::F64(vec![s.speed_m_s; n]),
                 ColumnData::Utf8(vec![point.to_string(); n]),
                 ColumnData::Utf8(vec![c.name.clone(); n]),
                 ColumnData::Utf8(vec!["vertical".into(); n]),
-                ColumnData::I64(rows.iter().map(|r| r.0).collect()),
+                ColumnData::I64Opt(rows.iter().map(|r| r.0).collect()),
                 ColumnData::I64(vec![c.comfort.len() as i64; n]),
                 ColumnData::F64(rows.iter().map(|r| r.1[0].0).collect()),
                 col(0, |v| v.1),

@@ -10,14 +10,14 @@ use super::reduce::{ChannelReduction, SpeedResult};
 use super::tables::{ChannelStats, PER_ROW, RunContext};
 use crate::analysis::ensemble::WindowStats;
 use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
-use crate::analysis::first_passage::vanmarcke_single;
+use crate::analysis::first_passage::{NonStationaryGaussian, vanmarcke_single};
 use crate::analysis::intervals::{clopper_pearson, wilson};
 use crate::analysis::moments::SpectralMoments;
 use crate::error::Result;
 use crate::output::TableWriter;
 use crate::output::parquet::{ColumnData, ColumnSpec};
 use crate::scenario::{AnalysisConfig, Barrier};
-use crate::units::{m_s_to_km_h, unit};
+use crate::units::{speed_label_km_h, unit};
 
 /// One exceedance level of one channel.
 #[derive(Debug, Clone, Copy)]
@@ -91,6 +91,68 @@ fn gaussian_estimates(
     (nu, -(-nu * duration_s).exp_m1(), 1.0 - survive)
 }
 
+/// Non-stationary Poisson and Vanmarcke estimates of a level from the ensemble μ(t), σ(t),
+/// σ_ẋ(t) (analysis.md §9.5); abs takes b and −b as independent barriers, as the stationary
+/// estimates do.
+fn nonstationary_estimates(level: &Level, g: &NonStationaryGaussian, delta_e: f64) -> (f64, f64) {
+    let b = level.threshold;
+    let one = |b: f64, upward: bool| {
+        (
+            g.p_poisson_single(b, upward),
+            g.p_vanmarcke_single(b, upward, delta_e),
+        )
+    };
+    match level.barrier {
+        Barrier::Upper => one(b, true),
+        Barrier::Lower => one(b, false),
+        Barrier::Abs => {
+            let (pu, vu) = one(b, true);
+            let (pl, vl) = one(-b, false);
+            (1.0 - (1.0 - pu) * (1.0 - pl), 1.0 - (1.0 - vu) * (1.0 - vl))
+        }
+    }
+}
+
+/// The σ-levels of a channel on its design barrier: k·σ beyond the barrier-side extreme of the
+/// ensemble mean μ(t*) (its maximum for upper, minimum for lower, largest |μ| for abs), σ the
+/// random part's ensemble σ(t*) at that instant (the stationary σ when it is 0 or unknown). For a
+/// stationary channel μ(t*) ≈ μ; for a passage channel (a deflection) the levels lie beyond the
+/// deterministic peak, where the probabilities are not trivially 1.
+fn sigma_levels(barrier: Barrier, levels_sigma: &[f64], cs: &ChannelStats) -> Vec<Level> {
+    let m = &cs.mean_series;
+    let key = |k: usize| match barrier {
+        Barrier::Upper => m[k],
+        Barrier::Lower => -m[k],
+        Barrier::Abs => m[k].abs(),
+    };
+    let t_star = (0..m.len())
+        .max_by(|&a, &b| key(a).total_cmp(&key(b)))
+        .unwrap_or(0);
+    let sigma = match cs.sigma_series.get(t_star) {
+        Some(&s) if s > 0.0 => s,
+        _ => cs.moments.sigma(),
+    };
+    levels_sigma
+        .iter()
+        .map(|&k| Level {
+            barrier,
+            threshold: match barrier {
+                Barrier::Upper => m[t_star] + k * sigma,
+                Barrier::Lower => m[t_star] - k * sigma,
+                Barrier::Abs => m[t_star].abs() + k * sigma,
+            },
+            level_sigma: Some(k),
+        })
+        .collect()
+}
+
+/// Whether a failed passage (magnet contact, divergence) exceeds every level of `channel`: for
+/// the gap channels a contact is the exceedance itself; for the others the record after the end
+/// is unknown (censored), so counting it gives an upper bound.
+pub(super) fn failure_exceeds(channel: &str) -> bool {
+    channel.contains("gap")
+}
+
 pub(super) fn write_exceedance(
     path: &Path,
     results: &[SpeedResult],
@@ -107,12 +169,35 @@ pub(super) fn write_exceedance(
         .set(
             "upcrossing_count_method",
             "sigma levels: counted on the grid mu0 + j*sigma0/20 (|j| <= 200) anchored on the \
-             pilot realisations, interpolated log-linearly; limits: counted exactly; complete \
-             passages only",
+             pilot realisations, interpolated log-linearly (null outside it); limits: counted \
+             exactly; complete passages only",
+        )
+        .set(
+            "sigma_levels",
+            "k*sigma(t*) beyond the barrier-side extreme mu(t*) of the ensemble mean, sigma(t*) the \
+             ensemble standard deviation of the random part at that instant",
         )
         .set(
             "failed_passage_handling",
-            "a passage that ended early counts as exceeding every level",
+            "p_mc counts a passage that ended early (contact, divergence) as exceeding every level: \
+             the estimate for gap channels (a contact is the exceedance), an upper bound for the \
+             others (failed_as_exceedance = false), whose estimate among completed passages is \
+             p_mc_completed",
+        )
+        .set(
+            "stationary_estimates",
+            "upcrossing_rate_rice_stationary_hz, p_poisson_stationary, p_vanmarcke_stationary \
+             assume a stationary Gaussian response with the window's time-mean and the random \
+             part's spectral moments; for a passage (transient) they can be far off: trust \
+             p_mc, then the *_nonstationary estimates",
+        )
+        .set(
+            "nonstationary_estimates",
+            "p_poisson_nonstationary, p_vanmarcke_nonstationary (analysis.md 9.5): Gaussian \
+             crossing rates of the level from the ensemble mu(t), sigma(t), sigma_xdot(t) of the \
+             window (exact Rice rate with the moving mean and sigma), integrated over the \
+             window; Vanmarcke's bandwidth factor from the random part's stationary q; never \
+             below max_t P(x(t) beyond the level)",
         );
     let cols = [
         ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
@@ -121,25 +206,35 @@ pub(super) fn write_exceedance(
         ColumnSpec::utf8("quantity_unit"),
         ColumnSpec::utf8("barrier"),
         ColumnSpec::utf8("level_source"),
-        ColumnSpec::f64("threshold", PER_ROW),
+        ColumnSpec::f64("threshold", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::f64_nullable("level_sigma", unit::ONE),
         ColumnSpec::f64("duration_s", unit::S),
         ColumnSpec::i64("n_runs"),
+        ColumnSpec::i64("n_failed"),
         ColumnSpec::i64("k_exceed"),
         ColumnSpec::f64("p_mc", unit::ONE),
         ColumnSpec::f64("wilson_low", unit::ONE),
         ColumnSpec::f64("wilson_high", unit::ONE),
         ColumnSpec::f64("cp_low", unit::ONE),
         ColumnSpec::f64("cp_high", unit::ONE),
+        ColumnSpec::bool("failed_as_exceedance"),
+        ColumnSpec::i64("n_completed"),
+        ColumnSpec::i64("k_exceed_completed"),
+        ColumnSpec::f64_nullable("p_mc_completed", unit::ONE),
+        ColumnSpec::f64_nullable("wilson_low_completed", unit::ONE),
+        ColumnSpec::f64_nullable("wilson_high_completed", unit::ONE),
         ColumnSpec::f64_nullable("upcrossing_rate_counted_hz", unit::HZ),
-        ColumnSpec::f64("upcrossing_rate_rice_hz", unit::HZ),
-        ColumnSpec::f64("p_poisson", unit::ONE),
-        ColumnSpec::f64("p_vanmarcke", unit::ONE),
+        ColumnSpec::f64("upcrossing_rate_rice_stationary_hz", unit::HZ),
+        ColumnSpec::f64("p_poisson_stationary", unit::ONE),
+        ColumnSpec::f64("p_vanmarcke_stationary", unit::ONE),
+        ColumnSpec::f64_nullable("p_poisson_nonstationary", unit::ONE),
+        ColumnSpec::f64_nullable("p_vanmarcke_nonstationary", unit::ONE),
         ColumnSpec::f64_nullable("p_gev", unit::ONE),
         ColumnSpec::f64_nullable("p_gev_low", unit::ONE),
         ColumnSpec::f64_nullable("p_gev_high", unit::ONE),
-        ColumnSpec::f64("mean", PER_ROW),
-        ColumnSpec::f64("sigma", PER_ROW),
+        ColumnSpec::utf8("gev_note").nullable(),
+        ColumnSpec::f64("mean", PER_ROW).unit_in("quantity_unit"),
+        ColumnSpec::f64("sigma", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::f64("nu0_plus_hz", unit::HZ),
         ColumnSpec::f64("q_vanmarcke", unit::ONE),
         ColumnSpec::f64("moment_f_low_hz", unit::HZ),
@@ -163,8 +258,19 @@ pub(super) fn write_exceedance(
     w.finish()
 }
 
-/// The exceedance rows of channel `c` at speed `s`: the σ-grid levels of every barrier, then the
-/// channel's limits; one GEV/Gumbel fit per barrier.
+/// The GEV fit of a barrier statistic, or why there is none.
+fn gev_fit(sample: &[f64]) -> std::result::Result<ExtremeFit, String> {
+    if sample.len() < MIN_FIT_SAMPLES {
+        return Err(format!(
+            "no GEV fit: {} complete passages, at least {MIN_FIT_SAMPLES} needed",
+            sample.len()
+        ));
+    }
+    ExtremeFit::fit(sample).map_err(|e| format!("no GEV fit: {e}"))
+}
+
+/// The exceedance rows of channel `c` at speed `s`: the σ-levels on the channel's design
+/// barrier, then the channel's limits; one GEV/Gumbel fit per barrier.
 fn channel_rows(
     s: &SpeedResult,
     c: &ChannelReduction,
@@ -173,19 +279,13 @@ fn channel_rows(
 ) -> Vec<Vec<ColumnData>> {
     let confidence = a.confidence_level;
     let failed = s.n_failed() as u64;
+    let failure_counts = failure_exceeds(&c.name);
     let (mu, sigma) = (cs.mean, cs.moments.sigma());
     let passages = c.ensemble.passages();
     let duration = passages[0].1.duration_s;
-    let n_runs = passages.len() as u64 + failed;
-    let mut levels: Vec<Level> = a
-        .levels_sigma
-        .iter()
-        .map(|&k| Level {
-            barrier: Barrier::Upper,
-            threshold: mu + k * sigma,
-            level_sigma: Some(k),
-        })
-        .collect();
+    let n_completed = passages.len() as u64;
+    let n_runs = n_completed + failed;
+    let mut levels = sigma_levels(a.barrier(&c.name), &a.levels_sigma, cs);
     levels.extend(
         a.limits
             .iter()
@@ -196,7 +296,7 @@ fn channel_rows(
                 level_sigma: None,
             }),
     );
-    let mut fits: Vec<(Barrier, Option<ExtremeFit>)> = Vec::new();
+    let mut fits: Vec<(Barrier, std::result::Result<ExtremeFit, String>)> = Vec::new();
     let mut rows: Vec<Vec<ColumnData>> = Vec::new();
     for level in &levels {
         let sample: Vec<f64> = passages
@@ -204,23 +304,34 @@ fn channel_rows(
             .map(|p| statistic(level.barrier, &p.1))
             .collect();
         let b = oriented_level(level.barrier, level.threshold);
-        let k = sample.iter().filter(|&&x| x > b).count() as u64 + failed;
+        let k_completed = sample.iter().filter(|&&x| x > b).count() as u64;
+        let k = k_completed + failed;
         let (wl, wh) = wilson(k, n_runs, confidence);
         let (cl, ch) = clopper_pearson(k, n_runs, confidence);
+        let completed = (n_completed > 0).then(|| {
+            let (l, h) = wilson(k_completed, n_completed, confidence);
+            (k_completed as f64 / n_completed as f64, l, h)
+        });
         let (rice, p_poisson, p_vanmarcke) = gaussian_estimates(level, mu, &cs.moments, duration);
+        let nonstationary = cs
+            .nonstationary
+            .as_ref()
+            .map(|g| nonstationary_estimates(level, g, cs.moments.delta_e()));
         if !fits.iter().any(|f| f.0 == level.barrier) {
-            let fit = (sample.len() >= MIN_FIT_SAMPLES)
-                .then(|| ExtremeFit::fit(&sample).ok())
-                .flatten();
-            fits.push((level.barrier, fit));
+            fits.push((level.barrier, gev_fit(&sample)));
         }
-        let fit = fits
+        let fit = &fits
             .iter()
             .find(|f| f.0 == level.barrier)
-            .and_then(|f| f.1.as_ref());
-        let gev = fit.map(|f| f.exceedance_interval(b, confidence));
+            .expect("fitted above")
+            .1;
+        let gev = fit
+            .as_ref()
+            .ok()
+            .map(|f| f.exceedance_interval(b, confidence));
+        let gev_note = fit.as_ref().err().cloned();
         rows.push(vec![
-            ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s)]),
+            ColumnData::F64(vec![speed_label_km_h(s.speed_m_s)]),
             ColumnData::F64(vec![s.speed_m_s]),
             ColumnData::Utf8(vec![c.name.clone()]),
             ColumnData::Utf8(vec![c.unit.clone()]),
@@ -237,19 +348,29 @@ fn channel_rows(
             ColumnData::F64Opt(vec![level.level_sigma]),
             ColumnData::F64(vec![duration]),
             ColumnData::I64(vec![n_runs as i64]),
+            ColumnData::I64(vec![failed as i64]),
             ColumnData::I64(vec![k as i64]),
             ColumnData::F64(vec![k as f64 / n_runs as f64]),
             ColumnData::F64(vec![wl]),
             ColumnData::F64(vec![wh]),
             ColumnData::F64(vec![cl]),
             ColumnData::F64(vec![ch]),
+            ColumnData::Bool(vec![failure_counts]),
+            ColumnData::I64(vec![n_completed as i64]),
+            ColumnData::I64(vec![k_completed as i64]),
+            ColumnData::F64Opt(vec![completed.map(|c| c.0)]),
+            ColumnData::F64Opt(vec![completed.map(|c| c.1)]),
+            ColumnData::F64Opt(vec![completed.map(|c| c.2)]),
             ColumnData::F64Opt(vec![counted_rate_hz(c, level, duration)]),
             ColumnData::F64(vec![rice]),
             ColumnData::F64(vec![p_poisson]),
             ColumnData::F64(vec![p_vanmarcke]),
+            ColumnData::F64Opt(vec![nonstationary.map(|p| p.0)]),
+            ColumnData::F64Opt(vec![nonstationary.map(|p| p.1)]),
             ColumnData::F64Opt(vec![gev.map(|g| g.0)]),
             ColumnData::F64Opt(vec![gev.map(|g| g.1)]),
             ColumnData::F64Opt(vec![gev.map(|g| g.2)]),
+            ColumnData::Utf8Opt(vec![gev_note]),
             ColumnData::F64(vec![mu]),
             ColumnData::F64(vec![sigma]),
             ColumnData::F64(vec![cs.moments.nu0_plus_hz()]),

@@ -32,7 +32,7 @@ use crate::output::parquet::check_output_path;
 use crate::output::{Metadata, RunInfo};
 use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
-use crate::units::m_s_to_km_h;
+use crate::units::{m_s_to_km_h, speed_label_km_h};
 
 pub use reduce::{ChannelReduction, PassageDigest, PassageEnd, PassageStatus, SpeedResult};
 pub use tables::RunContext;
@@ -196,7 +196,14 @@ fn write_outputs(
     state::write_state(&state, &results, &md, force)?;
     let mut all = files.to_vec();
     all.push(state);
+    let has_comfort = results
+        .iter()
+        .any(|s| s.channels.iter().any(|c| !c.comfort.is_empty()));
     for name in PLOTTED {
+        // a vehicle without a carriage (moving force, sprung mass) has no comfort rows to draw
+        if name == "comfort" && !has_comfort {
+            continue;
+        }
         for ext in ["png", "svg"] {
             let picture = out_dir.join(format!("{name}.{ext}"));
             crate::plot::plot_file(&out_dir.join(format!("{name}.parquet")), &picture)?;
@@ -354,7 +361,7 @@ impl RunRequest {
                 analysis.channels.as_deref().expect("resolved"),
                 &analysis.limits,
                 taper / v,
-                scenario.simulation.output_interval_s,
+                analysis.psd_resolution_hz,
                 [p[0], p[1]],
             )?
         };
@@ -486,33 +493,61 @@ impl MergeRequest {
 }
 
 impl RunReport {
-    /// The printed table: per speed and channel, passages, mean ± σ of the maxima, the design
-    /// value and, at the comfort points, Sperling W_z and ISO a_w.
+    /// The printed table: per speed and channel, passages (complete, failed, with current
+    /// clamping), the design barrier, mean ± σ of the passage extremes on it and the design value
+    /// (signed, in the channel's unit) and, at the comfort points, Sperling W_z and ISO a_w.
     pub fn render(&self) -> String {
         let mut out = format!(
-            "{}: Monte Carlo over random guideways (design value at P(exceed) = {})\n",
+            "{}: Monte Carlo over random guideways (design value at P(exceed) = {} per passage; \
+             extremes on each channel's design barrier)\n",
             self.scenario_name, self.analysis.design_p_exceed
         );
         out += &format!(
-            "{:>6} {:<22} {:>4} {:>6} {:>12} {:>12} {:>12} {:>6} {:>9}\n",
-            "km/h", "channel", "ok", "failed", "mean max", "std max", "design", "W_z", "a_w m/s2"
+            "{:>6} {:<22} {:>4} {:>6} {:>7} {:<6} {:>12} {:>11} {:>12} {:<7} {:>6} {:>9}\n",
+            "km/h",
+            "channel",
+            "ok",
+            "failed",
+            "clamped",
+            "side",
+            "mean extreme",
+            "std extreme",
+            "design",
+            "unit",
+            "W_z",
+            "a_w m/s2"
         );
         for r in tables::summary_rows(&self.speeds, &self.analysis) {
             let (wz, aw) = r.comfort.map_or((String::new(), String::new()), |(w, a)| {
                 (format!("{w:.3}"), format!("{a:.4}"))
             });
             out += &format!(
-                "{:>6.1} {:<22} {:>4} {:>6} {:>12.4e} {:>12.4e} {:>12.4e} {:>6} {:>9}\n",
-                m_s_to_km_h(r.speed_m_s),
+                "{:>6} {:<22} {:>4} {:>6} {:>7} {:<6} {:>12.4e} {:>11.3e} {:>12.4e} {:<7} {:>6} {:>9}\n",
+                speed_label_km_h(r.speed_m_s),
                 r.channel,
                 r.n_ok,
                 r.n_failed,
-                r.mean_max,
-                r.std_max,
+                r.clamping.0,
+                r.barrier.as_str(),
+                r.mean_extreme,
+                r.std_extreme,
                 r.design_value,
+                r.unit,
                 wz,
                 aw
             );
+        }
+        for s in &self.speeds {
+            let clamped = s.clamps.iter().filter(|c| c.1.events > 0).count();
+            if clamped > 0 {
+                out += &format!(
+                    "note: at {} km/h the magnet current clamped (0 A or I_max) in {clamped} of {} \
+                     complete passages: the PD control saturates there and the response is not \
+                     the linear one (see clamp_events in maxima.parquet)\n",
+                    speed_label_km_h(s.speed_m_s),
+                    s.clamps.len()
+                );
+            }
         }
         for f in &self.files {
             out += &format!("wrote {}\n", f.display());

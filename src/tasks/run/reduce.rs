@@ -10,10 +10,11 @@
 
 use crate::analysis::crossings::LevelCrossings;
 use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
-use crate::analysis::{WelchConfig, WelchPlan};
+use crate::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
 use crate::scenario::{Barrier, Limit};
+use crate::vehicle::{Event, EventKind};
 
 /// Grid levels per pilot σ₀ (spacing h = σ₀/20: log-linear interpolation of a Gaussian crossing
 /// count is then exact to h²/(8σ²) ≈ 3·10⁻⁴ relative, far below its sampling error).
@@ -78,6 +79,62 @@ impl PassageStatus {
             _ => None,
         }
     }
+}
+
+/// Current clamping of one passage (analysis.md §11: counted, not a failure): the PD law asked
+/// for a current outside [0, I_max], which the model cannot follow, so the magnet runs open-loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ClampCount {
+    /// Magnet-steps with the current clamped (at 0 A or at I_max), summed over the magnets.
+    pub events: u64,
+    /// Magnets that clamped at least once.
+    pub magnets: u64,
+}
+
+impl ClampCount {
+    /// The clamping among a passage's counted events.
+    pub fn of(events: &[Event]) -> Self {
+        let clamps = events.iter().filter(|e| {
+            matches!(
+                e.kind,
+                EventKind::CurrentClampedAtZero | EventKind::CurrentClampedAtMax
+            )
+        });
+        let mut points: Vec<usize> = clamps.clone().map(|e| e.point).collect();
+        points.sort_unstable();
+        points.dedup();
+        Self {
+            events: clamps.map(|e| e.count).sum(),
+            magnets: points.len() as u64,
+        }
+    }
+}
+
+/// Welch settings of a run's analysis window of `n_samples` at `fs_hz` for a bin spacing of at
+/// most `resolution_hz` (`analysis.psd_resolution_hz`): Hann, 50 % overlap, constant detrend,
+/// mean, nperseg = nfft = min(⌈fs/Δf⌉, N) — one segment per passage when the window is shorter
+/// than 1/Δf; the ensemble average over passages supplies the degrees of freedom.
+pub fn run_welch_config(n_samples: usize, fs_hz: f64, resolution_hz: f64) -> Result<WelchConfig> {
+    let wanted = (fs_hz / resolution_hz).ceil();
+    let nperseg = if wanted.is_finite() && wanted >= 1.0 {
+        (wanted as usize).min(n_samples)
+    } else {
+        n_samples
+    };
+    welch_config_with(n_samples, nperseg)
+}
+
+/// The run's Welch settings with a given segment length (as stored in `state.parquet`).
+pub fn welch_config_with(n_samples: usize, nperseg: usize) -> Result<WelchConfig> {
+    WelchConfig::new(
+        n_samples,
+        nperseg,
+        0.5,
+        None,
+        Window::HannPeriodic,
+        Detrend::Constant,
+        Average::Mean,
+    )
 }
 
 /// Carriage floor points of the comfort evaluation (analysis.md §12.1): (channel, point).
@@ -166,6 +223,7 @@ pub struct ChannelDigest {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PassageDigest {
     channels: Vec<ChannelDigest>,
+    clamps: ClampCount,
 }
 
 /// The reductions of one speed.
@@ -177,6 +235,8 @@ pub struct SpeedResult {
     pub channels: Vec<ChannelReduction>,
     /// Status of every passage, in realisation order.
     pub status: Vec<(u64, PassageStatus)>,
+    /// Current clamping of every complete passage, in realisation order.
+    pub clamps: Vec<(u64, ClampCount)>,
     /// Welch configuration and sampling rate of the window.
     pub welch: (WelchConfig, f64),
     /// Window start, s (after the rearmost magnet has left the lead-in taper).
@@ -198,12 +258,14 @@ impl SpeedResult {
         channels: &[String],
         limits: &[Limit],
         window_start_s: f64,
-        output_interval_s: f64,
+        psd_resolution_hz: f64,
         pilot: [&PassageResult; 2],
     ) -> Result<Self> {
         let k0 = pilot[0].t_s.partition_point(|&t| t < window_start_s);
         let n = pilot[0].t_s.len() - k0;
-        let cfg = WelchConfig::default_for(n)?;
+        // the true sampling rate of the record, not the nominal output interval
+        let fs = 1.0 / pilot[0].sample_interval_s();
+        let cfg = run_welch_config(n, fs, psd_resolution_hz)?;
         let mut reductions = Vec::with_capacity(channels.len());
         for name in channels {
             let unit = pilot[0]
@@ -238,7 +300,8 @@ impl SpeedResult {
             speed_m_s,
             channels: reductions,
             status: Vec::new(),
-            welch: (cfg, 1.0 / output_interval_s),
+            clamps: Vec::new(),
+            welch: (cfg, fs),
             window_start_s,
         })
     }
@@ -269,7 +332,10 @@ impl SpeedResult {
                 })
             })
             .collect::<Result<_>>()?;
-        Ok(PassageDigest { channels })
+        Ok(PassageDigest {
+            channels,
+            clamps: ClampCount::of(&r.events),
+        })
     }
 
     /// Adds the digest of the complete passage of realisation `i` to every channel's reductions.
@@ -284,6 +350,8 @@ impl SpeedResult {
             }
         }
         self.insert_status(i, PassageStatus::Ok);
+        let at = self.clamps.partition_point(|c| c.0 < i);
+        self.clamps.insert(at, (i, d.clamps));
         Ok(())
     }
 
@@ -343,6 +411,8 @@ impl SpeedResult {
             }
             self.insert_status(*i, st.clone());
         }
+        self.clamps.extend_from_slice(&other.clamps);
+        self.clamps.sort_by_key(|c| c.0);
         Ok(())
     }
 
@@ -433,7 +503,7 @@ mod tests {
                 &names,
                 &limits,
                 0.0,
-                1.0 / FS,
+                0.5,
                 [&passages[0], &passages[1]],
             )
             .unwrap();

@@ -4,15 +4,17 @@
 //! Long format, one value per row: `speed_m_s`, `channel`, `part`, `block_start`, `block_level`,
 //! `n_contributed`, `index`, `value`. Parts: `window` (per speed: window start [s], fs [Hz],
 //! samples, nperseg), `grid_level`/`grid_up`/`grid_down`/`grid_records` and the same for `limit_`
-//! (crossing counters), `block` (one dyadic block of Σ[x(t) | Welch(x)]; an empty block is one
-//! row with index −1), `comfort` (per passage, `block_start` = realisation: W_z, a_w). Counts are stored as float64, exact below 2⁵³. Window statistics and
-//! statuses of the passages are read back from `maxima.parquet`.
+//! (crossing counters), `block` (one dyadic block of Σ[x(t) | x(t)² | d(t)² | Welch(x)]; an empty block is one
+//! row with index −1), `comfort` (per passage, `block_start` = realisation: W_z, a_w). Counts are stored as float64, exact below 2⁵³. Window statistics,
+//! statuses and current clamping of the passages are read back from `maxima.parquet`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::reduce::{ChannelReduction, ComfortIndices, PassageEnd, PassageStatus, SpeedResult};
-use crate::analysis::WelchConfig;
+use super::reduce::{
+    ChannelReduction, ClampCount, ComfortIndices, PassageEnd, PassageStatus, SpeedResult,
+    welch_config_with,
+};
 use crate::analysis::crossings::LevelCrossings;
 use crate::analysis::dyadic::{Block, DyadicSum};
 use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
@@ -200,8 +202,10 @@ fn read_comfort(parts: &Parts, speed: f64, ch: &str) -> Vec<(u64, ComfortIndices
         .collect()
 }
 
-/// Per-passage rows of `maxima.parquet`: (speed bits, channel) → (realisation, status, stats).
-type PassageRows = BTreeMap<(u64, String), Vec<(u64, PassageStatus, Option<WindowStats>)>>;
+/// One passage's row of `maxima.parquet`: realisation, status, statistics, clamping.
+type PassageRow = (u64, PassageStatus, Option<WindowStats>, Option<ClampCount>);
+/// Per-passage rows of `maxima.parquet`: (speed bits, channel) → rows.
+type PassageRows = BTreeMap<(u64, String), Vec<PassageRow>>;
 
 fn read_maxima(path: &Path) -> Result<PassageRows> {
     let t = Table::read(path)?;
@@ -213,6 +217,8 @@ fn read_maxima(path: &Path) -> Result<PassageRows> {
     let (status, detail) = (t.utf8("status")?, t.utf8("status_detail")?);
     let (end_t, end_x) = (t.f64_opt("contact_t_s")?, t.f64_opt("contact_station_m")?);
     let end_magnet = t.i64_opt("contact_magnet")?;
+    let (clamp_events, clamped_magnets) =
+        (t.i64_opt("clamp_events")?, t.i64_opt("clamped_magnets")?);
     let cols: Vec<Vec<Option<f64>>> = [
         "max",
         "t_of_max_s",
@@ -251,9 +257,16 @@ fn read_maxima(path: &Path) -> Result<PassageRows> {
             }
             _ => None,
         };
+        let clamps = match (clamp_events[k], clamped_magnets[k]) {
+            (Some(e), Some(m)) => Some(ClampCount {
+                events: e as u64,
+                magnets: m as u64,
+            }),
+            _ => None,
+        };
         out.entry((speed[k].to_bits(), channel[k].clone()))
             .or_default()
-            .push((real[k] as u64, st, stats));
+            .push((real[k] as u64, st, stats, clamps));
     }
     Ok(out)
 }
@@ -305,17 +318,13 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
             return Err(bad(&path, "window part"));
         };
         let n = n as usize;
-        let cfg = WelchConfig::default_for(n)?;
-        if cfg.nperseg != nperseg as usize {
-            return Err(bad(
-                &path,
-                "Welch segment length differs from this version's",
-            ));
-        }
+        let cfg = welch_config_with(n, nperseg as usize)
+            .map_err(|_| bad(&path, "Welch segment length out of range"))?;
         let mut reductions = Vec::new();
         let mut status = Vec::new();
+        let mut clamps = Vec::new();
         for (_, name, unit_s) in channels.iter().filter(|c| c.0.to_bits() == v.to_bits()) {
-            let mut sums = DyadicSum::new(n + cfg.n_bins());
+            let mut sums = DyadicSum::new(EnsembleChannel::sums_width(n, cfg.n_bins()));
             let rows = parts
                 .get(&(v.to_bits(), name.clone(), "block".to_string()))
                 .map_or(&[][..], Vec::as_slice);
@@ -337,6 +346,10 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
                 .ok_or_else(|| bad(&path, &format!("{name} has no rows in maxima.parquet")))?;
             if status.is_empty() {
                 status = passages.iter().map(|p| (p.0, p.1.clone())).collect();
+                clamps = passages
+                    .iter()
+                    .filter_map(|p| p.3.map(|c| (p.0, c)))
+                    .collect();
             }
             let ok = passages
                 .iter()
@@ -355,6 +368,7 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
             speed_m_s: v,
             channels: reductions,
             status,
+            clamps,
             welch: (cfg, fs),
             window_start_s,
         });

@@ -4,9 +4,10 @@
 
 use std::path::Path;
 
-use super::reduce::{ChannelReduction, PassageStatus, SpeedResult};
+use super::reduce::{ChannelReduction, ClampCount, PassageStatus, SpeedResult};
 use crate::analysis::ensemble::WindowStats;
 use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
+use crate::analysis::first_passage::NonStationaryGaussian;
 use crate::analysis::intervals::clopper_pearson;
 use crate::analysis::moments::SpectralMoments;
 use crate::analysis::welch::edof;
@@ -14,8 +15,8 @@ use crate::analysis::{PsdEstimate, WelchPlan};
 use crate::error::Result;
 use crate::output::parquet::{ColumnData, ColumnSpec};
 use crate::output::{Metadata, RunInfo, TableWriter};
-use crate::scenario::AnalysisConfig;
-use crate::units::{m_s_to_km_h, psd_unit, unit};
+use crate::scenario::{AnalysisConfig, Barrier};
+use crate::units::{psd_unit, speed_label_km_h, unit};
 
 pub(super) const PER_ROW: &str = "per_row";
 
@@ -48,8 +49,15 @@ pub(super) struct ChannelStats {
     pub(super) edof: f64,
     pub(super) mean_handling: &'static str,
     pub(super) moments: SpectralMoments,
-    /// Time mean of the ensemble mean record (the reference of the σ-levels).
+    /// Time mean of the ensemble mean record (the stationary estimates' mean).
     pub(super) mean: f64,
+    /// Ensemble μ(t), σ(t), σ_ẋ(t) of the window (analysis.md §9.5); `None` with fewer than two
+    /// complete passages.
+    pub(super) nonstationary: Option<NonStationaryGaussian>,
+    /// Ensemble mean record μ(t).
+    pub(super) mean_series: Vec<f64>,
+    /// Ensemble standard deviation σ(t) of the random part (empty with fewer than 2 passages).
+    pub(super) sigma_series: Vec<f64>,
 }
 
 impl ChannelStats {
@@ -72,12 +80,22 @@ impl ChannelStats {
         let f = s.frequencies_hz();
         let moments = SpectralMoments::from_estimate(&f, &psd, f[1], 0.8 * fs / 2.0);
         let m = ens.mean_series();
+        let (nonstationary, sigma_series) = if ens.count() >= 2 {
+            let (sigma, sigma_dot) = ens.sigma_series(1.0 / fs)?;
+            let g = NonStationaryGaussian::new(1.0 / fs, m.clone(), sigma.clone(), sigma_dot)?;
+            (Some(g), sigma)
+        } else {
+            (None, Vec::new())
+        };
         Ok(Self {
             psd,
             edof,
             mean_handling,
             moments,
             mean: m.iter().sum::<f64>() / m.len() as f64,
+            nonstationary,
+            mean_series: m,
+            sigma_series,
         })
     }
 }
@@ -161,7 +179,7 @@ fn write_psd(
         ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
         ColumnSpec::f64("speed_m_s", unit::M_PER_S),
         ColumnSpec::utf8("channel"),
-        ColumnSpec::i64("realization"),
+        ColumnSpec::i64("realization").nullable(),
         ColumnSpec::utf8("quantity"),
         ColumnSpec::utf8("quantity_unit"),
         ColumnSpec::utf8("psd_unit"),
@@ -178,9 +196,9 @@ fn write_psd(
         ColumnSpec::f64("edof", unit::ONE),
         ColumnSpec::f64("analysis_t_start_s", unit::S),
         ColumnSpec::f64("frequency_hz", unit::HZ),
-        ColumnSpec::f64("psd", PER_ROW),
-        ColumnSpec::f64("ci_lower", PER_ROW),
-        ColumnSpec::f64("ci_upper", PER_ROW),
+        ColumnSpec::f64("psd", PER_ROW).unit_in("psd_unit"),
+        ColumnSpec::f64("ci_lower", PER_ROW).unit_in("psd_unit"),
+        ColumnSpec::f64("ci_upper", PER_ROW).unit_in("psd_unit"),
         ColumnSpec::f64("edof_bin", unit::ONE),
     ];
     let mut rows: Vec<Vec<ColumnData>> = Vec::new();
@@ -205,10 +223,11 @@ fn write_psd(
             let num = |v: f64| ColumnData::F64(vec![v; n]);
             let int = |v: usize| ColumnData::I64(vec![v as i64; n]);
             rows.push(vec![
-                num(m_s_to_km_h(s.speed_m_s)),
+                num(speed_label_km_h(s.speed_m_s)),
                 num(s.speed_m_s),
                 text(&c.name),
-                ColumnData::I64(vec![-1; n]),
+                // an ensemble row belongs to no realisation
+                ColumnData::I64Opt(vec![None; n]),
                 text(&c.name),
                 text(&c.unit),
                 text(&psd_unit(&c.unit, unit::HZ)),
@@ -249,19 +268,21 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
         ColumnSpec::f64_nullable("contact_t_s", unit::S),
         ColumnSpec::i64("contact_magnet").nullable(),
         ColumnSpec::f64_nullable("contact_station_m", unit::M),
-        ColumnSpec::f64_nullable("max", PER_ROW),
+        ColumnSpec::f64_nullable("max", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::f64_nullable("t_of_max_s", unit::S),
-        ColumnSpec::f64_nullable("min", PER_ROW),
+        ColumnSpec::f64_nullable("min", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::f64_nullable("t_of_min_s", unit::S),
-        ColumnSpec::f64_nullable("absmax", PER_ROW),
-        ColumnSpec::f64_nullable("rms", PER_ROW),
+        ColumnSpec::f64_nullable("absmax", PER_ROW).unit_in("quantity_unit"),
+        ColumnSpec::f64_nullable("rms", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::f64_nullable("window_duration_s", unit::S),
+        ColumnSpec::i64("clamp_events").nullable(),
+        ColumnSpec::i64("clamped_magnets").nullable(),
     ];
     let mut blocks = Vec::new();
     for s in results {
         for c in &s.channels {
             let passages = c.ensemble.passages();
-            let rows: Vec<(u64, &PassageStatus, Option<WindowStats>)> = s
+            let rows: Vec<(u64, &PassageStatus, Option<WindowStats>, Option<ClampCount>)> = s
                 .status
                 .iter()
                 .map(|(i, st)| {
@@ -269,7 +290,12 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
                         .binary_search_by_key(i, |p| p.0)
                         .ok()
                         .map(|k| passages[k].1);
-                    (*i, st, w)
+                    let clamps = s
+                        .clamps
+                        .binary_search_by_key(i, |c| c.0)
+                        .ok()
+                        .map(|k| s.clamps[k].1);
+                    (*i, st, w, clamps)
                 })
                 .collect();
             let n = rows.len();
@@ -277,7 +303,7 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
                 ColumnData::F64Opt(rows.iter().map(|r| r.2.as_ref().map(f)).collect())
             };
             blocks.push(vec![
-                ColumnData::F64(vec![m_s_to_km_h(s.speed_m_s); n]),
+                ColumnData::F64(vec![speed_label_km_h(s.speed_m_s); n]),
                 ColumnData::F64(vec![s.speed_m_s; n]),
                 ColumnData::I64(rows.iter().map(|r| r.0 as i64).collect()),
                 ColumnData::Utf8(vec![c.name.clone(); n]),
@@ -302,13 +328,16 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
                 opt(|w| w.absmax()),
                 opt(|w| w.rms),
                 opt(|w| w.duration_s),
+                ColumnData::I64Opt(rows.iter().map(|r| r.3.map(|c| c.events as i64)).collect()),
+                ColumnData::I64Opt(rows.iter().map(|r| r.3.map(|c| c.magnets as i64)).collect()),
             ]);
         }
     }
     write_rows(path, &cols, blocks, &md, force)
 }
 
-/// One row of the summary: per speed and channel (analysis.md §16 `summary`).
+/// One row of the summary: per speed and channel (analysis.md §16 `summary`), about the
+/// channel's design barrier.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SummaryRow {
     /// Speed, m/s.
@@ -323,14 +352,20 @@ pub struct SummaryRow {
     pub n_failed: u64,
     /// Failure probability with its Clopper–Pearson interval.
     pub p_failed: (f64, f64, f64),
-    /// Mean and sample standard deviation of the passage maxima.
-    pub mean_max: f64,
-    /// Sample standard deviation of the passage maxima.
-    pub std_max: f64,
-    /// Design value: the GEV return level at `design_p_exceed`, or the empirical quantile.
+    /// The channel's design barrier (`[analysis.barriers]` or its physics).
+    pub barrier: Barrier,
+    /// Mean of the passage extremes on that barrier, signed: the maxima (upper), the minima
+    /// (lower, e.g. a downward deflection is negative), the absolute maxima (abs).
+    pub mean_extreme: f64,
+    /// Sample standard deviation of those extremes.
+    pub std_extreme: f64,
+    /// Design value on the barrier, signed like the extremes: the level exceeded with probability
+    /// `design_p_exceed` per passage (the GEV return level, or the empirical quantile).
     pub design_value: f64,
     /// `gev_return_level` or `empirical_quantile`.
     pub design_method: &'static str,
+    /// Passages with current clamping, and the mean clamped magnet-steps per passage.
+    pub clamping: (u64, f64),
     /// Ensemble Sperling W_z and ISO a_w at a comfort point.
     pub comfort: Option<(f64, f64)>,
 }
@@ -342,21 +377,40 @@ pub fn summary_rows(results: &[SpeedResult], a: &AnalysisConfig) -> Vec<SummaryR
         let failed = s.n_failed() as u64;
         let total = s.status.len() as u64;
         let (fl, fh) = clopper_pearson(failed, total, a.confidence_level);
+        let clamped = s.clamps.iter().filter(|c| c.1.events > 0).count() as u64;
+        let clamp_mean = s.clamps.iter().map(|c| c.1.events as f64).sum::<f64>()
+            / (s.clamps.len().max(1)) as f64;
         for c in &s.channels {
-            let mut maxima: Vec<f64> = c.ensemble.passages().iter().map(|p| p.1.max).collect();
-            let r = maxima.len() as f64;
-            let mean = maxima.iter().sum::<f64>() / r;
-            let sd = (maxima.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0).max(1.0))
-                .sqrt();
-            let (design_value, design_method) = match (maxima.len() >= MIN_FIT_SAMPLES)
-                .then(|| ExtremeFit::fit(&maxima).ok())
+            let barrier = a.barrier(&c.name);
+            // the extreme on the barrier, oriented so that larger is worse
+            let sign = if barrier == Barrier::Lower { -1.0 } else { 1.0 };
+            let mut oriented: Vec<f64> = c
+                .ensemble
+                .passages()
+                .iter()
+                .map(|p| match barrier {
+                    Barrier::Upper => p.1.max,
+                    Barrier::Lower => -p.1.min,
+                    Barrier::Abs => p.1.absmax(),
+                })
+                .collect();
+            let r = oriented.len() as f64;
+            let mean = oriented.iter().sum::<f64>() / r;
+            let sd = (oriented.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
+                / (r - 1.0).max(1.0))
+            .sqrt();
+            let (design, design_method) = match (oriented.len() >= MIN_FIT_SAMPLES)
+                .then(|| ExtremeFit::fit(&oriented).ok())
                 .flatten()
             {
                 Some(f) => (f.gev.return_level(a.design_p_exceed), "gev_return_level"),
                 None => {
-                    maxima.sort_by(f64::total_cmp);
+                    oriented.sort_by(f64::total_cmp);
                     let q = ((1.0 - a.design_p_exceed) * r).ceil() as usize;
-                    (maxima[q.clamp(1, maxima.len()) - 1], "empirical_quantile")
+                    (
+                        oriented[q.clamp(1, oriented.len()) - 1],
+                        "empirical_quantile",
+                    )
                 }
             };
             rows.push(SummaryRow {
@@ -366,10 +420,12 @@ pub fn summary_rows(results: &[SpeedResult], a: &AnalysisConfig) -> Vec<SummaryR
                 n_ok: c.ensemble.count() as u64,
                 n_failed: failed,
                 p_failed: (failed as f64 / total as f64, fl, fh),
-                mean_max: mean,
-                std_max: sd,
-                design_value,
+                barrier,
+                mean_extreme: sign * mean,
+                std_extreme: sd,
+                design_value: sign * design,
                 design_method,
+                clamping: (clamped, clamp_mean),
                 // comfort at the floor points: ensemble means of the per-passage indices
                 comfort: super::comfort::comfort_summary(c, a.confidence_level)
                     .map(|m| (m[0].0, m[1].0)),
@@ -386,6 +442,18 @@ fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool
         .set_f64("confidence_level", Some(ctx.analysis.confidence_level))
         .set("sperling_band_hz", "0.5..30")
         .set(
+            "barrier_convention",
+            "each channel on its design barrier (z up): span deflections and absolute gaps \
+             lower (minima, negative downward), forces and currents upper (maxima), everything \
+             else abs (|x| maxima); [analysis.barriers] overrides; mean_extreme and design_value \
+             are signed values of the channel in quantity_unit",
+        )
+        .set(
+            "clamping",
+            "n_clamped_passages: complete passages in which a magnet current clamped (at 0 A or \
+             I_max); mean_clamp_events: clamped magnet-steps per complete passage",
+        )
+        .set(
             "comfort_method",
             "ensemble mean of per-passage indices (see comfort.parquet)",
         );
@@ -399,17 +467,20 @@ fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool
         ColumnSpec::f64("p_failed", unit::ONE),
         ColumnSpec::f64("p_failed_low", unit::ONE),
         ColumnSpec::f64("p_failed_high", unit::ONE),
-        ColumnSpec::f64("mean_max", PER_ROW),
-        ColumnSpec::f64("std_max", PER_ROW),
-        ColumnSpec::f64("design_value", PER_ROW),
+        ColumnSpec::utf8("barrier"),
+        ColumnSpec::f64("mean_extreme", PER_ROW).unit_in("quantity_unit"),
+        ColumnSpec::f64("std_extreme", PER_ROW).unit_in("quantity_unit"),
+        ColumnSpec::f64("design_value", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::utf8("design_method"),
         ColumnSpec::f64("design_p_exceed", unit::ONE),
+        ColumnSpec::i64("n_clamped_passages"),
+        ColumnSpec::f64("mean_clamp_events", unit::ONE),
         ColumnSpec::f64_nullable("sperling_wz", unit::ONE),
         ColumnSpec::f64_nullable("iso_aw_m_s2", unit::M_PER_S2),
     ];
     let f = |g: fn(&SummaryRow) -> f64| ColumnData::F64(rows.iter().map(g).collect());
     let data = vec![
-        f(|r| m_s_to_km_h(r.speed_m_s)),
+        f(|r| speed_label_km_h(r.speed_m_s)),
         f(|r| r.speed_m_s),
         ColumnData::Utf8(rows.iter().map(|r| r.channel.clone()).collect()),
         ColumnData::Utf8(rows.iter().map(|r| r.unit.clone()).collect()),
@@ -418,11 +489,18 @@ fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool
         f(|r| r.p_failed.0),
         f(|r| r.p_failed.1),
         f(|r| r.p_failed.2),
-        f(|r| r.mean_max),
-        f(|r| r.std_max),
+        ColumnData::Utf8(
+            rows.iter()
+                .map(|r| r.barrier.as_str().to_string())
+                .collect(),
+        ),
+        f(|r| r.mean_extreme),
+        f(|r| r.std_extreme),
         f(|r| r.design_value),
         ColumnData::Utf8(rows.iter().map(|r| r.design_method.to_string()).collect()),
         ColumnData::F64(vec![p_design; rows.len()]),
+        ColumnData::I64(rows.iter().map(|r| r.clamping.0 as i64).collect()),
+        f(|r| r.clamping.1),
         ColumnData::F64Opt(rows.iter().map(|r| r.comfort.map(|c| c.0)).collect()),
         ColumnData::F64Opt(rows.iter().map(|r| r.comfort.map(|c| c.1)).collect()),
     ];

@@ -1,0 +1,162 @@
+//! Every bundled VFIFE scenario (a `[guideway]` section) through every command that accepts it:
+//! `modes`, `simulate` (smooth, and over a random guideway), `run` with a few passages and
+//! `frequency --compare`. A validation scenario without an `[irregularity]` section gets one
+//! for `simulate` and `run`, so that every vehicle type passes through the Monte Carlo job
+//! (issue 11, defect 6). Scenarios are discovered from `scenarios/`, so a new one is covered.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const MAGLEV: &str = env!("CARGO_BIN_EXE_maglev");
+
+/// A short irregularity band for scenarios that have none (a rough, short-wave guideway would
+/// only slow the test down).
+const IRREGULARITY: &str = "\n[irregularity]\nspectrum = \"german_low_vertical\"\n\
+                            lambda_min_m = 4.0\nlambda_max_m = 20.0\n";
+
+fn bundled() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("scenarios/ exists")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(
+        files.len() >= 4,
+        "bundled scenarios missing from {}",
+        dir.display()
+    );
+    files
+}
+
+fn maglev(args: &[&str]) -> (bool, String) {
+    let out = Command::new(MAGLEV)
+        .args(["--threads", "2"])
+        .args(args)
+        .env_remove("MAGLEV_SPECTRA_DIR")
+        .output()
+        .expect("maglev runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.success(), text)
+}
+
+fn ok(args: &[&str]) -> String {
+    let (success, text) = maglev(args);
+    assert!(success, "maglev {} failed:\n{text}", args.join(" "));
+    text
+}
+
+/// The lowest speed of a scenario's `speeds_km_h`, as written.
+fn lowest_speed(text: &str) -> String {
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("speeds_km_h"))
+        .expect("speeds_km_h");
+    let list = line.split('[').nth(1).unwrap().split(']').next().unwrap();
+    let mut v: Vec<f64> = list.split(',').map(|s| s.trim().parse().unwrap()).collect();
+    v.sort_by(f64::total_cmp);
+    v[0].to_string()
+}
+
+#[test]
+fn every_vfife_scenario_runs_through_every_command() {
+    let work = tempfile::tempdir().unwrap();
+    let mut covered = 0;
+    for path in bundled() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        if !text.lines().any(|l| l.trim() == "[guideway]") {
+            // the curved-track scenarios have their own matrix test
+            assert!(
+                text.lines().any(|l| l.trim() == "[track]"),
+                "{} is neither a VFIFE ([guideway]) nor a curved-track ([track]) scenario",
+                path.display()
+            );
+            continue;
+        }
+        covered += 1;
+        let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        let dir = work.path().join(&name);
+        std::fs::create_dir_all(&dir).unwrap();
+        let random = if text.lines().any(|l| l.trim() == "[irregularity]") {
+            path.clone()
+        } else {
+            let p = dir.join("with_irregularity.toml");
+            std::fs::write(&p, format!("{text}{IRREGULARITY}")).unwrap();
+            p
+        };
+        let (s, r) = (path.to_str().unwrap(), random.to_str().unwrap());
+        let d = |sub: &str| dir.join(sub).to_str().unwrap().to_string();
+        let v = lowest_speed(&text);
+        ok(&["modes", s, "--out", &d("modes.parquet")]);
+        ok(&[
+            "simulate",
+            s,
+            "--speed-km-h",
+            &v,
+            "--smooth",
+            "--out",
+            &d("smooth"),
+        ]);
+        ok(&[
+            "simulate",
+            r,
+            "--speed-km-h",
+            &v,
+            "--irregularity-seed",
+            "5",
+            "--realization",
+            "1",
+            "--out",
+            &d("random"),
+        ]);
+        let printed = ok(&[
+            "run",
+            r,
+            "--realizations",
+            "2",
+            "--seed",
+            "5",
+            "--out",
+            &d("run"),
+        ]);
+        for table in ["psd", "maxima", "exceedance", "summary", "comfort", "state"] {
+            let f = dir.join("run").join(format!("{table}.parquet"));
+            assert!(
+                f.is_file(),
+                "{name}: run wrote no {table}.parquet\n{printed}"
+            );
+        }
+        for plot in ["psd", "maxima", "exceedance"] {
+            let f = dir.join("run").join(format!("{plot}.png"));
+            assert!(f.is_file(), "{name}: run drew no {plot}.png");
+        }
+        // the model's frequencies beside a measured record (a clean 7 Hz free decay)
+        let record = dir.join("decay.csv");
+        let mut csv = String::from("t_s,accel\n");
+        for k in 0..2000 {
+            let t = k as f64 / 200.0;
+            let w = 2.0 * std::f64::consts::PI * 7.0;
+            csv += &format!("{t},{}\n", (-0.02 * w * t).exp() * (w * t).cos());
+        }
+        std::fs::write(&record, csv).unwrap();
+        let compared = ok(&[
+            "frequency",
+            record.to_str().unwrap(),
+            "--columns",
+            "accel",
+            "--time-column",
+            "t_s",
+            "--method",
+            "decay",
+            "--compare",
+            s,
+        ]);
+        assert!(compared.contains("model_bare"), "{name}: {compared}");
+    }
+    assert!(covered >= 4, "only {covered} VFIFE scenarios found");
+}
