@@ -360,7 +360,7 @@ fn small_scenario(dir: &Path, extra: &str) {
         .replace("spans = 5", "spans = 2")
         .replace("element_length_m = 1.0", "element_length_m = 2.0")
         .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
-        .replace("lambda_min_m = 1.0", "lambda_min_m = 4.0")
+        .replace("lambda_min_m = 3.0", "lambda_min_m = 4.0")
         .replace("lambda_max_m = 80.0", "lambda_max_m = 20.0");
     assert_ne!(small, text);
     std::fs::write(dir.join("small.toml"), small + extra).unwrap();

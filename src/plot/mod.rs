@@ -73,13 +73,15 @@ fn read_table(path: &Path) -> Result<Table> {
                     );
                 }
                 DataType::Int64 => {
+                    let p = a.as_primitive::<Int64Type>();
                     let col = t.numeric.entry(f.name().clone()).or_default();
-                    col.extend(
-                        a.as_primitive::<Int64Type>()
-                            .values()
-                            .iter()
-                            .map(|&v| v as f64),
-                    );
+                    col.extend((0..p.len()).map(|i| {
+                        if p.is_null(i) {
+                            f64::NAN
+                        } else {
+                            p.value(i) as f64
+                        }
+                    }));
                 }
                 DataType::Utf8 => {
                     let s = a.as_string::<i32>();
@@ -306,22 +308,22 @@ fn column<'a>(t: &'a Table, name: &str) -> Result<&'a [f64]> {
 }
 
 /// Exceedance probability against the level in σ, one panel per channel (log scale): Monte Carlo
-/// with its Wilson band, the Vanmarcke and the Rice/Poisson estimates, per speed.
+/// with its Wilson band, the non-stationary Vanmarcke and Poisson estimates, per speed.
 fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
     let (x, p, lo, hi, vm, po) = (
         column(t, "level_sigma")?,
         column(t, "p_mc")?,
         column(t, "wilson_low")?,
         column(t, "wilson_high")?,
-        column(t, "p_vanmarcke")?,
-        column(t, "p_poisson")?,
+        column(t, "p_vanmarcke_nonstationary")?,
+        column(t, "p_poisson_nonstationary")?,
     );
     // the σ-levels (scenario limits have no level in σ)
     let sigma_rows: Vec<usize> = (0..t.rows).filter(|&i| x[i].is_finite()).collect();
     let mut figures = Vec::new();
     for (channel, rows) in groups_of(t, &sigma_rows, &["channel"]) {
         let mut fig = Figure::new(
-            format!("{channel}: P(passage maximum > mean + kσ)"),
+            format!("{channel}: P(passage extreme beyond the mean's peak + kσ)"),
             "level k [σ]".into(),
             "exceedance probability".into(),
             Scale::Linear,
@@ -335,7 +337,10 @@ fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
                 y: pick(p, &rows),
                 band,
             });
-            for (name, y) in [("Vanmarcke", vm), ("Rice/Poisson", po)] {
+            for (name, y) in [
+                ("Vanmarcke (non-stationary)", vm),
+                ("Poisson (non-stationary)", po),
+            ] {
                 fig.add(Series {
                     name: format!("{name}, {speed}"),
                     x: pick(x, &rows),
@@ -353,7 +358,8 @@ fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
 /// point: the ensemble mean with its confidence band.
 fn comfort_figures(t: &Table) -> Result<Vec<Figure>> {
     let (v, real) = (column(t, "speed_km_h")?, column(t, "realization")?);
-    let ensemble: Vec<usize> = (0..t.rows).filter(|&i| real[i] < 0.0).collect();
+    // the ensemble rows belong to no realisation
+    let ensemble: Vec<usize> = (0..t.rows).filter(|&i| real[i].is_nan()).collect();
     let mut figures = Vec::new();
     for (index, label) in [
         ("sperling_wz", "Sperling W_z [1]"),

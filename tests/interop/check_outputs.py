@@ -174,7 +174,7 @@ repo = Path(__file__).resolve().parents[2]
 text = (repo / "scenarios" / "lowspeed-tongji-5span.toml").read_text()
 small = (text.replace("spans = 5", "spans = 2").replace("element_length_m = 1.0", "element_length_m = 2.0")
          .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
-         .replace("lambda_min_m = 1.0", "lambda_min_m = 4.0").replace("lambda_max_m = 80.0", "lambda_max_m = 20.0"))
+         .replace("lambda_min_m = 3.0", "lambda_min_m = 4.0").replace("lambda_max_m = 80.0", "lambda_max_m = 20.0"))
 small += '\n[[analysis.limits]]\nchannel = "magnet1_gap_dev_m"\nbarrier = "abs"\nthreshold = 2.0e-5\n'
 (work / "small.toml").write_text(small)
 n_real = 3
@@ -213,7 +213,7 @@ pq_fields = {f.name: f.metadata for f in pq.read_schema(work / "mc/psd.parquet")
 check(pq_fields["psd"][b"unit_column"] == b"psd_unit", "psd: per-row unit named by unit_column")
 summary = {r["channel"]: r for r in tables["summary"]}
 check(summary["span1_mid_disp_m"]["barrier"] == "lower" and summary["span1_mid_disp_m"]["mean_extreme"] < 0,
-      f"summary: the deflection's extreme is downward {summary['span2_mid_disp_m']}")
+      f"summary: the deflection's extreme is downward {summary['span1_mid_disp_m']}")
 check(summary["magnet1_gap_dev_m"]["barrier"] == "abs" and summary["magnet1_force_n"]["barrier"] == "upper",
       "summary: gap deviation on abs, force on upper")
 maxima = tables["maxima"]
