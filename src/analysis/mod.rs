@@ -16,6 +16,7 @@ pub mod crossings;
 pub mod dyadic;
 pub mod ensemble;
 pub mod extremes;
+pub mod filter;
 pub mod first_passage;
 pub mod intervals;
 pub mod modal;
