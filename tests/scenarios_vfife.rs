@@ -72,8 +72,8 @@ fn every_vfife_scenario_runs_through_every_command() {
         if !text.lines().any(|l| l.trim() == "[guideway]") {
             // the curved-track scenarios have their own matrix test
             assert!(
-                text.lines().any(|l| l.trim() == "[track]"),
-                "{} is neither a VFIFE ([guideway]) nor a curved-track ([track]) scenario",
+                text.lines().any(|l| l.trim() == "[scan]"),
+                "{} is neither a VFIFE ([guideway]) nor a curved-track ([scan]) scenario",
                 path.display()
             );
             continue;

@@ -81,6 +81,11 @@ pub struct AnalysisConfig {
     /// Design barriers chosen in the scenario, overriding [`physical_barrier`].
     #[serde(default)]
     pub barriers: std::collections::BTreeMap<String, Barrier>,
+    /// Zero-phase low-pass cut-off [Hz] of each analysed acceleration channel (analysis.md §1.1),
+    /// resolved by `maglev run` from the guideway: deck accelerations max(30 Hz, 1.5 f₁, f₃),
+    /// vehicle accelerations 30 Hz.
+    #[serde(default)]
+    pub lowpass_hz: std::collections::BTreeMap<String, f64>,
 }
 
 /// Default PSD bin spacing of `maglev run` [Hz]: fine enough to separate the car's body modes
@@ -101,6 +106,7 @@ impl Default for AnalysisConfig {
             limits: Vec::new(),
             psd_resolution_hz: DEFAULT_PSD_RESOLUTION_HZ,
             barriers: Default::default(),
+            lowpass_hz: Default::default(),
         }
     }
 }
@@ -191,6 +197,7 @@ impl RawAnalysis {
                 }
             },
             barriers: self.barriers,
+            lowpass_hz: Default::default(),
         })
     }
 }

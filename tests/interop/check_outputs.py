@@ -235,11 +235,27 @@ for i in range(n_real):
 t_sim = passages[0].column("t_s").to_numpy()
 dt_true = np.median(np.diff(t_sim))
 check(abs(dt_true - 1e-3) < 1e-12, f"simulate records every {dt_true} s, not the asked 1 ms")
+lowpass = json.loads(psd_md["lowpass_hz"])
+check(psd_md["lowpass_order"] == "4" and "car_accel_m_s2" in lowpass and lowpass["car_accel_m_s2"] == 30.0,
+      f"psd: acceleration low-pass recorded {lowpass}")
+
+
+def lowpass_filtfilt(x, fc, fs):
+    """analysis.md 1.1 filter as scipy does it: order-4 Butterworth, sosfiltfilt with odd padding of
+    max(scipy's padlen, 3 time constants of the slowest pole)."""
+    sos = signal.butter(4, fc, fs=fs, output="sos")
+    r = max(abs(s[4]) if s[5] == 0 else np.sqrt(abs(s[5])) for s in sos)
+    scipy_pad = 3 * (2 * len(sos) + 1 - min(int(np.sum(sos[:, 2] == 0)), int(np.sum(sos[:, 5] == 0))))
+    return signal.sosfiltfilt(sos, x, padlen=max(scipy_pad, int(np.ceil(3 * -1.0 / np.log(r)))))
+
+
 for ch in channels:
     rows = [r for r in psd_rows if r["channel"] == ch]
     t0 = rows[0]["analysis_t_start_s"]
     k0 = int(np.searchsorted(t_sim, t0))
     x = np.array([p.column(ch).to_numpy()[k0:] for p in passages])
+    if ch in lowpass:
+        x = np.array([lowpass_filtfilt(xi, lowpass[ch], 1.0 / dt_true) for xi in x])
     check(x.shape[1] == rows[0]["n_samples"], f"psd {ch}: window of {x.shape[1]} vs {rows[0]['n_samples']} samples")
     x = x - x.mean(axis=0)
     f, P = signal.welch(x, fs=1.0 / dt_true, window="hann", nperseg=rows[0]["nperseg"],

@@ -173,6 +173,11 @@ pub(super) fn write_exceedance(
              exactly; complete passages only",
         )
         .set(
+            "lowpass",
+            "acceleration channels: every statistic of the record after a zero-phase order-4 \
+             Butterworth low-pass (analysis.md 1.1), cut-offs in analysis_json lowpass_hz",
+        )
+        .set(
             "sigma_levels",
             "k*sigma(t*) beyond the barrier-side extreme mu(t*) of the ensemble mean, sigma(t*) the \
              ensemble standard deviation of the random part at that instant",

@@ -26,6 +26,7 @@ use serde::Serialize;
 use super::Progress;
 use super::simulate::PreparedPassage;
 use crate::analysis::WelchPlan;
+use crate::analysis::filter::{VEHICLE_BODY_CUTOFF_HZ, deck_cutoff_hz};
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
 use crate::output::parquet::check_output_path;
@@ -122,8 +123,25 @@ fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
             channels.push(l.channel.clone());
         }
     }
+    // analysis.md §1.1: acceleration metrics after a zero-phase low-pass — the deck at
+    // max(30 Hz, 1.5 f₁, f₃) of the bare span (closed form), the vehicle at 30 Hz
+    let g = &scenario.guideway;
+    let f_bare = |j: usize| g.omega_bare_rad_s(j) / (2.0 * std::f64::consts::PI);
+    let lowpass_hz = channels
+        .iter()
+        .filter(|c| c.ends_with("_accel_m_s2"))
+        .map(|c| {
+            let fc = if c.starts_with("span") {
+                deck_cutoff_hz(f_bare(1), f_bare(3))
+            } else {
+                VEHICLE_BODY_CUTOFF_HZ
+            };
+            (c.clone(), fc)
+        })
+        .collect();
     Ok(AnalysisConfig {
         channels: Some(channels),
+        lowpass_hz,
         ..a.clone()
     })
 }
@@ -362,6 +380,7 @@ impl RunRequest {
                 &analysis.limits,
                 taper / v,
                 analysis.psd_resolution_hz,
+                &analysis.lowpass_hz,
                 [p[0], p[1]],
             )?
         };

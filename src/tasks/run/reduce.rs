@@ -10,6 +10,7 @@
 
 use crate::analysis::crossings::LevelCrossings;
 use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
+use crate::analysis::filter::ZeroPhase;
 use crate::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
@@ -206,6 +207,9 @@ pub struct ChannelReduction {
     pub limits: LevelCrossings,
     /// Per-passage comfort indices (realisation order) if the channel is a comfort point.
     pub comfort: Vec<(u64, ComfortIndices)>,
+    /// Cut-off [Hz] of the zero-phase low-pass applied to the window record before every
+    /// statistic (acceleration channels, analysis.md §1.1); comfort indices use the raw record.
+    pub lowpass_hz: Option<f64>,
 }
 
 /// One channel's share of a [`PassageDigest`].
@@ -259,6 +263,7 @@ impl SpeedResult {
         limits: &[Limit],
         window_start_s: f64,
         psd_resolution_hz: f64,
+        lowpass_hz: &std::collections::BTreeMap<String, f64>,
         pilot: [&PassageResult; 2],
     ) -> Result<Self> {
         let k0 = pilot[0].t_s.partition_point(|&t| t < window_start_s);
@@ -294,6 +299,7 @@ impl SpeedResult {
                 )?,
                 limits: LevelCrossings::new(limit_levels(limits, name))?,
                 comfort: Vec::new(),
+                lowpass_hz: lowpass_hz.get(name).copied(),
             });
         }
         Ok(Self {
@@ -317,15 +323,26 @@ impl SpeedResult {
             .channels
             .iter()
             .map(|c| {
-                let x = window(r, &c.name, k0)?;
-                let psd = plan.estimate(x, self.welch.1)?.psd;
+                let raw = window(r, &c.name, k0)?;
+                let fs = self.welch.1;
+                // the comfort weightings apply to the raw record (analysis.md §12)
+                let comfort = comfort_point(&c.name)
+                    .map(|_| -> Result<ComfortIndices> {
+                        Ok(ComfortIndices::of(&f, &plan.estimate(raw, fs)?.psd))
+                    })
+                    .transpose()?;
+                let mut x = raw.to_vec();
+                if let Some(fc) = c.lowpass_hz {
+                    ZeroPhase::acceleration_lowpass(fc, fs)?.apply(&mut x)?;
+                }
+                let psd = plan.estimate(&x, fs)?.psd;
                 let (mut grid, mut limits) = (c.grid.cleared(), c.limits.cleared());
-                grid.add_record(x);
-                limits.add_record(x);
+                grid.add_record(&x);
+                limits.add_record(&x);
                 Ok(ChannelDigest {
-                    stats: WindowStats::of(t, x)?,
-                    comfort: comfort_point(&c.name).map(|_| ComfortIndices::of(&f, &psd)),
-                    x: x.to_vec(),
+                    stats: WindowStats::of(t, &x)?,
+                    comfort,
+                    x,
                     psd,
                     grid,
                     limits,
@@ -504,6 +521,7 @@ mod tests {
                 &limits,
                 0.0,
                 0.5,
+                &Default::default(),
                 [&passages[0], &passages[1]],
             )
             .unwrap();

@@ -279,6 +279,10 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
     if t.meta("file_kind")? != "run_state" {
         return Err(bad(&path, "file_kind is not run_state"));
     }
+    // the low-pass cut-offs the passages were digested with
+    let lowpass = serde_json::from_str::<crate::scenario::AnalysisConfig>(t.meta("analysis_json")?)
+        .map_err(|e| bad(&path, &format!("analysis_json unreadable: {e}")))?
+        .lowpass_hz;
     let (speed, channel, cunit, part) = (
         t.f64("speed_m_s")?,
         t.utf8("channel")?,
@@ -362,6 +366,7 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
                 grid: read_counter(&parts, &path, v, name, "grid")?,
                 limits: read_counter(&parts, &path, v, name, "limit")?,
                 comfort: read_comfort(&parts, v, name),
+                lowpass_hz: lowpass.get(name).copied(),
             });
         }
         results.push(SpeedResult {

@@ -37,6 +37,12 @@ impl RunContext {
         for (k, v) in &self.extra {
             md.set(k, v.clone());
         }
+        // analysis.md §1.1: the acceleration channels' zero-phase low-pass
+        md.set(
+            "lowpass_hz",
+            serde_json::to_string(&self.analysis.lowpass_hz).expect("serialisable"),
+        )
+        .set("lowpass_order", "4");
         md
     }
 }
