@@ -1,6 +1,8 @@
 //! The `maglev` command line: clap definitions that parse flags into the library's task requests.
 //! No capability lives here; every command calls one `tasks::…::run`.
 
+mod sweep;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -150,6 +152,8 @@ pub enum Command {
     },
     /// Plot any output of the tool (PNG or SVG), by its kind.
     Plot(PlotArgs),
+    /// Passages over a dense speed grid: peaks, dynamic amplification, resonance maps.
+    Sweep(sweep::SweepArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     Stability {
         /// Scenario file (TOML, see `curved::scenario`).
@@ -492,6 +496,10 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
+        Command::Sweep(args) => Ok(args
+            .into_request()?
+            .run(&catalogue()?, &Bar::new("passages"))?
+            .render()),
         Command::Plot(PlotArgs { file, out }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
             crate::plot::plot_file(&file, &out)?;

@@ -10,6 +10,7 @@ pub use irregularity::{GuidewayIrregularity, Smooth};
 pub use modes::{FrozenMode, FrozenModeKind, FrozenModes, frozen_car_modes};
 pub use passage::{
     PassageConfig, PassageResult, Timeline, choose_time_step_s, guideway_channels, run_passage,
+    run_passage_recording,
 };
 pub use stats::ChannelSummary;
 

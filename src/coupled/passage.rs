@@ -190,7 +190,8 @@ pub fn guideway_channels(spans: usize) -> Vec<ChannelSpec> {
     c
 }
 
-/// Runs one passage of `vehicle` over `guideway` (which must be at rest) with profile `irr`.
+/// Runs one passage of `vehicle` over `guideway` (which must be at rest) with profile `irr`,
+/// recording every channel.
 ///
 /// Errors: magnet contact (from the vehicle) and divergence (non-finite rail or vehicle state)
 /// end the passage, naming time, point and position; nothing non-finite is returned.
@@ -199,6 +200,33 @@ pub fn run_passage(
     vehicle: &mut dyn Vehicle,
     irr: &dyn GuidewayIrregularity,
     cfg: &PassageConfig,
+) -> Result<PassageResult> {
+    passage_loop(guideway, vehicle, irr, cfg, None)
+}
+
+/// [`run_passage`] recording only the channels named in `recorded` (the result lists them in
+/// the order of [`run_passage`]'s channels). Every recorded sample has the bits it has in
+/// [`run_passage`]: spans share no force, so a span is only ever skipped where that is exact —
+/// until the first point load lands on it (it is at rest, unloaded: its state stays 0), and
+/// from the step on which the rear point has left it if none of its channels is recorded
+/// (nothing reads it any more). An unknown name is an error naming it.
+pub fn run_passage_recording(
+    guideway: &mut Guideway,
+    vehicle: &mut dyn Vehicle,
+    irr: &dyn GuidewayIrregularity,
+    cfg: &PassageConfig,
+    recorded: &[String],
+) -> Result<PassageResult> {
+    passage_loop(guideway, vehicle, irr, cfg, Some(recorded))
+}
+
+/// The passage loop of [`run_passage`] and [`run_passage_recording`].
+fn passage_loop(
+    guideway: &mut Guideway,
+    vehicle: &mut dyn Vehicle,
+    irr: &dyn GuidewayIrregularity,
+    cfg: &PassageConfig,
+    recorded: Option<&[String]>,
 ) -> Result<PassageResult> {
     let v = cfg.speed_m_s;
     if !(v.is_finite() && v > 0.0) {
@@ -233,10 +261,16 @@ pub fn run_passage(
     let mut channels = guideway_channels(spans);
     let n_g = channels.len();
     channels.extend(vehicle.channels());
-    let n_samples = (steps / every + 1) as usize;
-    let mut data: Vec<Vec<f64>> = (0..channels.len())
-        .map(|_| Vec::with_capacity(n_samples))
+    let keep = recorded_mask(&channels, recorded)?;
+    // span k is stopped once the rear point is past (k + 1)L, if none of its channels is kept
+    let span_length = guideway.params().span_length_m;
+    let rear = offsets.iter().copied().fold(f64::MAX, f64::min);
+    let mut stoppable: Vec<usize> = (0..spans)
+        .filter(|k| !keep[4 * k..4 * k + 4].iter().any(|&c| c))
         .collect();
+    let n_samples = (steps / every + 1) as usize;
+    let n_kept = keep.iter().filter(|&&c| c).count();
+    let mut data: Vec<Vec<f64>> = (0..n_kept).map(|_| Vec::with_capacity(n_samples)).collect();
     let mut t_rec = Vec::with_capacity(n_samples);
     let mut row = vec![0.0; channels.len()];
     let mut rail = vec![RailSample::default(); offsets.len()];
@@ -288,6 +322,13 @@ pub fn run_passage(
                 guideway.add_point_load_at(mp, -f);
             }
         }
+        while let Some(&k) = stoppable.first() {
+            if x_ref + rear < (k + 1) as f64 * span_length {
+                break;
+            }
+            guideway.stop_span(k);
+            stoppable.remove(0);
+        }
         let record = n % every == 0;
         if record {
             for k in 0..spans {
@@ -318,7 +359,8 @@ pub fn run_passage(
         if record {
             vehicle.record(&mut row[n_g..]);
             t_rec.push(t);
-            for (d, x) in data.iter_mut().zip(&row) {
+            let kept = row.iter().zip(&keep).filter(|(_, k)| **k);
+            for (d, (x, _)) in data.iter_mut().zip(kept) {
                 d.push(*x);
             }
         }
@@ -330,10 +372,39 @@ pub fn run_passage(
         vehicle_steps,
         start_position_m: x0,
         t_s: t_rec,
-        channels,
+        channels: channels
+            .into_iter()
+            .zip(&keep)
+            .filter_map(|(c, k)| k.then_some(c))
+            .collect(),
         data,
         events: vehicle.events().to_vec(),
     })
+}
+
+/// Which of `channels` are recorded: all, or those named in `recorded` (each must exist).
+fn recorded_mask(channels: &[ChannelSpec], recorded: Option<&[String]>) -> Result<Vec<bool>> {
+    let Some(names) = recorded else {
+        return Ok(vec![true; channels.len()]);
+    };
+    if let Some(bad) = names
+        .iter()
+        .find(|n| !channels.iter().any(|c| &c.name == *n))
+    {
+        return Err(Error::invalid(
+            "recorded channel",
+            bad,
+            format!(
+                "not a channel of this passage; channels are {}",
+                channels
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    Ok(channels.iter().map(|c| names.contains(&c.name)).collect())
 }
 
 /// Where the vehicle takes coarse steps of kΔt: ahead of the guideway (module docs); k = 1
@@ -481,6 +552,114 @@ mod tests {
             &cfg,
         );
         assert_eq!(a.unwrap(), b.unwrap());
+    }
+
+    /// Done-means (issue 14): skipping spans changes no recorded bit. On three spans over a
+    /// sinusoidal profile (the car with its coarse lead-in steps, the sprung mass, a train of
+    /// forces), against a guideway whose spans are all updated from the start: the lazy start
+    /// of `run_passage` gives every channel bit for bit, and `run_passage_recording` of channel
+    /// subsets (which also stops the spans the vehicle has left, unless they are recorded)
+    /// gives every recorded channel bit for bit, with fewer span updates.
+    #[test]
+    fn skipping_spans_changes_no_recorded_bit() {
+        use crate::vehicle::{MovingForces, SprungMass, SprungMassParams};
+        let p = crate::guideway::GuidewayParams {
+            spans: 3,
+            ..crate::guideway::GuidewayParams::paper002(1.0)
+        };
+        let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+        let grid = crate::excitation::ProfileGrid::new(150.0, 0.125, -40.0).unwrap();
+        let xs = (0..grid.n).map(|j| -40.0 + j as f64 * 0.125);
+        let values = xs.clone().map(|x| 1e-3 * (0.5 * x).sin()).collect();
+        let slopes = xs.map(|x| 0.5e-3 * (0.5 * x).cos()).collect();
+        let profile = crate::excitation::Profile::from_samples(grid, values, slopes).unwrap();
+        let cfg = PassageConfig {
+            free_vibration_s: 0.2,
+            lead_in_m: 10.0,
+            rigid_ground_multirate: true,
+            ..PassageConfig::standard(80.0 / 3.6, 1e-3)
+        };
+        let car = || -> Box<dyn Vehicle> {
+            Box::new(MaglevCar::new(MaglevCarParams::paper002()).unwrap())
+        };
+        let sprung = || -> Box<dyn Vehicle> {
+            Box::new(
+                SprungMass::new(SprungMassParams {
+                    mass_kg: 4310.0,
+                    stiffness_n_m: 6.806e5,
+                    damping_n_s_m: 1.083e4,
+                    gravity_m_s2: 9.81,
+                })
+                .unwrap(),
+            )
+        };
+        let forces = || -> Box<dyn Vehicle> { Box::new(MovingForces::new(1e5, 4, 7.0).unwrap()) };
+        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        type Make<'a> = &'a dyn Fn() -> Box<dyn Vehicle>;
+        let cases: [(&str, Make, Vec<String>); 4] = [
+            (
+                "car",
+                &car,
+                names(&["span2_mid_disp_m", "car_accel_m_s2", "magnet1_gap_dev_m"]),
+            ),
+            (
+                "car, first span",
+                &car,
+                names(&["span1_end_rot_rad", "magnet20_force_n"]),
+            ),
+            (
+                "sprung mass",
+                &sprung,
+                names(&["span2_mid_accel_m_s2", "mass_accel_m_s2"]),
+            ),
+            ("forces", &forces, names(&["span3_mid_disp_m"])),
+        ];
+        for (what, vehicle, subset) in cases {
+            let mut all_active = Guideway::new(p.clone(), dt).unwrap();
+            let zeros = vec![0.0; all_active.state().0.len()];
+            all_active.start_from_rest(&zeros, &zeros, &zeros).unwrap();
+            let reference =
+                run_passage(&mut all_active, vehicle().as_mut(), &profile, &cfg).unwrap();
+            let mut lazy = Guideway::new(p.clone(), dt).unwrap();
+            let full = run_passage(&mut lazy, vehicle().as_mut(), &profile, &cfg).unwrap();
+            let mut stopping = Guideway::new(p.clone(), dt).unwrap();
+            let part =
+                run_passage_recording(&mut stopping, vehicle().as_mut(), &profile, &cfg, &subset)
+                    .unwrap();
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(full.channels, reference.channels);
+            for (c, (a, b)) in full
+                .channels
+                .iter()
+                .zip(full.data.iter().zip(&reference.data))
+            {
+                assert_eq!(bits(a), bits(b), "{what}: {} (lazy start)", c.name);
+            }
+            assert_eq!(part.t_s, reference.t_s);
+            let got: Vec<&str> = part.channels.iter().map(|c| c.name.as_str()).collect();
+            let mut want: Vec<&str> = subset.iter().map(String::as_str).collect();
+            want.sort_by_key(|n| reference.channels.iter().position(|c| c.name == *n));
+            assert_eq!(got, want, "{what}");
+            for (c, d) in part.channels.iter().zip(&part.data) {
+                let r = reference.channel(&c.name).unwrap();
+                assert_eq!(bits(d), bits(r), "{what}: {} (recorded subset)", c.name);
+            }
+            let updates = [&all_active, &lazy, &stopping].map(|g| g.span_updates());
+            eprintln!("{what}: span updates all active / lazy / stopping {updates:?}");
+            assert!(
+                updates[0] > updates[1] && updates[1] > updates[2],
+                "{what}: {updates:?}"
+            );
+        }
+        let e = run_passage_recording(
+            &mut Guideway::new(p, dt).unwrap(),
+            car().as_mut(),
+            &profile,
+            &cfg,
+            &names(&["span9_mid_disp_m"]),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("span9_mid_disp_m"), "{e}");
     }
 
     /// The bundled car: limit 8.85e-4 s, Δt = 5.095e-5 s, 20 steps per sample → k = 5 (8 of the

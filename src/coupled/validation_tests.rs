@@ -1,8 +1,9 @@
 //! Closed-form validation of the coupled runner (model-vfife.md §4.3, §5).
 
 use super::*;
+use crate::guideway::moving_load_series::MovingLoadSeries;
 use crate::guideway::{Guideway, GuidewayParams, SpanModel};
-use crate::vehicle::{MaglevCar, MaglevCarParams, MovingForces};
+use crate::vehicle::{MaglevCar, MaglevCarParams, MovingForces, Vehicle};
 use std::f64::consts::PI;
 
 const W_N: f64 = 211_405.5;
@@ -12,73 +13,6 @@ fn one_span(le: f64, damping_ratio: f64) -> GuidewayParams {
         spans: 1,
         damping_ratio,
         ..GuidewayParams::paper002(le)
-    }
-}
-
-/// Frýba's modal series (§4.3) for a force P entering a simply supported span at t = 0 with
-/// speed v: per mode q̈ + 2ξ_jω_j q̇ + ω_j² q = −(2P/mL) sin Ω_j t while on the span, free
-/// afterwards; ξ_j = a₀/(2ω_j). Returns u_y(L/2, t) summed over `modes` modes.
-struct Fryba {
-    l: f64,
-    v: f64,
-    f: f64,
-    omega: Vec<f64>,
-    xi: Vec<f64>,
-}
-
-impl Fryba {
-    fn new(p: &GuidewayParams, force_n: f64, v: f64, modes: usize) -> Self {
-        let omega: Vec<f64> = (1..=modes).map(|j| p.omega_bare_rad_s(j)).collect();
-        let xi = omega.iter().map(|w| p.a0_per_s() / (2.0 * w)).collect();
-        Self {
-            l: p.span_length_m,
-            v,
-            f: -2.0 * force_n / (p.mass_per_length_kg_m * p.span_length_m),
-            omega,
-            xi,
-        }
-    }
-
-    /// (q, q̇) of mode j while the force is on the span.
-    fn forced(&self, j: usize, t: f64) -> (f64, f64) {
-        let (w, xi, f) = (self.omega[j], self.xi[j], self.f);
-        let big = (j + 1) as f64 * PI * self.v / self.l;
-        if xi == 0.0 && (w - big).abs() < 1e-9 * w {
-            // Undamped resonance: q = f/(2ω²)(sin ωt − ωt cos ωt).
-            let q = f / (2.0 * w * w) * ((w * t).sin() - w * t * (w * t).cos());
-            return (q, 0.5 * f * t * (w * t).sin());
-        }
-        let d = (w * w - big * big).powi(2) + (2.0 * xi * w * big).powi(2);
-        let (s, c) = (big * t).sin_cos();
-        let qp = f * ((w * w - big * big) * s - 2.0 * xi * w * big * c) / d;
-        let vp = f * big * ((w * w - big * big) * c + 2.0 * xi * w * big * s) / d;
-        let wd = w * (1.0 - xi * xi).sqrt();
-        let sig = xi * w;
-        let a = f * 2.0 * xi * w * big / d;
-        let b = (sig * a - f * (w * w - big * big) * big / d) / wd;
-        let e = (-sig * t).exp();
-        let (sd, cd) = (wd * t).sin_cos();
-        let qh = e * (a * cd + b * sd);
-        let vh = e * ((-sig * a + wd * b) * cd + (-sig * b - wd * a) * sd);
-        (qp + qh, vp + vh)
-    }
-
-    fn mode(&self, j: usize, t: f64) -> f64 {
-        let t_exit = self.l / self.v;
-        if t <= t_exit {
-            return self.forced(j, t).0;
-        }
-        let (q0, v0) = self.forced(j, t_exit);
-        let (w, xi) = (self.omega[j], self.xi[j]);
-        let (sig, wd) = (xi * w, w * (1.0 - xi * xi).sqrt());
-        let tau = t - t_exit;
-        (-sig * tau).exp() * (q0 * (wd * tau).cos() + (v0 + sig * q0) / wd * (wd * tau).sin())
-    }
-
-    fn mid_span(&self, t: f64) -> f64 {
-        (0..self.omega.len())
-            .map(|j| self.mode(j, t) * ((j + 1) as f64 * PI / 2.0).sin())
-            .sum()
     }
 }
 
@@ -115,8 +49,12 @@ fn moving_force_matches_fryba() {
         for alpha in [0.1, 0.5, 1.0] {
             let res = force_passage(&p, alpha, 1.0, 2.0 * t1);
             let v = alpha * p.omega_bare_rad_s(1) / PI * p.span_length_m;
-            let fr = Fryba::new(&p, W_N, v, 40);
-            let exact: Vec<f64> = res.t_s.iter().map(|&t| fr.mid_span(t)).collect();
+            let fr = MovingLoadSeries::new(&p, v, 0.0, &[0.0], &[W_N], 40).unwrap();
+            let exact: Vec<f64> = res
+                .t_s
+                .iter()
+                .map(|&t| fr.span_response(0, t).mid_displacement_m)
+                .collect();
             let got = min_of(res.channel("span1_mid_disp_m").unwrap());
             let want = min_of(&exact);
             let err = (got - want).abs() / want.abs();
@@ -283,4 +221,66 @@ fn coupled_run_is_stable_just_below_the_limit() {
     let r = run_passage(&mut g, &mut car, &Smooth, &cfg).unwrap();
     let u = min_of(r.channel("span1_mid_disp_m").unwrap());
     assert!(u > -2.0e-3 && u < -1.5e-3, "{u}");
+}
+
+/// Done-means (issue 14): the paper-002 car's 20 levitation forces, as a `moving_force` layout of
+/// constant F_s = W/20 at the magnet offsets, over 5 spans with 1 m elements, ζ = 0.035, at
+/// 60 km/h, against the closed-form modal series (mode-acceleration form, 24 modes per span):
+/// every span's mid-span deflection and end rotations within 3e-4 of the channel's peak over the
+/// whole run, free vibration included.
+#[test]
+fn twenty_force_layout_matches_the_modal_series() {
+    let p = GuidewayParams::paper002(1.0);
+    let car = MaglevCarParams::paper002();
+    let offsets = MaglevCar::new(car.clone())
+        .unwrap()
+        .point_offsets_m()
+        .to_vec();
+    let forces = vec![car.static_magnet_force_n(); offsets.len()];
+    assert_eq!(offsets.len(), 20);
+    let v = 60.0 / 3.6;
+    let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+    let mut veh = MovingForces::with_layout(offsets.clone(), forces.clone()).unwrap();
+    let cfg = PassageConfig::standard(v, 1e-3);
+    let res = run_passage(
+        &mut Guideway::new(p.clone(), dt).unwrap(),
+        &mut veh,
+        &Smooth,
+        &cfg,
+    )
+    .unwrap();
+    let series = MovingLoadSeries::new(&p, v, res.start_position_m, &offsets, &forces, 24).unwrap();
+    let exact: Vec<Vec<_>> = (0..p.spans)
+        .map(|k| {
+            res.t_s
+                .iter()
+                .map(|&t| series.span_response(k, t))
+                .collect()
+        })
+        .collect();
+    let mut worst: f64 = 0.0;
+    for (k, exact) in exact.iter().enumerate() {
+        type Pick = fn(&crate::guideway::moving_load_series::SpanResponse) -> f64;
+        let picks: [(&str, Pick); 3] = [
+            ("mid_disp_m", |r| r.mid_displacement_m),
+            ("start_rot_rad", |r| r.start_rotation_rad),
+            ("end_rot_rad", |r| r.end_rotation_rad),
+        ];
+        for (name, pick) in picks {
+            let got = res.channel(&format!("span{}_{name}", k + 1)).unwrap();
+            let want: Vec<f64> = exact.iter().map(pick).collect();
+            let peak = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let err = got
+                .iter()
+                .zip(&want)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+                / peak;
+            eprintln!(
+                "span{} {name}: peak {peak:.4e}, max error / peak {err:.2e}",
+                k + 1
+            );
+            worst = worst.max(err);
+        }
+    }
+    assert!(worst <= 3e-4, "{worst:e}");
 }

@@ -15,6 +15,7 @@
 pub mod element;
 pub mod hermite;
 pub mod linear;
+pub mod moving_load_series;
 pub mod params;
 
 pub use linear::{BareMode, BareModeKind, SpanModel, critical_time_step_s};
@@ -63,6 +64,7 @@ pub struct Guideway {
     dt2_over_m: Vec<f64>,
     dt2_over_j: Vec<f64>,
     active: Vec<bool>,
+    span_updates: u64,
     mid_accel_m_s2: Vec<f64>,
     // Element end forces of the span being advanced (scratch).
     span_forces: SpanForces,
@@ -148,6 +150,7 @@ impl Guideway {
             dt2_over_m,
             dt2_over_j,
             active: vec![false; params.spans],
+            span_updates: 0,
             mid_accel_m_s2: vec![0.0; params.spans],
             span_forces: SpanForces::new(n_e),
             simd: Simd::detect(),
@@ -245,6 +248,14 @@ impl Guideway {
         self.mz[p + 1] += n[3] * py_n;
     }
 
+    /// Stops updating span `k` (0-based) from the next [`advance`](Self::advance) on, until a
+    /// point load lands on it again: for a span no point will load any more and nobody reads
+    /// (its state is then left as it is, meaningless; exact for every other span, which it
+    /// does not touch).
+    pub fn stop_span(&mut self, k: usize) {
+        self.active[k] = false;
+    }
+
     /// One central-difference step X_n → X_{n+1} of every active span: internal forces (§2.5–2.6)
     /// added to the loads, update (§2.7), supports (pin and roller), loads cleared.
     pub fn advance(&mut self) {
@@ -254,6 +265,7 @@ impl Guideway {
             if !self.active[span] {
                 continue;
             }
+            self.span_updates += 1;
             let i = span * n_p + self.n_e / 2;
             let uy_mid_prev = self.uy_prev[i];
             self.advance_span(span * n_p..(span + 1) * n_p);
@@ -314,6 +326,12 @@ impl Guideway {
         uy_next[r.len() - 1] = 0.0;
         let (beta_next, mz) = (&mut self.beta_prev[r.clone()], &mut self.mz[r]);
         update_dof(c, x[2], beta_next, mz, j, &f.neg_m1, &f.m2);
+    }
+
+    /// Span updates done so far (one per active span and [`advance`](Self::advance)): the work
+    /// the skipping of spans at rest or left behind saves is visible here.
+    pub fn span_updates(&self) -> u64 {
+        self.span_updates
     }
 
     /// Mid-span u_y of span `k` (0-based) [m].

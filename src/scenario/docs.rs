@@ -181,9 +181,22 @@ pub const KEYS: &[KeyDoc] = &[
     ),
     k(
         "vehicle.force_n",
-        "moving force: downward magnitude P, > 0",
+        "moving force: downward magnitude P, > 0 (with offsets_m: the same P at every offset)",
         "N",
-        "required",
+        "required unless forces_n",
+    ),
+    k(
+        "vehicle.offsets_m",
+        "moving force layout: offsets s_i of the forces from the reference point, front first \
+         (non-increasing, forward positive); replaces count and spacing_m",
+        "m",
+        "none (a train of count forces)",
+    ),
+    k(
+        "vehicle.forces_n",
+        "moving force layout: downward magnitudes P_i, one per offset, each > 0",
+        "N",
+        "force_n at every offset",
     ),
     k(
         "vehicle.count",

@@ -38,6 +38,14 @@ pub enum VehicleConfig {
     },
     /// A 1-DOF sprung mass.
     SprungMass(SprungMassParams),
+    /// Forces of any magnitudes at any offsets (a `moving_force` with `offsets_m`).
+    #[serde(rename = "moving_force")]
+    MovingForceLayout {
+        /// Offsets from the reference point, front first [m].
+        offsets_m: Vec<f64>,
+        /// Downward magnitudes P_i [N].
+        forces_n: Vec<f64>,
+    },
 }
 
 /// Integration and recording settings.
@@ -175,6 +183,13 @@ impl Scenario {
                 spacing_m,
             } => Box::new(MovingForces::new(*force_n, *count, *spacing_m)?),
             VehicleConfig::SprungMass(p) => Box::new(SprungMass::new(*p)?),
+            VehicleConfig::MovingForceLayout {
+                offsets_m,
+                forces_n,
+            } => Box::new(MovingForces::with_layout(
+                offsets_m.clone(),
+                forces_n.clone(),
+            )?),
         })
     }
 

@@ -72,9 +72,11 @@ struct RawCar {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawForce {
-    force_n: f64,
+    force_n: Option<f64>,
     count: Option<usize>,
     spacing_m: Option<f64>,
+    offsets_m: Option<Vec<f64>>,
+    forces_n: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -144,11 +146,7 @@ impl RawScenario {
         };
         let vehicle = match self.vehicle {
             RawVehicle::MaglevCar(c) => VehicleConfig::MaglevCar(Box::new(c.into_params(g))),
-            RawVehicle::MovingForce(f) => VehicleConfig::MovingForce {
-                force_n: f.force_n,
-                count: f.count.unwrap_or(1),
-                spacing_m: f.spacing_m.unwrap_or(0.0),
-            },
+            RawVehicle::MovingForce(f) => f.into_config()?,
             RawVehicle::SprungMass(s) => VehicleConfig::SprungMass(SprungMassParams {
                 mass_kg: s.mass_kg,
                 stiffness_n_m: s.stiffness_n_m,
@@ -264,6 +262,70 @@ impl RawIrregularity {
             allow_extrapolation: self.allow_extrapolation.unwrap_or(false),
             amplitudes,
             placeholder_for: self.placeholder_for,
+        })
+    }
+}
+
+impl RawForce {
+    /// A train (`force_n`, `count`, `spacing_m`) or a layout (`offsets_m` with `forces_n` or
+    /// one `force_n`); the two forms do not mix.
+    fn into_config(self) -> Result<VehicleConfig> {
+        let Some(offsets_m) = self.offsets_m else {
+            if self.forces_n.is_some() {
+                return Err(Error::invalid(
+                    "vehicle.forces_n",
+                    "given without offsets_m",
+                    "list the offsets_m of the forces too (front first)",
+                ));
+            }
+            let force_n = self.force_n.ok_or_else(|| {
+                Error::invalid(
+                    "vehicle.force_n",
+                    "missing",
+                    "a moving_force needs force_n (with count, spacing_m), or offsets_m with \
+                     forces_n or force_n",
+                )
+            })?;
+            return Ok(VehicleConfig::MovingForce {
+                force_n,
+                count: self.count.unwrap_or(1),
+                spacing_m: self.spacing_m.unwrap_or(0.0),
+            });
+        };
+        if let Some((key, _)) = [
+            ("count", self.count.is_some()),
+            ("spacing_m", self.spacing_m.is_some()),
+        ]
+        .into_iter()
+        .find(|k| k.1)
+        {
+            return Err(Error::invalid(
+                format!("vehicle.{key}"),
+                "given with offsets_m",
+                "offsets_m places every force itself: leave count and spacing_m out",
+            ));
+        }
+        let forces_n = match (self.forces_n, self.force_n) {
+            (Some(f), None) => f,
+            (None, Some(f)) => vec![f; offsets_m.len()],
+            (Some(_), Some(_)) => {
+                return Err(Error::invalid(
+                    "vehicle.force_n",
+                    "given with forces_n",
+                    "give either one force_n for all offsets or forces_n, not both",
+                ));
+            }
+            (None, None) => {
+                return Err(Error::invalid(
+                    "vehicle.forces_n",
+                    "missing",
+                    "offsets_m needs forces_n (one per offset) or one force_n",
+                ));
+            }
+        };
+        Ok(VehicleConfig::MovingForceLayout {
+            offsets_m,
+            forces_n,
         })
     }
 }

@@ -209,3 +209,62 @@ fn mass_excitation_levels_convert_to_q_w() {
     let bad_unit = src.replace("N^2/(rad/s)", "N^2/Hz");
     bad(&bad_unit, "mass_excitation.carriage.s0_two_sided.unit");
 }
+
+/// A moving-force layout: offsets with per-force magnitudes or one force_n; a train and its
+/// layout build the same vehicle; bad layouts name their key (exit 2).
+#[test]
+fn moving_force_layouts_parse_and_bad_ones_are_refused() {
+    let one = std::fs::read_to_string(shipped("validation-moving-force-1span.toml")).unwrap();
+    let with = |vehicle: &str| {
+        one.replace(
+            "type = \"moving_force\"\nforce_n = 211405.5\ncount = 1",
+            &format!("type = \"moving_force\"\n{vehicle}"),
+        )
+    };
+    let parse = |src: &str| Scenario::parse(src, Path::new("l.toml")).unwrap();
+    let s = parse(&with(
+        "offsets_m = [1.0, 0.0, -2.5]\nforces_n = [1e4, 2e4, 3e4]",
+    ));
+    assert_eq!(
+        s.vehicle,
+        VehicleConfig::MovingForceLayout {
+            offsets_m: vec![1.0, 0.0, -2.5],
+            forces_n: vec![1e4, 2e4, 3e4]
+        }
+    );
+    let train = parse(&with("force_n = 5e3\ncount = 3\nspacing_m = 2.0"));
+    let layout = parse(&with("force_n = 5e3\noffsets_m = [0.0, -2.0, -4.0]"));
+    assert_eq!(
+        train.build_vehicle().unwrap().point_offsets_m(),
+        layout.build_vehicle().unwrap().point_offsets_m()
+    );
+    for (vehicle, key) in [
+        ("offsets_m = [0.0, 1.0]\nforce_n = 1e4", "vehicle.offsets_m"),
+        (
+            "offsets_m = [0.0, -1.0]\nforces_n = [1e4]",
+            "vehicle.forces_n",
+        ),
+        (
+            "offsets_m = [0.0, -1.0]\nforces_n = [1e4, -1.0]",
+            "vehicle.forces_n",
+        ),
+        ("offsets_m = [0.0, nan]\nforce_n = 1e4", "vehicle.offsets_m"),
+        (
+            "offsets_m = [0.0, -1.0]\nforces_n = [1e4, inf]",
+            "vehicle.forces_n",
+        ),
+        (
+            "offsets_m = [0.0]\nforce_n = 1e4\nforces_n = [1e4]",
+            "vehicle.force_n",
+        ),
+        (
+            "offsets_m = [0.0]\nforce_n = 1e4\ncount = 2",
+            "vehicle.count",
+        ),
+        ("offsets_m = [0.0]", "vehicle.forces_n"),
+        ("forces_n = [1e4]", "vehicle.forces_n"),
+        ("count = 2", "vehicle.force_n"),
+    ] {
+        bad(&with(vehicle), key);
+    }
+}

@@ -9,6 +9,7 @@ pub mod psd;
 pub mod run;
 pub mod simulate;
 pub mod spectra_list;
+pub mod sweep;
 
 /// Receives progress of long tasks (the CLI shows a progress bar; tests pass [`NoProgress`]).
 pub trait Progress: Sync {

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::coupled::{GuidewayIrregularity, PassageConfig, PassageResult, Smooth, run_passage};
+use crate::coupled::{
+    GuidewayIrregularity, PassageConfig, PassageResult, Smooth, run_passage, run_passage_recording,
+};
 use crate::error::{Error, Result};
 use crate::excitation::{Amplitudes, Profile, ProfileGrid, ProfileSynthesizer};
 use crate::guideway::Guideway;
@@ -224,6 +226,21 @@ impl PreparedPassage {
             None => &Smooth,
         };
         run_passage(&mut self.guideway, self.vehicle.as_mut(), irr, &self.cfg)
+    }
+
+    /// Runs the passage recording only `channels` ([`run_passage_recording`]: the same bits).
+    pub(crate) fn run_recording(&mut self, channels: &[String]) -> Result<PassageResult> {
+        let irr: &dyn GuidewayIrregularity = match &self.profile {
+            Some(p) => p,
+            None => &Smooth,
+        };
+        run_passage_recording(
+            &mut self.guideway,
+            self.vehicle.as_mut(),
+            irr,
+            &self.cfg,
+            channels,
+        )
     }
 }
 

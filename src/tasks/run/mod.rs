@@ -108,7 +108,7 @@ fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
 
 /// The analysis settings with the channel list resolved: the scenario's (or the default set),
 /// then any channel a limit names; every name checked against the scenario's channels.
-fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
+pub(crate) fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
     let available: Vec<String> = scenario.channels()?.into_iter().map(|c| c.name).collect();
     let a = &scenario.analysis;
     a.check_channels(&available)
@@ -137,7 +137,11 @@ fn passage(
     i: u64,
     speed_m_s: f64,
 ) -> Result<std::result::Result<PassageResult, PassageStatus>> {
-    match PreparedPassage::new(scenario, catalogue, speed_m_s, Some((seed, i)))?.run() {
+    // only the analysed channels are recorded (the same bits; spans nobody reads are skipped)
+    let channels = resolve_analysis(scenario)?.channels.expect("resolved");
+    match PreparedPassage::new(scenario, catalogue, speed_m_s, Some((seed, i)))?
+        .run_recording(&channels)
+    {
         Ok(r) => Ok(Ok(r)),
         Err(
             e @ Error::Contact {

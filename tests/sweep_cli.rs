@@ -1,0 +1,107 @@
+//! End-to-end checks of `maglev sweep`: the same bytes for 1 and 2 threads (smooth and with
+//! realisations), the plots, and bad input with exit code 2.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn maglev(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(args)
+        .output()
+        .expect("run maglev")
+}
+
+fn scenario(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+#[test]
+fn sweep_is_identical_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario("validation-moving-force-1span.toml");
+    let run = |threads: &str, sub: &str, extra: &[&str]| {
+        let out_dir = dir.path().join(sub);
+        let out = out_dir.display().to_string();
+        let mut args = vec!["--threads", threads, "sweep", &s, "--speeds", "300:700:100"];
+        args.extend(extra);
+        args.extend(["--out", &out]);
+        let o = maglev(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("resonance"));
+        for f in ["sweep.png", "sweep.svg"] {
+            assert!(out_dir.join(f).metadata().unwrap().len() > 1000, "{f}");
+        }
+        std::fs::read(out_dir.join("sweep.parquet")).unwrap()
+    };
+    assert_eq!(run("1", "a", &["--smooth"]), run("2", "b", &[]));
+
+    // a few realisations per speed on a rough 1-span car scenario
+    let rough = std::fs::read_to_string(scenario("lowspeed-tongji-5span.toml"))
+        .unwrap()
+        .replace("spans = 5", "spans = 1")
+        .replace("lambda_max_m = 80.0", "lambda_max_m = 10.0")
+        .replace("free_vibration_s = 1.0", "free_vibration_s = 0.1");
+    let rough_path = dir.path().join("rough.toml");
+    std::fs::write(&rough_path, rough).unwrap();
+    let r = rough_path.display().to_string();
+    let run_rough = |threads: &str, sub: &str| {
+        let out = dir.path().join(sub).display().to_string();
+        let args = [
+            "--threads",
+            threads,
+            "sweep",
+            &r,
+            "--speeds",
+            "80:100:20",
+            "--realizations",
+            "2",
+            "--seed",
+            "5",
+            "--out",
+            &out,
+        ];
+        let o = maglev(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(dir.path().join(sub).join("sweep.parquet")).unwrap()
+    };
+    assert_eq!(run_rough("1", "c"), run_rough("2", "d"));
+}
+
+#[test]
+fn bad_sweeps_exit_with_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().display().to_string();
+    let s = scenario("validation-moving-force-1span.toml");
+    for (args, needle) in [
+        (
+            vec!["sweep", &s, "--speeds", "500:100:1", "--out", &out],
+            "--speeds",
+        ),
+        (
+            vec!["sweep", &s, "--speeds", "100:500", "--out", &out],
+            "--speeds",
+        ),
+        (
+            vec![
+                "sweep",
+                &s,
+                "--speeds",
+                "100:200:50",
+                "--realizations",
+                "2",
+                "--out",
+                &out,
+            ],
+            "irregularity",
+        ),
+    ] {
+        let o = maglev(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle), "missing '{needle}' in {err}");
+    }
+}
