@@ -314,7 +314,11 @@ fn load_periods(scenario: &Scenario, offsets_m: &[f64]) -> Vec<(String, f64)> {
     d
 }
 
-/// Resonance speeds v = f₁·d/k inside [lo, hi] m/s for every load period d.
+/// Largest k of the resonance speeds v = f₁·d/k listed (higher k crowd the low speeds).
+const MAX_RESONANCE_ORDER: u32 = 6;
+
+/// Resonance speeds v = f₁·d/k, k ≤ [`MAX_RESONANCE_ORDER`], inside [lo, hi] m/s for every load
+/// period d.
 fn resonance_speeds(
     periods: &[(String, f64)],
     f1_hz: f64,
@@ -324,7 +328,7 @@ fn resonance_speeds(
     let mut out = Vec::new();
     for (source, d) in periods {
         let mut k = 1u32;
-        while f1_hz * d / k as f64 >= lo && k < 10_000 {
+        while f1_hz * d / k as f64 >= lo && k <= MAX_RESONANCE_ORDER {
             let v = f1_hz * d / k as f64;
             if v <= hi {
                 out.push(ResonanceSpeed {
