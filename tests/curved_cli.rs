@@ -123,3 +123,55 @@ fn bad_curve_response_flags_exit_with_code_2() {
         assert!(err.contains(what), "{err}");
     }
 }
+
+/// Defect 7 (issue 11), end to end: `curve-response` writes `exceedance.parquet`; where Monte
+/// Carlo has hits (0.05 ≤ p_mc ≤ 0.95) on the Gaussian (additive-noise) vertical axis, the
+/// Vanmarcke estimate from the exact stationary moments agrees with it within a factor 2, and
+/// the non-stationary columns repeat the stationary ones (the response is stationary).
+#[test]
+fn curve_response_exceedance_agrees_with_vanmarcke_where_monte_carlo_has_hits() {
+    use maglev_stochastic::output::table::Table;
+    let dir = tempfile::tempdir().unwrap();
+    let out = maglev(
+        &[
+            "curve-response",
+            &scenario("curved_lateral_bank_quasi_static.toml"),
+            "--speed-km-h",
+            "250",
+            "--paths",
+            "400",
+            "--out",
+            "o",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let t = Table::read(&dir.path().join("o").join("exceedance.parquet")).unwrap();
+    assert!(t.meta("notes").unwrap().contains("nonstationary"));
+    let channel = t.utf8("channel").unwrap();
+    let p_mc = t.f64("p_mc").unwrap();
+    let vm = t.f64("p_vanmarcke_stationary").unwrap();
+    let vm_ns = t.f64("p_vanmarcke_nonstationary").unwrap();
+    let po = t.f64("p_poisson_stationary").unwrap();
+    let po_ns = t.f64("p_poisson_nonstationary").unwrap();
+    let mut compared = 0;
+    for i in 0..channel.len() {
+        assert_eq!(vm[i].to_bits(), vm_ns[i].to_bits());
+        assert_eq!(po[i].to_bits(), po_ns[i].to_bits());
+        if channel[i] == "vertical.gap_dev_m" && (0.05..=0.95).contains(&p_mc[i]) {
+            let ratio = vm[i] / p_mc[i];
+            assert!(
+                (0.5..=2.0).contains(&ratio),
+                "row {i}: Vanmarcke {} vs Monte Carlo {}",
+                vm[i],
+                p_mc[i]
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 3, "only {compared} levels with Monte Carlo hits");
+}

@@ -360,6 +360,9 @@ pub struct PlotArgs {
     /// Output image (.png or .svg; default: the input with .png).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Time series only: the channels to draw, comma-separated (default: all, one panel per unit).
+    #[arg(long, value_delimiter = ',')]
+    pub channels: Option<Vec<String>>,
 }
 
 fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
@@ -492,9 +495,13 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
-        Command::Plot(PlotArgs { file, out }) => {
+        Command::Plot(PlotArgs {
+            file,
+            out,
+            channels,
+        }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
-            crate::plot::plot_file(&file, &out)?;
+            crate::plot::plot_file_with(&file, &out, &crate::plot::PlotOptions { channels })?;
             Ok(format!("wrote {}\n", out.display()))
         }
         Command::Stability {

@@ -7,6 +7,9 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use super::critical::{AxisReport, CriticalEvent, critical_speeds};
+use super::exceedance::{
+    self, AxisExceedance, GapLevel, GapTally, StationaryGap, exceedance_columns, exceedance_rows,
+};
 use super::params::{Axis, CurvedModel};
 use super::scenario::CurvedScenario;
 use super::state_matrix::{AxisBlock, state_names};
@@ -15,6 +18,7 @@ use super::stochastic::{
 };
 use crate::analysis::{WelchConfig, WelchPlan};
 use crate::error::{Error, Result};
+use crate::output::TableWriter;
 use crate::output::parquet::{ColumnData, ColumnSpec, write_table};
 use crate::output::{Metadata, RunInfo};
 use crate::units::{m_s_to_km_h, psd_unit, unit};
@@ -310,10 +314,12 @@ pub struct AxisCovariance {
     pub psd_welch: Vec<Vec<f64>>,
     /// Analytic W(f) = 2[H Q Hᴴ]_ii at the same frequencies.
     pub psd_analytic: Vec<Vec<f64>>,
-    /// The Welch configuration and segments per path.
-    pub welch: (WelchConfig, usize),
-    /// Samples per recorded path.
-    pub n_record: usize,
+    /// Exact stationary moments of the gap deviation.
+    pub gap: StationaryGap,
+    /// Exceedance levels of the gap deviation.
+    pub levels: Vec<GapLevel>,
+    /// Per-path window extremes and level crossings of the gap deviation.
+    pub tally: GapTally,
 }
 
 type DMatrixF = nalgebra::DMatrix<f64>;
@@ -327,6 +333,12 @@ pub struct ResponseResult {
     pub n_paths: u64,
     /// Seed.
     pub seed: u64,
+    /// The Welch configuration of every path's record (the same for every axis).
+    pub welch: WelchConfig,
+    /// Welch segments per path.
+    pub n_segments: usize,
+    /// Samples per recorded path.
+    pub n_record: usize,
     /// Axes with a result.
     pub axes: Vec<AxisCovariance>,
     /// Axes without (no equilibrium, not mean-square stable, no noise), with the reason.
@@ -336,13 +348,13 @@ pub struct ResponseResult {
 struct Block {
     finals: Vec<[f64; MAX_STATES]>,
     psd_sums: Vec<Vec<f64>>,
-    segments: usize,
+    tally: GapTally,
 }
 
 fn run_block(
     stepper: &PathStepper,
-    cfg: WelchConfig,
-    fs: f64,
+    (cfg, fs): (WelchConfig, f64),
+    levels: &[GapLevel],
     (seed, first, last): (u64, u64, u64),
     (burn, record): (usize, usize),
 ) -> Result<Block> {
@@ -350,7 +362,7 @@ fn run_block(
     let mut records = vec![vec![0.0; record]; PSD_STATES.len()];
     let mut psd_sums = vec![vec![0.0; cfg.n_bins()]; PSD_STATES.len()];
     let mut finals = Vec::with_capacity((last - first) as usize);
-    let mut segments = 0;
+    let mut tally = GapTally::new(levels.len());
     for p in first..last {
         let fin = stepper.run_path(seed, p, burn + record, |k, x| {
             if k > burn {
@@ -360,14 +372,15 @@ fn run_block(
             }
         })?;
         finals.push(fin);
+        tally.add(levels, &records[0]);
         for (rec, sum) in records.iter().zip(psd_sums.iter_mut()) {
-            segments = plan.accumulate(rec, fs, sum)?;
+            plan.accumulate(rec, fs, sum)?;
         }
     }
     Ok(Block {
         finals,
         psd_sums,
-        segments,
+        tally,
     })
 }
 
@@ -392,6 +405,9 @@ pub fn curve_response(
     let model: &CurvedModel = &scenario.model;
     let dt = scenario.simulation.dt_s;
     let fs = 1.0 / dt;
+    // The record and its Welch settings depend on the scenario only, not on which axes respond.
+    let record = (scenario.simulation.record_s / dt).round() as usize;
+    let cfg = WelchConfig::default_for(record)?;
     let mut axes = Vec::new();
     let mut skipped = Vec::new();
     for axis in Axis::BOTH {
@@ -439,28 +455,34 @@ pub fn curve_response(
         };
         let stepper = PathStepper::new(&sde, scheme, dt)?;
         let burn = (burn_in_s(&sde) / dt).ceil() as usize;
-        let record = (scenario.simulation.record_s / dt).round() as usize;
-        let cfg = WelchConfig::default_for(record)?;
+        let gap = StationaryGap::new(&sde, &lyapunov)?;
+        let levels = GapLevel::for_axis(axis, gap.sigma, &scenario.analysis);
         let n_blocks = n_paths.div_ceil(BLOCK_PATHS);
         let blocks: Vec<Block> = (0..n_blocks)
             .into_par_iter()
             .map(|b| {
                 let first = b * BLOCK_PATHS;
                 let last = (first + BLOCK_PATHS).min(n_paths);
-                run_block(&stepper, cfg, fs, (seed, first, last), (burn, record))
+                run_block(
+                    &stepper,
+                    (cfg, fs),
+                    &levels,
+                    (seed, first, last),
+                    (burn, record),
+                )
             })
             .collect::<Result<_>>()?;
         let mut finals = Vec::with_capacity(n_paths as usize);
         let mut psd_welch = vec![vec![0.0; cfg.n_bins()]; PSD_STATES.len()];
-        let mut segments = 0;
+        let mut tally = GapTally::new(levels.len());
         for b in blocks {
             finals.extend(b.finals);
+            tally.append(b.tally);
             for (acc, s) in psd_welch.iter_mut().zip(&b.psd_sums) {
                 acc.iter_mut().zip(s).for_each(|(a, v)| *a += v);
             }
-            segments = b.segments;
         }
-        let norm = (segments as f64) * n_paths as f64;
+        let norm = (cfg.n_segments(record) as f64) * n_paths as f64;
         psd_welch
             .iter_mut()
             .for_each(|c| c.iter_mut().for_each(|v| *v /= norm));
@@ -481,14 +503,18 @@ pub fn curve_response(
             frequency_hz,
             psd_welch,
             psd_analytic,
-            welch: (cfg, segments),
-            n_record: record,
+            gap,
+            levels,
+            tally,
         });
     }
     Ok(ResponseResult {
         speed_m_s,
         n_paths,
         seed,
+        welch: cfg,
+        n_segments: cfg.n_segments(record),
+        n_record: record,
         axes,
         skipped,
     })
@@ -552,8 +578,45 @@ impl ResponseResult {
     }
 }
 
-/// Writes `covariance.parquet`, `psd.parquet` (Monte Carlo, Welch) and `target_psd.parquet`
-/// (analytic) into `out_dir`.
+/// One table of a set written together.
+struct Pending {
+    path: std::path::PathBuf,
+    cols: Vec<ColumnSpec>,
+    data: Vec<ColumnData>,
+    md: Metadata,
+}
+
+/// Writes the tables as a set: every writer is created first (paths and metadata checked), so a
+/// refused table leaves no other file of the set behind.
+fn write_all(tables: Vec<Pending>, force: bool) -> Result<()> {
+    let writers = tables
+        .iter()
+        .map(|t| TableWriter::create(&t.path, &t.cols, &t.md, force))
+        .collect::<Result<Vec<_>>>()?;
+    let mut written = Vec::with_capacity(writers.len());
+    for (mut w, t) in writers.into_iter().zip(tables) {
+        w.write(t.data)?;
+        written.push(w);
+    }
+    written.into_iter().try_for_each(TableWriter::finish)
+}
+
+/// `axis: reason; …` of the skipped axes, or `none` (metadata `axes_skipped` of every file).
+fn skipped_note(result: &ResponseResult) -> String {
+    if result.skipped.is_empty() {
+        return "none".into();
+    }
+    result
+        .skipped
+        .iter()
+        .map(|(a, why)| format!("{}: {why}", a.name()))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Writes `covariance.parquet`, `psd.parquet` (Monte Carlo, Welch), `target_psd.parquet`
+/// (analytic) and `exceedance.parquet` into `out_dir`, all or none. Axes without a result have
+/// no rows; every file names them with the reason in its `axes_skipped` metadata.
 pub fn write_curve_response(
     result: &ResponseResult,
     scenario: &CurvedScenario,
@@ -561,6 +624,8 @@ pub fn write_curve_response(
     force: bool,
 ) -> Result<()> {
     let info = run_info(scenario, Some(result.seed), result.n_paths);
+    let skipped = skipped_note(result);
+    let mut tables = Vec::new();
     // Covariance table (analysis.md §16).
     let mut rows: Vec<(Axis, usize, usize, &AxisCovariance)> = Vec::new();
     for a in &result.axes {
@@ -653,7 +718,13 @@ pub fn write_curve_response(
     );
     md.set_f64("speed_m_s", Some(result.speed_m_s));
     md.set_f64("dt_s", Some(scenario.simulation.dt_s));
-    write_table(&out_dir.join("covariance.parquet"), &cols, data, &md, force)?;
+    md.set("axes_skipped", &skipped);
+    tables.push(Pending {
+        path: out_dir.join("covariance.parquet"),
+        cols: cols.to_vec(),
+        data,
+        md,
+    });
 
     // PSD tables: one row per (channel, bin).
     struct PsdRow<'a> {
@@ -678,9 +749,6 @@ pub fn write_curve_response(
             }
         }
     }
-    let (cfg, segments, n_record) = result.axes.first().map_or((None, None, None), |a| {
-        (Some(a.welch.0), Some(a.welch.1), Some(a.n_record))
-    });
     let base = |kind: &str, estimator: &str| {
         let mut md = Metadata::for_run(kind, &info);
         md.fill_missing_psd_keys()
@@ -696,15 +764,19 @@ pub fn write_curve_response(
             .set(
                 "white_noise_convention",
                 "R(tau)=2*pi*S0*delta(tau), S0 two-sided per rad/s",
-            );
+            )
+            .set("axes_skipped", &skipped);
         md
     };
+    // The Welch settings are the scenario's (record length and Δt), known whether or not an
+    // axis responds, so the metadata is complete even for a table without rows.
     let mut md = base("psd", "welch");
-    if let (Some(cfg), Some(segments), Some(n_record)) = (cfg, segments, n_record) {
+    {
+        let (cfg, segments) = (result.welch, result.n_segments);
         let edof = crate::analysis::welch::edof(&cfg, segments) * result.n_paths as f64;
         let fs = 1.0 / scenario.simulation.dt_s;
         md.set_f64("fs_hz", Some(fs))
-            .set_usize("n_samples", Some(n_record))
+            .set_usize("n_samples", Some(result.n_record))
             .set("window", cfg.window.as_str())
             .set_usize("nperseg", Some(cfg.nperseg))
             .set_usize("noverlap", Some(cfg.noverlap))
@@ -756,7 +828,12 @@ pub fn write_curve_response(
     data.push(ColumnData::F64(
         prow.iter().map(|r| r.a.psd_welch[r.c][r.k]).collect(),
     ));
-    write_table(&out_dir.join("psd.parquet"), &cols, data, &md, force)?;
+    tables.push(Pending {
+        path: out_dir.join("psd.parquet"),
+        cols,
+        data,
+        md,
+    });
 
     let mut cols = common_cols.to_vec();
     cols.push(ColumnSpec::f64("psd", "per_row"));
@@ -764,13 +841,57 @@ pub fn write_curve_response(
     data.push(ColumnData::F64(
         prow.iter().map(|r| r.a.psd_analytic[r.c][r.k]).collect(),
     ));
-    write_table(
-        &out_dir.join("target_psd.parquet"),
-        &cols,
+    tables.push(Pending {
+        path: out_dir.join("target_psd.parquet"),
+        cols,
         data,
-        &base("target_psd", "analytic"),
-        force,
-    )
+        md: base("target_psd", "analytic"),
+    });
+    let (cols, data, mut md) = exceedance_table(result, scenario, &info);
+    md.set("axes_skipped", &skipped);
+    tables.push(Pending {
+        path: out_dir.join("exceedance.parquet"),
+        cols,
+        data,
+        md,
+    });
+    write_all(tables, force)
+}
+
+/// `exceedance.parquet` of the gap deviations (analysis.md §11, the columns of `maglev run`).
+fn exceedance_table(
+    result: &ResponseResult,
+    scenario: &CurvedScenario,
+    info: &RunInfo,
+) -> (Vec<ColumnSpec>, Vec<ColumnData>, Metadata) {
+    let a = &scenario.analysis;
+    let duration_s = result.n_record as f64 * scenario.simulation.dt_s;
+    let axes: Vec<AxisExceedance> = result
+        .axes
+        .iter()
+        .map(|c| AxisExceedance {
+            axis: c.axis,
+            gap: &c.gap,
+            rows: exceedance_rows(&c.levels, &c.tally, &c.gap, duration_s, a.confidence_level),
+        })
+        .collect();
+    let (cols, data) = exceedance_columns(result.speed_m_s, duration_s, &axes);
+    let mut md = Metadata::for_run("exceedance", info);
+    md.set_f64("confidence_level", Some(a.confidence_level))
+        .set("barrier", "per_row")
+        .set("notes", exceedance::NOTES)
+        .set("moment_method", exceedance::MOMENT_METHOD)
+        .set(
+            "upcrossing_count_method",
+            "counted in every path's recorded window: up-crossings of b (upper), down-crossings \
+             of b (lower), both out of [-b, b] (abs); total over n_runs * duration_s",
+        )
+        .set(
+            "failed_passage_handling",
+            "none: a diverging path stops the command with an error",
+        )
+        .set_f64("speed_m_s", Some(result.speed_m_s));
+    (cols, data, md)
 }
 
 fn prepare_out_dir(out_dir: &Path) -> Result<()> {
@@ -817,6 +938,7 @@ pub fn run_curve_response(
 mod tests {
     use super::*;
     use crate::output::column_names;
+    use crate::curved::stochastic::AxisNoise;
 
     fn scenario(name: &str) -> CurvedScenario {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -862,6 +984,33 @@ mod tests {
         assert!(write_stability(&result, &s, dir.path(), false).is_err());
     }
 
+    /// Defect 6 (issue 11): with no axis responding (no noise, or no equilibrium at the speed)
+    /// the Welch metadata used to be missing ("metadata check failed: edof") after
+    /// covariance.parquet had been written. Now every table is written, complete and empty, and
+    /// names the skipped axes.
+    #[test]
+    fn no_responding_axis_writes_every_table_with_its_metadata() {
+        let mut s = scenario("curved_vertical_crest_coil.toml");
+        s.noise_vertical = AxisNoise::default();
+        s.simulation.record_s = 1.0;
+        let r = curve_response(&s, 50.0, 4, 1).unwrap();
+        assert!(r.axes.is_empty() && r.skipped.len() == 2);
+        let dir = tempfile::tempdir().unwrap();
+        write_curve_response(&r, &s, dir.path(), false).unwrap();
+        for f in ["covariance", "psd", "target_psd", "exceedance"] {
+            let t = crate::output::table::Table::read(&dir.path().join(format!("{f}.parquet")))
+                .unwrap();
+            assert!(t.meta("axes_skipped").unwrap().contains("vertical: no additive noise"));
+        }
+        let psd = crate::output::table::Table::read(&dir.path().join("psd.parquet")).unwrap();
+        assert_ne!(psd.meta("edof").unwrap(), "none");
+        // a refused set leaves nothing behind: the existing files block a second write
+        let other = tempfile::tempdir().unwrap();
+        std::fs::write(other.path().join("exceedance.parquet"), b"x").unwrap();
+        assert!(write_curve_response(&r, &s, other.path(), false).is_err());
+        assert!(!other.path().join("covariance.parquet").exists());
+    }
+
     #[test]
     fn curve_response_writes_covariance_and_psds_independent_of_threads() {
         let mut s = scenario("curved_lateral_bank_quasi_static.toml");
@@ -881,7 +1030,12 @@ mod tests {
         assert_eq!(one.axes[1].scheme, Scheme::VanLoan);
         let dir = tempfile::tempdir().unwrap();
         write_curve_response(&one, &s, dir.path(), false).unwrap();
-        for f in ["covariance.parquet", "psd.parquet", "target_psd.parquet"] {
+        for f in [
+            "covariance.parquet",
+            "psd.parquet",
+            "target_psd.parquet",
+            "exceedance.parquet",
+        ] {
             assert!(dir.path().join(f).exists());
         }
         // Below the existence boundary the lateral axis is skipped with the reason.

@@ -2,6 +2,7 @@
 
 pub mod commands;
 pub mod critical;
+pub mod exceedance;
 pub mod loads;
 pub mod magnet;
 pub mod params;

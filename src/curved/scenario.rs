@@ -26,6 +26,10 @@
 //! [simulation] dt_s [1e-3], record_s [10] (window after the burn-in of 10 slowest time
 //!            constants), paths [1000], seed [0],
 //!            scheme = "auto" | "van_loan" | "euler_maruyama" ["auto": Van Loan unless parametric]
+//! [analysis] levels_sigma [1.0, 1.5, …, 5.0] (|x| > kσ of the stationary gap deviation),
+//!            confidence_level [0.95],
+//!            limits = [{ channel = "vertical.gap_dev_m", barrier = "abs" | "upper" | "lower",
+//!            threshold = … (m) }, …] [the nominal gap δ₀, abs, on both axes' gap deviations]
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -39,6 +43,7 @@ use super::params::{
 };
 use super::stochastic::{AxisNoise, Scheme};
 use crate::error::{Error, Result};
+use crate::scenario::{Barrier, DEFAULT_LEVELS_SIGMA, Limit};
 use crate::units::{deg_to_rad, km_h_to_m_s, mm_to_m};
 
 /// The parameters a scenario may sweep, as their scenario keys.
@@ -75,6 +80,100 @@ struct RawScenario {
     noise: RawNoise,
     #[serde(default)]
     simulation: RawSimulation,
+    #[serde(default)]
+    analysis: RawCurvedAnalysis,
+}
+
+/// The `[analysis]` section of a curved scenario (exceedance levels of `curve-response`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCurvedAnalysis {
+    levels_sigma: Option<Vec<f64>>,
+    confidence_level: Option<f64>,
+    limits: Option<Vec<Limit>>,
+}
+
+/// The exceedance channels of `curve-response`: the gap deviation of each axis.
+pub fn gap_channel(axis: Axis) -> String {
+    format!("{}.gap_dev_m", axis.name())
+}
+
+/// Levels of the exceedance table of `curve-response` (analysis.md §11), resolved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurvedAnalysis {
+    /// σ-levels k: |x| > kσ of the stationary (zero-mean) gap deviation.
+    pub levels_sigma: Vec<f64>,
+    /// Confidence level of the Wilson, Clopper–Pearson and GEV intervals.
+    pub confidence_level: f64,
+    /// Gap limits (absolute levels, m) of the channels [`gap_channel`].
+    pub limits: Vec<Limit>,
+}
+
+impl RawCurvedAnalysis {
+    fn resolve(self, path: &Path, nominal_gap_m: f64) -> Result<CurvedAnalysis> {
+        let levels = self
+            .levels_sigma
+            .unwrap_or_else(|| DEFAULT_LEVELS_SIGMA.to_vec());
+        if levels.is_empty()
+            || levels
+                .iter()
+                .any(|k| !(k.is_finite() && *k > 0.0 && *k <= 8.0))
+            || levels.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Err(Error::bad_file(
+                path,
+                "analysis.levels_sigma",
+                format!("{levels:?} is not allowed: strictly ascending multiples of σ in (0, 8]"),
+            ));
+        }
+        let confidence_level = self.confidence_level.unwrap_or(0.95);
+        if !(confidence_level > 0.0 && confidence_level < 1.0) {
+            return Err(Error::bad_file(
+                path,
+                "analysis.confidence_level",
+                format!("{confidence_level} is not allowed: must be in (0, 1)"),
+            ));
+        }
+        let channels = Axis::BOTH.map(gap_channel);
+        let limits = self.limits.unwrap_or_else(|| {
+            channels
+                .iter()
+                .map(|c| Limit {
+                    channel: c.clone(),
+                    barrier: Barrier::Abs,
+                    threshold: nominal_gap_m,
+                })
+                .collect()
+        });
+        for (i, l) in limits.iter().enumerate() {
+            if !channels.contains(&l.channel) {
+                return Err(Error::bad_file(
+                    path,
+                    format!("analysis.limits[{i}].channel"),
+                    format!(
+                        "'{}' is not allowed: one of {}",
+                        l.channel,
+                        channels.join(", ")
+                    ),
+                ));
+            }
+            if !l.threshold.is_finite() || (l.barrier == Barrier::Abs && l.threshold <= 0.0) {
+                return Err(Error::bad_file(
+                    path,
+                    format!("analysis.limits[{i}].threshold"),
+                    format!(
+                        "{} is not allowed: a finite gap deviation in m; > 0 for barrier = \"abs\"",
+                        l.threshold
+                    ),
+                ));
+            }
+        }
+        Ok(CurvedAnalysis {
+            levels_sigma: levels,
+            confidence_level,
+            limits,
+        })
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -317,6 +416,8 @@ pub struct CurvedScenario {
     pub noise_vertical: AxisNoise,
     /// Monte Carlo settings.
     pub simulation: SimulationSettings,
+    /// Exceedance levels of `curve-response`.
+    pub analysis: CurvedAnalysis,
     /// Source file (not hashed).
     #[serde(skip)]
     pub path: PathBuf,
@@ -570,6 +671,7 @@ impl CurvedScenario {
                 "at least 2 paths (a standard error needs two)",
             ));
         }
+        let analysis = raw.analysis.resolve(path, model.magnet.nominal_gap_m)?;
         Ok(CurvedScenario {
             name: raw.name,
             model,
@@ -584,6 +686,7 @@ impl CurvedScenario {
                 seed: sim.seed,
                 scheme: sim.scheme,
             },
+            analysis,
             path: path.to_path_buf(),
         })
     }
@@ -718,6 +821,34 @@ dv_km_h = 1.0
         assert_user_error(
             "[sweep]\nparameter = \"bank_deg\"\nvalues = [95.0]\n",
             "sweep.values",
+        );
+    }
+
+    #[test]
+    fn analysis_defaults_and_bad_limits() {
+        let s = parse("").unwrap();
+        assert_eq!(s.analysis.levels_sigma, DEFAULT_LEVELS_SIGMA.to_vec());
+        assert_eq!(s.analysis.limits.len(), 2);
+        assert!(s.analysis.limits.iter().all(|l| l.barrier == Barrier::Abs
+            && (l.threshold - s.model.magnet.nominal_gap_m).abs() < 1e-15));
+        let s = parse("[analysis]\nlimits = [{ channel = \"vertical.gap_dev_m\", barrier = \"lower\", threshold = -0.004 }]\n")
+            .unwrap();
+        assert_eq!(s.analysis.limits[0].barrier, Barrier::Lower);
+        assert_user_error(
+            "[analysis]\nlimits = [{ channel = \"vertical.gap\", barrier = \"abs\", threshold = 0.004 }]\n",
+            "analysis.limits[0].channel",
+        );
+        assert_user_error(
+            "[analysis]\nlimits = [{ channel = \"lateral.gap_dev_m\", barrier = \"abs\", threshold = -0.004 }]\n",
+            "analysis.limits[0].threshold",
+        );
+        assert_user_error(
+            "[analysis]\nlevels_sigma = [2.0, 1.0]\n",
+            "analysis.levels_sigma",
+        );
+        assert_user_error(
+            "[analysis]\nconfidence_level = 1.0\n",
+            "analysis.confidence_level",
         );
     }
 

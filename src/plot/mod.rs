@@ -2,10 +2,16 @@
 //!
 //! Text is rendered with the embedded DejaVu Sans (ab_glyph), so images are identical on every
 //! machine. Each kind gets the view an engineer reads first: PSDs log–log with their confidence
-//! band, profiles and time series against their abscissa, anything else as its first numeric
-//! column against the other numeric columns.
+//! band; exceedance probability against the physical level with Monte Carlo, Gaussian and GEV
+//! estimates; ride comfort with the Sperling and ISO 2631 reference levels; eigenvalues against
+//! speed with the critical speeds marked; one panel per unit for time series; anything else as
+//! its first numeric column against the other numeric columns. Tables are read by column name,
+//! so added columns do not matter. Labels are words with units, never column names.
 
+mod curved;
 mod draw;
+mod model;
+mod run_tables;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -17,7 +23,7 @@ use arrow_array::{Array, RecordBatch};
 use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
-pub use draw::{Figure, Scale, Series};
+pub use draw::{Dash, Figure, Marker, Scale, Series, Style};
 
 use crate::error::{Error, Result};
 
@@ -73,13 +79,15 @@ fn read_table(path: &Path) -> Result<Table> {
                     );
                 }
                 DataType::Int64 => {
+                    let p = a.as_primitive::<Int64Type>();
                     let col = t.numeric.entry(f.name().clone()).or_default();
-                    col.extend(
-                        a.as_primitive::<Int64Type>()
-                            .values()
-                            .iter()
-                            .map(|&v| v as f64),
-                    );
+                    col.extend((0..p.len()).map(|i| {
+                        if p.is_null(i) {
+                            f64::NAN
+                        } else {
+                            p.value(i) as f64
+                        }
+                    }));
                 }
                 DataType::Utf8 => {
                     let s = a.as_string::<i32>();
@@ -108,11 +116,10 @@ fn groups_of(t: &Table, rows: &[usize], labels: &[&str]) -> Vec<(String, Vec<usi
         let key: Vec<String> = labels
             .iter()
             .filter_map(|l| {
-                t.text.get(*l).map(|v| v[i].clone()).or_else(|| {
-                    t.numeric
-                        .get(*l)
-                        .map(|v| format!("{} {}", l.replace('_', " "), round_label(v[i])))
-                })
+                t.text
+                    .get(*l)
+                    .map(|v| v[i].clone())
+                    .or_else(|| t.numeric.get(*l).map(|v| value_label(t, l, v[i])))
             })
             .collect();
         let key = key.join(", ");
@@ -131,10 +138,63 @@ fn round_label(v: f64) -> String {
     s.to_string()
 }
 
+/// A label value in words: "speed 80 km/h", "realization 3", "ensemble" (a null or −1
+/// realisation), "span 2".
+fn value_label(t: &Table, column: &str, v: f64) -> String {
+    match column {
+        "realization" if v.is_nan() || v < 0.0 => "ensemble".into(),
+        _ => match t.units.get(column).map(String::as_str) {
+            Some("1") | Some("per_row") | None => format!("{} {}", words(column), round_label(v)),
+            Some(u) => format!("{} {} {u}", words(column), round_label(v)),
+        },
+    }
+}
+
+/// Unit suffixes of column names (conventions.md §1.3), longest first.
+const UNIT_SUFFIXES: [&str; 13] = [
+    "_km_h", "_m_s2", "_rad_s", "_m_s", "_cyc_m", "_hz", "_deg", "_kg", "_m", "_s", "_n", "_a",
+    "_v",
+];
+
+/// A column name in words, without its unit suffix: `frequency_hz` → "frequency",
+/// `span3_mid_disp_m` → "span3 mid disp".
+fn words(column: &str) -> String {
+    match column {
+        "frequency_hz" => "frequency".into(),
+        "n_cyc_m" => "spatial frequency".into(),
+        "t_s" => "time".into(),
+        "x_m" => "position along the guideway".into(),
+        "psd" => "PSD".into(),
+        "re" => "Re λ".into(),
+        "im" => "Im λ".into(),
+        _ => {
+            let stem = UNIT_SUFFIXES
+                .iter()
+                .find_map(|s| column.strip_suffix(s).filter(|r| !r.is_empty()))
+                .unwrap_or(column);
+            stem.replace('_', " ")
+        }
+    }
+}
+
+/// A column as an axis label: its name in words and its unit, "frequency [Hz]".
 fn label(t: &Table, column: &str) -> String {
     match t.units.get(column).map(String::as_str) {
-        Some("1") | None => column.to_string(),
-        Some(u) => format!("{column} [{u}]"),
+        Some("1") | Some("per_row") | None => words(column),
+        Some(u) => format!("{} [{u}]", words(column)),
+    }
+}
+
+/// The rows of `rows` whose `realization` is the ensemble (null or −1), or all rows when the
+/// table has no realisation column.
+fn ensemble_rows(t: &Table, rows: &[usize]) -> Vec<usize> {
+    match t.numeric.get("realization") {
+        None => rows.to_vec(),
+        Some(r) => rows
+            .iter()
+            .copied()
+            .filter(|&i| r[i].is_nan() || r[i] < 0.0)
+            .collect(),
     }
 }
 
@@ -147,20 +207,65 @@ pub fn default_output(input: &Path) -> PathBuf {
     input.with_extension("png")
 }
 
+/// Image formats `maglev plot` writes.
+pub const SUPPORTED_EXTENSIONS: [&str; 2] = ["png", "svg"];
+
+/// Options of `maglev plot` beyond the input and output.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlotOptions {
+    /// Channels of a time series to draw (all when `None`).
+    pub channels: Option<Vec<String>>,
+}
+
 /// Plots `input` (a Parquet file written by this tool) to `out` (`.png` or `.svg`).
 pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
+    plot_file_with(input, out, &PlotOptions::default())
+}
+
+/// [`plot_file`] with options. An output extension other than `.png`/`.svg` is refused (exit 2)
+/// before anything is read.
+pub fn plot_file_with(input: &Path, out: &Path, options: &PlotOptions) -> Result<()> {
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(Error::invalid(
+            "--out",
+            out.display(),
+            format!(
+                "the image format is chosen by the extension; supported: {}",
+                SUPPORTED_EXTENSIONS.map(|e| format!(".{e}")).join(", ")
+            ),
+        ));
+    }
     let t = read_table(input)?;
     let kind = t.metadata.get("file_kind").cloned().unwrap_or_default();
     let title = format!(
         "{} — {}",
         t.metadata.get("scenario_name").cloned().unwrap_or_default(),
-        kind
+        kind.replace('_', " ")
     );
-    match kind.as_str() {
-        "psd" | "target_psd" => return draw::render_grid(&psd_figures(&t, &title)?, out),
-        "exceedance" => return draw::render_grid(&exceedance_figures(&t)?, out),
-        "maxima" => return draw::render_grid(&maxima_figures(&t)?, out),
-        "comfort" => return draw::render_grid(&comfort_figures(&t)?, out),
+    let figures = match kind.as_str() {
+        "psd" | "target_psd" => psd_figures(&t, &title)?,
+        "exceedance" => run_tables::exceedance_figures(&t)?,
+        "maxima" => run_tables::maxima_figures(&t)?,
+        "comfort" => run_tables::comfort_figures(&t)?,
+        "summary" => run_tables::summary_figures(&t)?,
+        "eigenvalues" => curved::eigenvalue_figures(&t, input)?,
+        "critical_speeds" => curved::critical_speed_figures(&t)?,
+        "covariance" => curved::covariance_figures(&t)?,
+        "modes" => model::modes_figures(&t)?,
+        "modal" => model::modal_figures(&t)?,
+        "time_series" => model::time_series_figures(&t, options)?,
+        "irregularity" => vec![xy_figure(
+            &t,
+            title,
+            "x_m",
+            &["irregularity_m"],
+            &["realization"],
+            2,
+        )?],
         "run_state" => {
             return Err(Error::invalid(
                 "plot input",
@@ -169,34 +274,40 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
                  summary or comfort.parquet instead",
             ));
         }
-        _ => {}
-    }
-    let fig = match kind.as_str() {
-        "irregularity" => xy_figure(&t, title, "x_m", &["irregularity_m"], &["realization"], 2)?,
-        _ => {
-            let x = t
-                .order
-                .iter()
-                .find(|c| t.numeric.contains_key(*c))
-                .cloned()
-                .ok_or_else(|| {
-                    Error::invalid(
-                        "plot input",
-                        input.display(),
-                        "the file has no numeric column to plot",
-                    )
-                })?;
-            let ys: Vec<&str> = t
-                .order
-                .iter()
-                .filter(|c| **c != x && t.numeric.contains_key(*c))
-                .map(String::as_str)
-                .take(6)
-                .collect();
-            xy_figure(&t, title, &x, &ys, &["channel"], 6)?
-        }
+        _ => vec![generic_figure(&t, input, title)?],
     };
-    fig.render(out)
+    if figures.is_empty() {
+        return Err(Error::invalid(
+            "plot input",
+            input.display(),
+            "the table has no rows to plot",
+        ));
+    }
+    draw::render_grid(&figures, out)
+}
+
+/// Any other table: its first numeric column against the others (at most 6), per channel.
+fn generic_figure(t: &Table, input: &Path, title: String) -> Result<Figure> {
+    let x = t
+        .order
+        .iter()
+        .find(|c| t.numeric.contains_key(*c))
+        .cloned()
+        .ok_or_else(|| {
+            Error::invalid(
+                "plot input",
+                input.display(),
+                "the file has no numeric column to plot",
+            )
+        })?;
+    let ys: Vec<&str> = t
+        .order
+        .iter()
+        .filter(|c| **c != x && t.numeric.contains_key(*c))
+        .map(String::as_str)
+        .take(6)
+        .collect();
+    xy_figure(t, title, &x, &ys, &["channel"], 6)
 }
 
 /// One log–log panel per channel (quantities differ in unit), a line per speed or realisation.
@@ -244,10 +355,10 @@ fn psd_figures(t: &Table, title: &str) -> Result<Vec<Figure>> {
                 (Some(lo), Some(hi)) => Some((pick(lo, &rows), pick(hi, &rows))),
                 _ => None,
             };
-            let name = if name.is_empty() {
-                "PSD (shaded: confidence interval)".into()
-            } else {
-                name
+            let name = match (name.is_empty(), t.numeric.contains_key("ci_lower")) {
+                (true, true) => "PSD (shaded: confidence interval)".into(),
+                (true, false) => "PSD".into(),
+                (false, _) => name,
             };
             fig.add(Series {
                 name,
@@ -285,7 +396,7 @@ fn xy_figure(
             let series_name = match (name.is_empty(), ys.len()) {
                 (true, _) => label(t, y),
                 (false, 1) => name.clone(),
-                (false, _) => format!("{name}: {y}"),
+                (false, _) => format!("{name}: {}", words(y)),
             };
             fig.add(Series {
                 name: series_name,
@@ -303,126 +414,4 @@ fn column<'a>(t: &'a Table, name: &str) -> Result<&'a [f64]> {
         .get(name)
         .map(Vec::as_slice)
         .ok_or_else(|| Error::invalid("plot input", name, "the file lacks this column"))
-}
-
-/// Exceedance probability against the level in σ, one panel per channel (log scale): Monte Carlo
-/// with its Wilson band, the Vanmarcke and the Rice/Poisson estimates, per speed.
-fn exceedance_figures(t: &Table) -> Result<Vec<Figure>> {
-    let (x, p, lo, hi, vm, po) = (
-        column(t, "level_sigma")?,
-        column(t, "p_mc")?,
-        column(t, "wilson_low")?,
-        column(t, "wilson_high")?,
-        column(t, "p_vanmarcke")?,
-        column(t, "p_poisson")?,
-    );
-    // the σ-levels (scenario limits have no level in σ)
-    let sigma_rows: Vec<usize> = (0..t.rows).filter(|&i| x[i].is_finite()).collect();
-    let mut figures = Vec::new();
-    for (channel, rows) in groups_of(t, &sigma_rows, &["channel"]) {
-        let mut fig = Figure::new(
-            format!("{channel}: P(passage maximum > mean + kσ)"),
-            "level k [σ]".into(),
-            "exceedance probability".into(),
-            Scale::Linear,
-            Scale::Log,
-        );
-        for (speed, rows) in groups_of(t, &rows, &["speed_km_h"]) {
-            let band = Some((pick(lo, &rows), pick(hi, &rows)));
-            fig.add(Series {
-                name: format!("Monte Carlo, {speed}"),
-                x: pick(x, &rows),
-                y: pick(p, &rows),
-                band,
-            });
-            for (name, y) in [("Vanmarcke", vm), ("Rice/Poisson", po)] {
-                fig.add(Series {
-                    name: format!("{name}, {speed}"),
-                    x: pick(x, &rows),
-                    y: pick(y, &rows),
-                    band: None,
-                });
-            }
-        }
-        figures.push(fig);
-    }
-    Ok(figures)
-}
-
-/// Ride comfort against speed, one panel per index (Sperling W_z, ISO 2631 a_w), a line per floor
-/// point: the ensemble mean with its confidence band.
-fn comfort_figures(t: &Table) -> Result<Vec<Figure>> {
-    let (v, real) = (column(t, "speed_km_h")?, column(t, "realization")?);
-    let ensemble: Vec<usize> = (0..t.rows).filter(|&i| real[i] < 0.0).collect();
-    let mut figures = Vec::new();
-    for (index, label) in [
-        ("sperling_wz", "Sperling W_z [1]"),
-        ("iso_aw_m_s2", "ISO 2631 a_w (W_k) [m/s^2]"),
-    ] {
-        let (y, lo, hi) = (
-            column(t, index)?,
-            column(t, &format!("{}_ci_low", index.trim_end_matches("_m_s2")))?,
-            column(t, &format!("{}_ci_high", index.trim_end_matches("_m_s2")))?,
-        );
-        let mut fig = Figure::new(
-            format!("{label}: ensemble mean and confidence band"),
-            "speed [km/h]".into(),
-            label.into(),
-            Scale::Linear,
-            Scale::Linear,
-        );
-        for (point, rows) in groups_of(t, &ensemble, &["point"]) {
-            fig.add(Series {
-                name: point,
-                x: pick(v, &rows),
-                y: pick(y, &rows),
-                band: Some((pick(lo, &rows), pick(hi, &rows))),
-            });
-        }
-        figures.push(fig);
-    }
-    Ok(figures)
-}
-
-/// Passage maxima against speed, one panel per channel: the mean over passages, with the range
-/// of the passages' maxima shaded.
-fn maxima_figures(t: &Table) -> Result<Vec<Figure>> {
-    let (v, max) = (column(t, "speed_km_h")?, column(t, "max")?);
-    let mut figures = Vec::new();
-    for (channel, rows) in groups(t, &["channel"]) {
-        let unit = t
-            .text
-            .get("quantity_unit")
-            .and_then(|u| rows.first().map(|&i| u[i].clone()))
-            .unwrap_or_default();
-        let mut fig = Figure::new(
-            format!("{channel}: passage maxima"),
-            "speed [km/h]".into(),
-            format!("maximum [{unit}]"),
-            Scale::Linear,
-            Scale::Linear,
-        );
-        let (mut xs, mut mean, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for (_, rows) in groups_of(t, &rows, &["speed_km_h"]) {
-            let m: Vec<f64> = pick(max, &rows)
-                .into_iter()
-                .filter(|x| x.is_finite())
-                .collect();
-            if m.is_empty() {
-                continue;
-            }
-            xs.push(v[rows[0]]);
-            mean.push(m.iter().sum::<f64>() / m.len() as f64);
-            lo.push(m.iter().cloned().fold(f64::INFINITY, f64::min));
-            hi.push(m.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
-        }
-        fig.add(Series {
-            name: "mean over passages (shaded: range)".into(),
-            x: xs,
-            y: mean,
-            band: Some((lo, hi)),
-        });
-        figures.push(fig);
-    }
-    Ok(figures)
 }
