@@ -937,8 +937,8 @@ pub fn run_curve_response(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::column_names;
     use crate::curved::stochastic::AxisNoise;
+    use crate::output::column_names;
 
     fn scenario(name: &str) -> CurvedScenario {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -1000,7 +1000,11 @@ mod tests {
         for f in ["covariance", "psd", "target_psd", "exceedance"] {
             let t = crate::output::table::Table::read(&dir.path().join(format!("{f}.parquet")))
                 .unwrap();
-            assert!(t.meta("axes_skipped").unwrap().contains("vertical: no additive noise"));
+            assert!(
+                t.meta("axes_skipped")
+                    .unwrap()
+                    .contains("vertical: no additive noise")
+            );
         }
         let psd = crate::output::table::Table::read(&dir.path().join("psd.parquet")).unwrap();
         assert_ne!(psd.meta("edof").unwrap(), "none");

@@ -172,13 +172,17 @@ fn range(values: impl Iterator<Item = f64>, scale: Scale) -> (f64, f64) {
     }
 }
 
-/// Tick label: plain decimals on linear axes and in 1e-3…1e4 on log axes, else `1e-7` style.
-fn tick(v: f64, scale: Scale) -> String {
+/// Tick label: decimals in 1e-3…1e4 on log axes, else `1e-7` style; on linear axes decimals,
+/// or `-2.0e-4` style on an axis spanning less than 0.01 or more than 1e6, and 0 for values
+/// within 1e-9 of the span of zero (the rounding residue of the tick positions).
+fn tick(v: f64, scale: Scale, span: f64) -> String {
     let a = v.abs();
     if scale == Scale::Log && !(1e-3..1e4).contains(&a) {
         format!("{v:.0e}")
-    } else if scale == Scale::Linear && a > 0.0 && !(1e-3..1e6).contains(&a) {
-        format!("{v:.2e}")
+    } else if scale == Scale::Linear && a <= 1e-9 * span {
+        "0".into()
+    } else if scale == Scale::Linear && !(1e-2..1e6).contains(&span) {
+        format!("{v:.1e}")
     } else {
         let s = format!("{v:.6}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -215,9 +219,9 @@ impl Figure {
         self.x_categories = Some(names);
     }
 
-    fn x_tick(&self, v: f64) -> String {
+    fn x_tick(&self, v: f64, span: f64) -> String {
         match &self.x_categories {
-            None => tick(v, self.x_scale),
+            None => tick(v, self.x_scale, span),
             Some(names) => {
                 let i = v.round();
                 if (v - i).abs() < 1e-6 && i >= 0.0 {
@@ -492,8 +496,8 @@ impl Figure {
                     .label_style(("sans-serif", 15))
                     .axis_desc_style(("sans-serif", 17))
                     .x_labels(self.x_categories.as_ref().map_or(10, |c| c.len() + 1))
-                    .x_label_formatter(&|v| self.x_tick(*v))
-                    .y_label_formatter(&|v| tick(*v, self.y_scale))
+                    .x_label_formatter(&|v| self.x_tick(*v, xs.1 - xs.0))
+                    .y_label_formatter(&|v| tick(*v, self.y_scale, ys.1 - ys.0))
                     .light_line_style(RGBColor(235, 235, 235))
                     .draw()
                     .map_err(|e| e.to_string())?;
