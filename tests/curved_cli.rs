@@ -173,5 +173,62 @@ fn curve_response_exceedance_agrees_with_vanmarcke_where_monte_carlo_has_hits() 
             compared += 1;
         }
     }
-    assert!(compared >= 3, "only {compared} levels with Monte Carlo hits");
+    assert!(
+        compared >= 3,
+        "only {compared} levels with Monte Carlo hits"
+    );
+}
+
+/// `maglev plot` draws every curved table by its kind, and refuses an unsupported image format
+/// (exit 2, naming the flag and the supported extensions) before writing anything.
+#[test]
+fn curved_tables_plot_by_kind_and_unsupported_formats_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        let out = maglev(args, dir.path());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&[
+        "stability",
+        &scenario("curved_vertical_crest_coil.toml"),
+        "--out",
+        "s",
+    ]);
+    run(&[
+        "curve-response",
+        &scenario("curved_lateral_bank_quasi_static.toml"),
+        "--speed-km-h",
+        "250",
+        "--paths",
+        "40",
+        "--out",
+        "c",
+    ]);
+    for f in [
+        "s/eigenvalues",
+        "s/critical_speeds",
+        "c/covariance",
+        "c/psd",
+        "c/target_psd",
+        "c/exceedance",
+    ] {
+        run(&["plot", &format!("{f}.parquet")]);
+        let png = std::fs::read(dir.path().join(format!("{f}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}");
+    }
+    for ext in ["pdf", "jpg"] {
+        let target = format!("x.{ext}");
+        let out = maglev(&["plot", "c/psd.parquet", "--out", &target], dir.path());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("--out") && err.contains(".png") && err.contains(".svg"),
+            "{err}"
+        );
+        assert!(!dir.path().join(&target).exists());
+    }
 }
