@@ -693,7 +693,7 @@ threshold = 1.0e-5
 
 const STEEL_FRAME: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/steel-frame-weimar/measurement_1.parquet"
+    "/tests/data/steel-frame-weimar/measurement_1.parquet"
 );
 
 /// The first batch of a `modal` table, its metadata validated.
@@ -723,13 +723,12 @@ fn numbers(batch: &RecordBatch, name: &str) -> Vec<Option<f64>> {
         .collect()
 }
 
-/// True (and says so) when the steel-frame data are absent: such tests skip, not fail (§13.6).
-fn steel_frame_absent() -> bool {
-    let absent = !Path::new(STEEL_FRAME).exists();
-    if absent {
-        eprintln!("skipped: {STEEL_FRAME} is absent");
-    }
-    absent
+/// The vendored steel-frame record must be there: a test that skips is a defect (§13.6).
+fn require_steel_frame() {
+    assert!(
+        Path::new(STEEL_FRAME).exists(),
+        "{STEEL_FRAME} is missing: the vendored test record (tests/data/steel-frame-weimar/) must be present"
+    );
 }
 
 /// `maglev frequency` on the steel-frame record, all channels but `ref_z` (as the source), then
@@ -751,11 +750,9 @@ fn steel_frame_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
 /// reported uncertainty, not the larger 1.44 or 2.09 Hz peaks; the table has the required columns.
 #[test]
 fn frequency_of_the_steel_frame_is_the_published_first_mode() {
-    if steel_frame_absent() {
-        return;
-    }
+    require_steel_frame();
     let (_d, dir) = tmp();
-    for method in ["peak", "fdd"] {
+    for method in ["auto", "ssi", "peak", "fdd"] {
         let out = format!("{method}.parquet");
         let o = maglev(
             &steel_frame_args(&["--method", method, "--reference-hz", "1.229", "--out", &out]),
@@ -763,35 +760,70 @@ fn frequency_of_the_steel_frame_is_the_published_first_mode() {
         );
         assert!(o.status.success(), "{}", stderr(&o));
         let text = String::from_utf8_lossy(&o.stdout).into_owned();
-        eprintln!("{text}");
+        eprintln!("{method}:\n{text}");
         let batch = read_modal(&dir.join(&out));
-        let f64col = |name: &str| numbers(&batch, name)[0].unwrap();
-        let text_col = |name: &str| strings(&batch, name)[0].clone();
+        // the row of the reported first mode
+        let first: Vec<bool> = {
+            use arrow_array::cast::AsArray;
+            let c = batch.column_by_name("is_first_mode").unwrap().as_boolean();
+            (0..c.len()).map(|i| c.is_valid(i) && c.value(i)).collect()
+        };
+        assert_eq!(first.iter().filter(|f| **f).count(), 1, "{method}");
+        let i = first.iter().position(|f| *f).unwrap();
+        let f64col = |name: &str| numbers(&batch, name)[i].unwrap();
+        let text_col = |name: &str| strings(&batch, name)[i].clone();
         let (f, lo, hi, res) = (
             f64col("frequency_hz"),
             f64col("ci_lower_hz"),
             f64col("ci_upper_hz"),
             f64col("resolution_hz"),
         );
-        assert!(lo <= 1.229 && 1.229 <= hi, "{lo} … {hi}");
-        assert!((f - 1.229).abs() <= (0.5 * (hi - lo)).max(res / 2.0), "{f}");
+        assert!(lo <= 1.229 && 1.229 <= hi, "{method}: {lo} … {hi}");
         assert!(hi < 1.436, "not the 1.44 Hz mode");
         assert_eq!(text_col("source"), "measured");
-        assert_eq!(
-            text_col("method"),
-            if method == "peak" {
-                "anpsd_peak"
-            } else {
-                "fdd"
-            }
-        );
         assert_eq!(text_col("channels"), "vib_l,vib_r,vib_t,ref_x,ref_y");
         assert_eq!(f64col("reference_f_hz"), 1.229);
-        assert!(f64col("prominence_db") > 10.0);
-        assert!(
-            text.contains("measured") && text.contains("1.231"),
-            "{text}"
-        );
+        match method {
+            "peak" | "fdd" => {
+                assert!((f - 1.229).abs() <= (0.5 * (hi - lo)).max(res / 2.0), "{f}");
+                assert_eq!(
+                    text_col("method"),
+                    if method == "peak" {
+                        "anpsd_peak"
+                    } else {
+                        "fdd"
+                    }
+                );
+                assert!(f64col("prominence_db") > 10.0);
+                assert!(
+                    text.contains("measured") && text.contains("1.231"),
+                    "{text}"
+                );
+            }
+            _ => {
+                assert_eq!(text_col("method"), "ssi_cov");
+                let mode = batch
+                    .column_by_name("mode_index")
+                    .unwrap()
+                    .as_primitive::<arrow_array::types::Int64Type>()
+                    .value(i);
+                assert_eq!(mode, 1);
+                let zeta = f64col("damping_ratio");
+                assert!(zeta > 0.0 && zeta < 0.05, "{zeta}");
+                assert!(f64col("mac_to_fdd") > 0.9);
+                // the published higher modes below 5 Hz are found too
+                let all: Vec<f64> = numbers(&batch, "frequency_hz")
+                    .into_iter()
+                    .flatten()
+                    .collect();
+                for fm in [1.436, 2.100, 4.017, 4.769] {
+                    assert!(
+                        all.iter().any(|x| (x / fm - 1.0).abs() < 0.01),
+                        "{method}: {fm} Hz not in {all:?}"
+                    );
+                }
+            }
+        }
     }
 }
 
@@ -987,12 +1019,17 @@ const SCENARIO: &str = concat!(
 /// - model_loaded: below the bare value (the bogie masses ride on the stiff magnets).
 #[test]
 fn frequency_compare_puts_the_model_beside_the_steel_frame() {
-    if steel_frame_absent() {
-        return;
-    }
+    require_steel_frame();
     let (_d, dir) = tmp();
     let o = maglev(
-        &steel_frame_args(&["--compare", SCENARIO, "--out", "m.parquet"]),
+        &steel_frame_args(&[
+            "--method",
+            "peak",
+            "--compare",
+            SCENARIO,
+            "--out",
+            "m.parquet",
+        ]),
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));

@@ -4,82 +4,18 @@
 
 use maglev_stochastic::analysis::modal::{Band, PeakSettings, identify_anpsd, identify_fdd};
 use maglev_stochastic::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
-use nalgebra::DMatrix;
-use rand::RngExt;
-use rand_distr::StandardNormal;
-use std::f64::consts::PI;
+
+mod common;
 
 const N_FLOORS: usize = 5;
 const ZETA: f64 = 0.02;
 const F1_HZ: f64 = 1.2;
 const FS: f64 = 40.0;
 
-/// Eigenfrequencies (Hz) and mass-normalised mode shapes (columns) of the uniform shear frame with
-/// m = 1 and k chosen so that f1 = 1.2 Hz; checked against the closed form
-/// ω_m = 2√(k/m) sin((2m − 1)π/(2(2N + 1))).
-fn shear_frame() -> (Vec<f64>, DMatrix<f64>) {
-    let s1 = (PI / (2.0 * (2 * N_FLOORS + 1) as f64)).sin();
-    let k = (2.0 * PI * F1_HZ / (2.0 * s1)).powi(2);
-    let mut stiff = DMatrix::<f64>::zeros(N_FLOORS, N_FLOORS);
-    for i in 0..N_FLOORS {
-        stiff[(i, i)] = if i + 1 < N_FLOORS { 2.0 * k } else { k };
-        if i + 1 < N_FLOORS {
-            stiff[(i, i + 1)] = -k;
-            stiff[(i + 1, i)] = -k;
-        }
-    }
-    let eig = stiff.symmetric_eigen();
-    let mut order: Vec<usize> = (0..N_FLOORS).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let f: Vec<f64> = order
-        .iter()
-        .map(|&i| eig.eigenvalues[i].sqrt() / (2.0 * PI))
-        .collect();
-    for (m, fm) in f.iter().enumerate() {
-        let closed = 2.0 * k.sqrt() * (((2 * m + 1) as f64) * s1.asin()).sin() / (2.0 * PI);
-        assert!(
-            (fm / closed - 1.0).abs() < 1e-12,
-            "mode {m}: {fm} vs {closed}"
-        );
-    }
-    let phi = DMatrix::from_fn(N_FLOORS, N_FLOORS, |i, m| eig.eigenvectors[(i, order[m])]);
-    (f, phi)
-}
-
-/// Floor accelerations: each modal coordinate is an SDOF q̈ + 2ζω q̇ + ω² q = p(t) driven by its
-/// modal force p = φᵀF (independent, unit-variance samples held over each step, since Φ is
-/// orthonormal), integrated exactly for that zero-order-hold input:
-/// s_{k+1} = e^{AΔt} s_k + A⁻¹(e^{AΔt} − I) b p_k; the acceleration sample is p_k − 2ζω q̇_k − ω² q_k.
+/// Floor accelerations of the frame (see [`common::modal_accelerations`]).
 fn floor_accelerations(n: usize, seed: u64) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let (f, phi) = shear_frame();
-    let dt = 1.0 / FS;
-    let mut rng = maglev_stochastic::rng::realization_rng(seed, 0).unwrap();
-    let mut out = vec![vec![0.0; n]; N_FLOORS];
-    for (m, fm) in f.iter().enumerate() {
-        let w = 2.0 * PI * fm;
-        let wd = w * (1.0 - ZETA * ZETA).sqrt();
-        let e = (-ZETA * w * dt).exp();
-        let (c, s) = ((wd * dt).cos(), (wd * dt).sin());
-        let p00 = e * (c + ZETA * w / wd * s);
-        let p01 = e * s / wd;
-        let p10 = -e * w * w / wd * s;
-        let p11 = e * (c - ZETA * w / wd * s);
-        let g0 = (1.0 - p11 - 2.0 * ZETA * w * p01) / (w * w);
-        let g1 = p01;
-        let (mut q, mut v) = (0.0, 0.0);
-        // burn-in of 10 time constants of the slowest mode
-        let burn = (10.0 / (ZETA * 2.0 * PI * f[0]) * FS) as usize;
-        for k in 0..burn + n {
-            let p: f64 = rng.sample(StandardNormal);
-            if k >= burn {
-                let a = p - 2.0 * ZETA * w * v - w * w * q;
-                for (i, o) in out.iter_mut().enumerate() {
-                    o[k - burn] += phi[(i, m)] * a;
-                }
-            }
-            (q, v) = (p00 * q + p01 * v + g0 * p, p10 * q + p11 * v + g1 * p);
-        }
-    }
+    let (f, phi) = common::shear_frame(N_FLOORS, F1_HZ);
+    let out = common::modal_accelerations(&f, &[ZETA; N_FLOORS], &phi, FS, n, seed);
     (f, out)
 }
 
@@ -105,6 +41,7 @@ fn settings(seed: u64) -> PeakSettings {
     PeakSettings {
         band: Band::default_for(FS, NPERSEG),
         prominence_user_db: 3.0,
+        min_peak_share: maglev_stochastic::analysis::modal::estimate::MIN_PEAK_SHARE,
         confidence_level: 0.95,
         n_bootstrap: 999,
         seed,

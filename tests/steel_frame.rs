@@ -1,8 +1,9 @@
-//! First-mode identification on the real steel-frame record (analysis.md §13.6). Skipped, not
-//! failed, when `../shared/data/steel-frame-weimar/` is absent.
+//! First-mode identification on the real steel-frame record (analysis.md §13.6), vendored in
+//! `tests/data/steel-frame-weimar/` with its provenance; the tests fail when it is missing.
 
 use std::path::PathBuf;
 
+use maglev_stochastic::analysis::modal::estimate::MIN_PEAK_SHARE;
 use maglev_stochastic::analysis::modal::{
     Band, PeakEstimate, PeakSettings, identify_anpsd, identify_fdd,
 };
@@ -15,17 +16,17 @@ const FS: f64 = 256.0;
 /// All channels except `ref_z`, which the source excludes.
 const CHANNELS: [&str; 5] = ["vib_l", "vib_r", "vib_t", "ref_x", "ref_y"];
 
-fn record() -> Option<Vec<Vec<f64>>> {
+fn record() -> Vec<Vec<f64>> {
     let p = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/steel-frame-weimar/measurement_1.parquet"
+        "/tests/data/steel-frame-weimar/measurement_1.parquet"
     ));
-    if !p.exists() {
-        eprintln!("skipped: {} is absent", p.display());
-        return None;
-    }
-    let r = read_record(&p, &CHANNELS).unwrap();
-    Some(r.columns)
+    assert!(
+        p.exists(),
+        "{} is missing: the vendored test record must be present",
+        p.display()
+    );
+    read_record(&p, &CHANNELS).unwrap().columns
 }
 
 /// nperseg 8192: Δf = 0.03125 Hz ≤ 0.04 Hz as §13.6 asks.
@@ -46,6 +47,7 @@ fn settings() -> PeakSettings {
     PeakSettings {
         band: Band::default_for(FS, 8192),
         prominence_user_db: 3.0,
+        min_peak_share: MIN_PEAK_SHARE,
         confidence_level: 0.95,
         n_bootstrap: 999,
         seed: 0,
@@ -89,7 +91,7 @@ fn check(name: &str, est: &PeakEstimate) {
 
 #[test]
 fn anpsd_returns_the_published_first_mode() {
-    let Some(cols) = record() else { return };
+    let cols = record();
     let ch: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
     let est = identify_anpsd(&ch, FS, config(ch[0].len()), &settings()).unwrap();
     check("anpsd", &est);
@@ -98,7 +100,7 @@ fn anpsd_returns_the_published_first_mode() {
 
 #[test]
 fn fdd_returns_the_published_first_mode_with_a_clean_mac() {
-    let Some(cols) = record() else { return };
+    let cols = record();
     let ch: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
     let est = identify_fdd(&ch, FS, config(ch[0].len()), &settings()).unwrap();
     check("fdd", &est);
@@ -110,7 +112,7 @@ fn fdd_returns_the_published_first_mode_with_a_clean_mac() {
 /// in the default band and in 0.5–3 Hz (where the README's 1.44 and 2.09 Hz appear).
 #[test]
 fn naive_largest_peak_of_one_channel_is_a_higher_mode() {
-    let Some(cols) = record() else { return };
+    let cols = record();
     let mut plan = WelchPlan::new(config(cols[0].len()));
     let nearest_published = |f: f64| {
         PUBLISHED_HZ

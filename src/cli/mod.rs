@@ -12,6 +12,8 @@ use crate::excitation::Amplitudes;
 use crate::spectra::{Catalogue, WavelengthBand};
 use crate::tasks::{self, Progress};
 
+pub mod frequency;
+
 /// Stochastic dynamics of maglev vehicles on elevated guideways.
 #[derive(Debug, Parser)]
 #[command(name = "maglev", version, about, long_about = None)]
@@ -268,88 +270,8 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// First vertical mode frequency of a measured record (Parquet, CSV or .npy), with its
-    /// resolution and confidence interval (analysis.md §13).
-    Frequency {
-        /// Input record.
-        file: PathBuf,
-        /// Channels, comma-separated (for .npy: col0, col1, … or 0, 1, …).
-        #[arg(long, value_delimiter = ',', required = true)]
-        columns: Vec<String>,
-        /// Sampling rate, Hz.
-        #[arg(long, group = "sampling")]
-        fs: Option<f64>,
-        /// Uniform time column, s.
-        #[arg(long, group = "sampling")]
-        time_column: Option<String>,
-        /// Search band LO,HI in Hz (default 5·fs/nperseg to 0.8·fs/2).
-        #[arg(long, value_parser = parse_band)]
-        band: Option<(f64, f64)>,
-        /// Method: lowest prominent ANPSD peak, frequency domain decomposition, free-decay fit.
-        #[arg(long, value_enum, default_value = "peak")]
-        method: FrequencyMethodArg,
-        /// Start of the analysed window, s of record time (decay: t_exit + t_settle).
-        #[arg(long)]
-        t_start: Option<f64>,
-        /// End of the analysed window, s of record time.
-        #[arg(long)]
-        t_end: Option<f64>,
-        /// Modes fitted together by --method decay (1–3).
-        #[arg(long, default_value_t = 2)]
-        modes: usize,
-        /// Welch segment length (default: largest power of 2 ≤ 2N/9).
-        #[arg(long)]
-        nperseg: Option<usize>,
-        /// Prominence floor, dB (the χ² band width is used when larger).
-        #[arg(long, default_value_t = 3.0)]
-        prominence_db: f64,
-        /// Confidence level of the interval.
-        #[arg(long, default_value_t = 0.95)]
-        confidence: f64,
-        /// Bootstrap resamples.
-        #[arg(long, default_value_t = 999)]
-        bootstrap: usize,
-        /// Seed of the bootstrap stream.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Reference value stored with the result (published or FE eigenvalue), Hz.
-        #[arg(long)]
-        reference_hz: Option<f64>,
-        /// VFIFE scenario to compare with, side by side with relative differences: bare-span
-        /// eigenvalue, frozen-car loaded first frequency, and a free-decay fit of the middle
-        /// span after a smooth passage at the scenario's lowest speed.
-        #[arg(long, value_name = "SCENARIO")]
-        compare: Option<PathBuf>,
-        /// Output Parquet file (modal table).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Overwrite an existing output.
-        #[arg(long)]
-        force: bool,
-    },
-}
-
-fn parse_band(s: &str) -> std::result::Result<(f64, f64), String> {
-    let (lo, hi) = s
-        .split_once(',')
-        .ok_or_else(|| format!("'{s}' is not LO,HI (two frequencies in Hz)"))?;
-    let num = |v: &str| {
-        v.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("'{v}' is not a number"))
-    };
-    Ok((num(lo)?, num(hi)?))
-}
-
-/// `--method` of `maglev frequency`.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum FrequencyMethodArg {
-    /// Lowest prominent peak of the averaged normalised PSD.
-    Peak,
-    /// Frequency domain decomposition across channels.
-    Fdd,
-    /// Free-decay fit of one channel.
-    Decay,
+    /// First vertical mode frequency of a measured record, with its uncertainty.
+    Frequency(frequency::FrequencyArgs),
 }
 
 /// Plot arguments.
@@ -606,63 +528,6 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
-        Command::Frequency {
-            file,
-            columns,
-            fs,
-            time_column,
-            band,
-            method,
-            t_start,
-            t_end,
-            modes,
-            nperseg,
-            prominence_db,
-            confidence,
-            bootstrap,
-            seed,
-            reference_hz,
-            compare,
-            out,
-            force,
-        } => {
-            use tasks::frequency::{FrequencyMethod, FrequencyRequest};
-            use tasks::psd::Sampling;
-            let sampling = match (fs, time_column) {
-                (Some(f), None) => Sampling::RateHz(f),
-                (None, Some(t)) => Sampling::TimeColumn(t),
-                _ => {
-                    return Err(Error::invalid(
-                        "sampling",
-                        "none given",
-                        "give --fs HZ or --time-column NAME",
-                    ));
-                }
-            };
-            let request = FrequencyRequest {
-                input: file,
-                columns,
-                sampling,
-                band_hz: band,
-                method: match method {
-                    FrequencyMethodArg::Peak => FrequencyMethod::Peak,
-                    FrequencyMethodArg::Fdd => FrequencyMethod::Fdd,
-                    FrequencyMethodArg::Decay => FrequencyMethod::Decay,
-                },
-                t_start_s: t_start,
-                t_end_s: t_end,
-                decay_modes: modes,
-                nperseg,
-                prominence_db,
-                confidence_level: confidence,
-                n_bootstrap: bootstrap,
-                seed,
-                reference_hz,
-                compare,
-                out,
-                force,
-            };
-            Ok(request.run()?.render())
-        }
+        Command::Frequency(args) => Ok(args.into_request()?.run()?.render()),
     }
 }

@@ -123,12 +123,17 @@ impl Figure {
     }
 }
 
-/// Renders figures as panels of one image (two columns when there are several), atomically.
-pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
+/// Registers the embedded font as "sans-serif" (once).
+pub(super) fn register_font() {
     REGISTER_FONT.call_once(|| {
         // The embedded font is valid; failure would only mean text is not drawn.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     });
+}
+
+/// Renders figures as panels of one image (two columns when there are several), atomically.
+pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
+    register_font();
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

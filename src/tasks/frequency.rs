@@ -1,11 +1,13 @@
-//! `maglev frequency`: first vertical mode frequency of a measured record (analysis.md §13), with
-//! its resolution and confidence interval and the channels used, written as `modal.parquet`; with
-//! `--compare SCENARIO`, side by side with the model's (see [`crate::tasks::compare`]).
+//! `maglev frequency`: first vertical mode frequency of a measured record (analysis.md §13,
+//! methods.md §1), with its resolution and confidence interval and the channels used, written as
+//! `modal.parquet`; with `--compare SCENARIO`, side by side with the model's (see
+//! [`crate::tasks::compare`]). The SSI methods live in [`crate::tasks::frequency_ssi`].
 
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::analysis::modal::ssi::StabilityCriteria;
 use crate::analysis::modal::table::{self, ModalRow, compare_to_measured};
 use crate::analysis::modal::{
     Band, DecaySettings, ModalMethod, PeakSettings, fit_free_decay, identify_anpsd, identify_fdd,
@@ -23,6 +25,10 @@ use crate::tasks::psd::Sampling;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrequencyMethod {
+    /// SSI-cov with automated stabilisation, cross-checked against FDD (methods.md §1).
+    Auto,
+    /// SSI-cov alone.
+    Ssi,
     /// Lowest prominent peak of the averaged normalised PSD (§13.2).
     Peak,
     /// Frequency domain decomposition (§13.3).
@@ -55,6 +61,8 @@ pub struct FrequencyRequest {
     pub nperseg: Option<usize>,
     /// Prominence floor p_user, dB.
     pub prominence_db: f64,
+    /// Smallest peak height relative to the band's largest value (peak, fdd).
+    pub min_peak_share: f64,
     /// Confidence level of the interval.
     pub confidence_level: f64,
     /// Bootstrap resamples.
@@ -63,6 +71,11 @@ pub struct FrequencyRequest {
     pub seed: u64,
     /// Published or FE reference value stored in `reference_f_hz`, Hz.
     pub reference_hz: Option<f64>,
+    /// SSI settings (methods `auto`, `ssi`).
+    pub ssi: SsiOptions,
+    /// Stabilisation diagram image (methods `auto`, `ssi`).
+    #[serde(skip)]
+    pub plot: Option<PathBuf>,
     /// VFIFE scenario for the model comparison (bare, frozen loaded, free vibration).
     pub compare: Option<PathBuf>,
     /// Output file (not hashed).
@@ -73,26 +86,50 @@ pub struct FrequencyRequest {
     pub force: bool,
 }
 
-/// The result: the rows written.
+/// What the user fixed of SSI (None: the defaults of
+/// [`crate::analysis::modal::ssi::defaults`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SsiOptions {
+    /// Decimation factor Q.
+    pub decimate: Option<usize>,
+    /// Block rows I.
+    pub block_rows: Option<usize>,
+    /// Largest order.
+    pub max_order: Option<usize>,
+    /// Stability and clustering thresholds.
+    pub criteria: StabilityCriteria,
+    /// Damping ratio below which a mode is a harmonic.
+    pub harmonic_damping: f64,
+    /// Channels of the vertical direction.
+    pub vertical_columns: Vec<String>,
+}
+
+/// The result: the rows written and the warnings (also in the rows' notes).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrequencyReport {
     /// Rows of `modal.parquet`.
     pub rows: Vec<ModalRow>,
+    /// Warnings.
+    pub warnings: Vec<String>,
 }
 
 impl FrequencyReport {
-    /// The table as text.
+    /// The table as text, then the warnings.
     pub fn render(&self) -> String {
-        table::render(&self.rows)
+        let mut out = table::render(&self.rows);
+        for w in &self.warnings {
+            out.push_str(&format!("warning: {w}\n"));
+        }
+        out
     }
 }
 
 /// A record read for identification: the channels, the sampling rate and the time window.
-struct Channels {
-    data: Vec<Vec<f64>>,
-    fs: f64,
-    t_start_s: f64,
-    t_end_s: f64,
+pub(crate) struct Channels {
+    pub(crate) data: Vec<Vec<f64>>,
+    pub(crate) fs: f64,
+    pub(crate) t_start_s: f64,
+    pub(crate) t_end_s: f64,
 }
 
 fn read_channels(input: &Path, columns: &[String], sampling: &Sampling) -> Result<Channels> {
@@ -172,32 +209,8 @@ impl FrequencyRequest {
         if let Some(out) = &self.out {
             check_output_path(out, self.force)?;
         }
-        if !(self.confidence_level > 0.0 && self.confidence_level < 1.0) {
-            return Err(Error::invalid(
-                "--confidence",
-                self.confidence_level,
-                "must lie strictly between 0 and 1",
-            ));
-        }
-        if self.n_bootstrap == 0 {
-            return Err(Error::invalid(
-                "--bootstrap",
-                0,
-                "need at least 1 resample (999 recommended)",
-            ));
-        }
-        if let Some(r) = self.reference_hz.filter(|r| !(r.is_finite() && *r > 0.0)) {
-            return Err(Error::invalid(
-                "--reference-hz",
-                r,
-                "must be a positive frequency in Hz",
-            ));
-        }
         let rec = self.window(read_channels(&self.input, &self.columns, &self.sampling)?)?;
-        let (mut rows, mut md) = match self.method {
-            FrequencyMethod::Decay => self.decay_rows(&rec)?,
-            FrequencyMethod::Peak | FrequencyMethod::Fdd => self.peak_rows(&rec)?,
-        };
+        let (mut rows, mut md, warnings) = self.analyse(rec)?;
         if let Some(scenario) = &scenario {
             let model = model_rows(scenario, &self.decay_settings())?;
             rows.extend(model.rows);
@@ -215,14 +228,153 @@ impl FrequencyRequest {
                 self.force,
             )?;
         }
-        Ok(FrequencyReport { rows })
+        Ok(FrequencyReport { rows, warnings })
     }
 
-    /// Method A or B: the measured row and the file metadata.
-    fn peak_rows(&self, rec: &Channels) -> Result<(Vec<ModalRow>, Metadata)> {
+    /// The identification on channels already in memory (equally long, sampled at `fs_hz`, time
+    /// starting at 0; `input`, `columns` and `sampling` only label the result): the rows and
+    /// warnings of [`FrequencyRequest::run`] without reading or writing files or comparing.
+    pub fn identify(&self, data: Vec<Vec<f64>>, fs_hz: f64) -> Result<FrequencyReport> {
+        let n = data.first().map_or(0, Vec::len);
+        if data.len() != self.columns.len() || data.iter().any(|c| c.len() != n) || n < 2 {
+            return Err(Error::invalid(
+                "channels",
+                data.len(),
+                format!(
+                    "give one equally long record (≥ 2 samples) per column of {}",
+                    self.columns.join(",")
+                ),
+            ));
+        }
+        if let Some((c, _)) = data
+            .iter()
+            .enumerate()
+            .find(|(_, x)| x.iter().any(|v| !v.is_finite()))
+        {
+            return Err(Error::invalid(
+                format!("column '{}'", self.columns[c]),
+                "a non-finite value",
+                "every sample must be a number",
+            ));
+        }
+        let rec = self.window(Channels {
+            data,
+            fs: fs_hz,
+            t_start_s: 0.0,
+            t_end_s: (n - 1) as f64 / fs_hz,
+        })?;
+        let (rows, _, warnings) = self.analyse(rec)?;
+        Ok(FrequencyReport { rows, warnings })
+    }
+
+    /// Checks the settings, identifies and returns rows, metadata and warnings.
+    fn analyse(&self, rec: Channels) -> Result<(Vec<ModalRow>, Metadata, Vec<String>)> {
+        if !(self.confidence_level > 0.0 && self.confidence_level < 1.0) {
+            return Err(Error::invalid(
+                "--confidence",
+                self.confidence_level,
+                "must lie strictly between 0 and 1",
+            ));
+        }
+        let ssi = matches!(self.method, FrequencyMethod::Auto | FrequencyMethod::Ssi);
+        if self.n_bootstrap == 0 && !ssi {
+            return Err(Error::invalid(
+                "--bootstrap",
+                0,
+                "need at least 1 resample (999 recommended; 0 is allowed for --method ssi|auto)",
+            ));
+        }
+        if let Some(r) = self.reference_hz.filter(|r| !(r.is_finite() && *r > 0.0)) {
+            return Err(Error::invalid(
+                "--reference-hz",
+                r,
+                "must be a positive frequency in Hz",
+            ));
+        }
+        let mut warnings = Vec::new();
+        let (rec, columns) = self.drop_constant(rec, &mut warnings)?;
+        let (mut rows, md) = match self.method {
+            FrequencyMethod::Decay => self.decay_rows(&rec, &mut warnings)?,
+            FrequencyMethod::Peak | FrequencyMethod::Fdd => {
+                self.peak_rows(&rec, &columns, &mut warnings)?
+            }
+            FrequencyMethod::Auto | FrequencyMethod::Ssi => {
+                self.ssi_rows(&rec, &columns, &mut warnings)?
+            }
+        };
+        if let Some(first) = rows.iter_mut().find(|r| r.is_first_mode == Some(true)) {
+            for w in &warnings {
+                if !first.notes.is_empty() {
+                    first.notes.push_str("; ");
+                }
+                first.notes.push_str(&format!("warning: {w}"));
+            }
+        }
+        Ok((rows, md, warnings))
+    }
+
+    /// Leaves constant channels out (with a warning); an error when none is left.
+    fn drop_constant(
+        &self,
+        rec: Channels,
+        warnings: &mut Vec<String>,
+    ) -> Result<(Channels, Vec<String>)> {
+        let constant: Vec<bool> = rec
+            .data
+            .iter()
+            .map(|x| x.iter().all(|v| *v == x[0]))
+            .collect();
+        if constant.iter().all(|c| *c) {
+            return Err(Error::invalid(
+                "--columns",
+                self.columns.join(","),
+                "every channel is constant in the analysed window: nothing to identify",
+            ));
+        }
+        let mut columns = Vec::new();
+        let mut data = Vec::new();
+        for ((name, x), c) in self.columns.iter().zip(rec.data).zip(&constant) {
+            if *c {
+                warnings.push(format!("channel '{name}' is constant and was left out"));
+            } else {
+                columns.push(name.clone());
+                data.push(x);
+            }
+        }
+        Ok((Channels { data, ..rec }, columns))
+    }
+
+    /// The Welch parameters of the peak methods: `--nperseg`, or the largest power of 2 ≤
+    /// min(2N/9, 256 s·fs) (K ≥ 8 segments; segments of at most 256 s, Δf ≥ 0.004 Hz, so that a
+    /// long record averages many segments instead of resolving noise); a warning when the
+    /// record holds fewer than 8 segments.
+    pub(crate) fn welch_config(
+        &self,
+        rec: &Channels,
+        warnings: &mut Vec<String>,
+    ) -> Result<WelchConfig> {
         let n = rec.data[0].len();
         let cfg = match self.nperseg {
-            None => WelchConfig::default_for(n)?,
+            None => {
+                let cap = (256.0 * rec.fs) as usize;
+                let target = (2 * n / 9).min(cap.max(2));
+                if target < 2 {
+                    return Err(Error::invalid(
+                        "record length",
+                        n,
+                        "need at least 9 samples for a Welch estimate",
+                    ));
+                }
+                WelchConfig::new(
+                    n,
+                    1usize << target.ilog2(),
+                    0.5,
+                    None,
+                    Window::HannPeriodic,
+                    Detrend::Constant,
+                    Average::Mean,
+                )?
+            }
             Some(m) => WelchConfig::new(
                 n,
                 m,
@@ -241,14 +393,45 @@ impl FrequencyRequest {
                 other => other,
             })?,
         };
-        let band = self.band(rec.fs, cfg.nperseg)?;
-        let settings = PeakSettings {
-            band,
+        let k = cfg.n_segments(n);
+        if k < 8 {
+            warnings.push(format!(
+                "only {k} Welch segments of {} samples: the record is too short for this \
+                 resolution (fs/nperseg = {:.4} Hz); intervals and prominence thresholds are wide",
+                cfg.nperseg,
+                rec.fs / cfg.nperseg as f64
+            ));
+        }
+        Ok(cfg)
+    }
+
+    /// The peak-method settings for `cfg`.
+    pub(crate) fn peak_settings(&self, fs: f64, cfg: &WelchConfig) -> Result<PeakSettings> {
+        Ok(PeakSettings {
+            band: self.band(fs, cfg.nperseg)?,
             prominence_user_db: self.prominence_db,
+            min_peak_share: self.min_peak_share,
             confidence_level: self.confidence_level,
-            n_bootstrap: self.n_bootstrap,
+            n_bootstrap: if self.n_bootstrap > 0 {
+                self.n_bootstrap
+            } else {
+                999
+            },
             seed: self.seed,
-        };
+        })
+    }
+
+    /// Method A or B: the measured row and the file metadata.
+    fn peak_rows(
+        &self,
+        rec: &Channels,
+        columns: &[String],
+        warnings: &mut Vec<String>,
+    ) -> Result<(Vec<ModalRow>, Metadata)> {
+        let n = rec.data[0].len();
+        let cfg = self.welch_config(rec, warnings)?;
+        let settings = self.peak_settings(rec.fs, &cfg)?;
+        let band = settings.band;
         let channels: Vec<&[f64]> = rec.data.iter().map(Vec::as_slice).collect();
         let (est, method) = match self.method {
             FrequencyMethod::Peak => (
@@ -259,15 +442,16 @@ impl FrequencyRequest {
                 identify_fdd(&channels, rec.fs, cfg, &settings)?,
                 ModalMethod::Fdd,
             ),
-            FrequencyMethod::Decay => unreachable!("handled above"),
+            _ => unreachable!("handled in run"),
         };
         let mut row = ModalRow::from_peak(
             &est,
             method,
             &self.input.display().to_string(),
-            &self.columns,
+            columns,
             (rec.t_start_s, rec.t_end_s),
         );
+        few_cycles(est.frequency_hz, rec, warnings);
         row.reference_f_hz = self.reference_hz;
         let mut md = self.metadata(rec, Some(self.seed));
         md.set_usize("n_samples", Some(n))
@@ -302,7 +486,7 @@ impl FrequencyRequest {
     }
 
     /// The required keys and the record's sampling and window.
-    fn metadata(&self, rec: &Channels, seed: Option<u64>) -> Metadata {
+    pub(crate) fn metadata(&self, rec: &Channels, seed: Option<u64>) -> Metadata {
         let run = RunInfo::new(
             &format!("frequency:{}", self.input.display()),
             self,
@@ -342,7 +526,11 @@ impl FrequencyRequest {
     }
 
     /// Method C on the single channel of `rec`: the measured row and the file metadata.
-    fn decay_rows(&self, rec: &Channels) -> Result<(Vec<ModalRow>, Metadata)> {
+    fn decay_rows(
+        &self,
+        rec: &Channels,
+        warnings: &mut Vec<String>,
+    ) -> Result<(Vec<ModalRow>, Metadata)> {
         if self.columns.len() != 1 {
             return Err(Error::invalid(
                 "--columns",
@@ -351,6 +539,9 @@ impl FrequencyRequest {
             ));
         }
         let fit = fit_free_decay(&rec.data[0], rec.fs, &self.decay_settings())?;
+        if let Some(w) = ambient_warning(&rec.data[0][..fit.n_samples.min(rec.data[0].len())]) {
+            warnings.push(w);
+        }
         let mut row = ModalRow::from_decay(
             &fit,
             &self.input.display().to_string(),
@@ -368,10 +559,10 @@ impl FrequencyRequest {
         Ok((vec![row], md))
     }
 
-    /// The band, checked against the record: 0 < LO < HI ≤ fs/2.
-    fn band(&self, fs: f64, nperseg: usize) -> Result<Band> {
+    /// The user's band, checked against the record: 0 < LO < HI ≤ fs/2.
+    pub(crate) fn user_band(&self, fs: f64) -> Result<Option<Band>> {
         let Some((lo, hi)) = self.band_hz else {
-            return Ok(Band::default_for(fs, nperseg));
+            return Ok(None);
         };
         let nyquist = fs / 2.0;
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi && hi <= nyquist) {
@@ -384,9 +575,54 @@ impl FrequencyRequest {
                 ),
             ));
         }
-        Ok(Band {
+        Ok(Some(Band {
             f_min_hz: lo,
             f_max_hz: hi,
-        })
+        }))
     }
+
+    /// The band of the peak methods: the user's, or [`Band::measured_default`].
+    fn band(&self, fs: f64, nperseg: usize) -> Result<Band> {
+        Ok(self
+            .user_band(fs)?
+            .unwrap_or_else(|| Band::measured_default(fs, nperseg)))
+    }
+}
+
+/// Cycles of the identified mode below which a record is short for operational modal analysis
+/// (intervals widen, damping is poorly determined; practice asks for 1000 or more).
+pub const MIN_CYCLES: f64 = 100.0;
+
+/// A warning when `rec` holds fewer than [`MIN_CYCLES`] periods of `f_hz`.
+pub(crate) fn few_cycles(f_hz: f64, rec: &Channels, warnings: &mut Vec<String>) {
+    let cycles = f_hz * (rec.t_end_s - rec.t_start_s);
+    if cycles < MIN_CYCLES {
+        warnings.push(format!(
+            "the record holds only {cycles:.0} cycles of {f_hz:.4} Hz (fewer than {MIN_CYCLES}): \
+             too short for a reliable identification"
+        ));
+    }
+}
+
+/// A warning when the fit window does not decay: the RMS of its last third is more than half
+/// that of its first third (a free decay over the ≥ 30/f window loses far more), i.e. an ambient
+/// or forced record.
+pub(crate) fn ambient_warning(x: &[f64]) -> Option<String> {
+    let third = x.len() / 3;
+    if third < 2 {
+        return None;
+    }
+    let rms = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|y| (y - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    let (first, last) = (rms(&x[..third]), rms(&x[x.len() - third..]));
+    (last > 0.5 * first).then(|| {
+        format!(
+            "the decay window does not decay (RMS of its last third is {:.0} % of its first): \
+             a decay fit on an ambient or forced record is not a free-decay frequency; use \
+             --method auto",
+            100.0 * last / first
+        )
+    })
 }

@@ -3,6 +3,7 @@
 
 pub mod compare;
 pub mod frequency;
+pub mod frequency_ssi;
 pub mod irregularity;
 pub mod modes;
 pub mod psd;

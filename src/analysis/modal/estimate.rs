@@ -3,7 +3,7 @@
 
 use std::ops::Range;
 
-use super::peak::{Peak, half_power_bandwidth, interpolated_max, lowest_prominent_peak};
+use super::peak::{Peak, half_power_bandwidth, interpolated_max, lowest_accepted_peak};
 use super::uncertainty::{block_length, bootstrap_interval};
 use crate::analysis::WelchConfig;
 use crate::error::{Error, Result};
@@ -26,6 +26,16 @@ impl Band {
         }
     }
 
+    /// The default band of measured records: [`Band::default_for`] with f_min raised to at least
+    /// [`DRIFT_LIMIT_HZ`], since long records make 5 fs/nperseg reach into drift.
+    pub fn measured_default(fs: f64, nperseg: usize) -> Self {
+        let b = Self::default_for(fs, nperseg);
+        Self {
+            f_min_hz: b.f_min_hz.max(DRIFT_LIMIT_HZ.min(0.5 * b.f_max_hz)),
+            ..b
+        }
+    }
+
     /// Bins k with f_min ≤ k·`bin_hz` ≤ f_max among 0 … `n_bins`−1.
     pub fn bins(&self, bin_hz: f64, n_bins: usize) -> Range<usize> {
         let lo = (self.f_min_hz / bin_hz).ceil().max(0.0) as usize;
@@ -34,6 +44,16 @@ impl Band {
     }
 }
 
+/// Lowest frequency of the default band of measured records, Hz: the first modes of structures
+/// lie above 0.1 Hz (the tallest buildings); below 0.05 Hz (periods over 20 s) a record holds
+/// drift, tilt and thermal effects.
+pub const DRIFT_LIMIT_HZ: f64 = 0.05;
+
+/// Default smallest height of a candidate peak relative to the band's largest value (−30 dB):
+/// far below what a structure's first mode shows even in acceleration, where a higher mode at
+/// 3·f1 is weighted 3⁴ (19 dB) more for the same displacement, yet above leakage and noise lines.
+pub const MIN_PEAK_SHARE: f64 = 1e-3;
+
 /// Settings of a peak-based identification.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PeakSettings {
@@ -41,6 +61,8 @@ pub struct PeakSettings {
     pub band: Band,
     /// User prominence floor p_user, dB (default 3).
     pub prominence_user_db: f64,
+    /// Smallest peak height relative to the band's largest value ([`MIN_PEAK_SHARE`]).
+    pub min_peak_share: f64,
     /// Level of the PSD band in the threshold and of the bootstrap interval (default 0.95).
     pub confidence_level: f64,
     /// Bootstrap resamples B (default 999).
@@ -103,21 +125,25 @@ pub(super) fn pick(
     min_prominence_db: f64,
     what: &str,
 ) -> Result<(usize, Peak)> {
-    lowest_prominent_peak(&spectrum[band.clone()], min_prominence_db)
-        .map(|p| (band.start + p.bin, p))
-        .ok_or_else(|| {
-            Error::invalid(
-                "--band",
-                format!(
-                    "{},{} Hz",
-                    settings.band.f_min_hz, settings.band.f_max_hz
-                ),
-                format!(
-                    "the {what} has no peak with prominence ≥ {min_prominence_db:.2} dB in this band; \
-                     widen the band, lengthen the record or lower --prominence-db"
-                ),
-            )
-        })
+    lowest_accepted_peak(
+        &spectrum[band.clone()],
+        band.start,
+        min_prominence_db,
+        settings.min_peak_share,
+    )
+    .map(|p| (band.start + p.bin, p))
+    .ok_or_else(|| {
+        Error::invalid(
+            "--band",
+            format!("{},{} Hz", settings.band.f_min_hz, settings.band.f_max_hz),
+            format!(
+                "the {what} has no peak with prominence ≥ {min_prominence_db:.2} dB, as far \
+                     above its local level and ≥ {} of the largest value in this band; widen the \
+                     band, lengthen the record or lower --prominence-db or --min-peak-share",
+                settings.min_peak_share
+            ),
+        )
+    })
 }
 
 /// Bins kept for the bootstrap: the peak bin ± (3 + 1), clipped to the spectrum.
@@ -220,6 +246,13 @@ impl PeakSettings {
                 "bootstrap resamples",
                 0,
                 "need at least 1 (999 recommended)",
+            ));
+        }
+        if !(0.0..1.0).contains(&self.min_peak_share) {
+            return Err(Error::invalid(
+                "--min-peak-share",
+                self.min_peak_share,
+                "must satisfy 0 ≤ share < 1 (a fraction of the band's largest value)",
             ));
         }
         let bins = self.band.bins(bin_hz, n_bins);

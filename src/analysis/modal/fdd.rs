@@ -35,6 +35,18 @@ pub fn first_singular(g: &DMatrix<Complex64>) -> (f64, f64, Vec<Complex64>) {
     )
 }
 
+/// The first singular value spectrum of the standardised CSD matrix and what goes with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FddSpectrum {
+    /// Bin spacing fs/nfft, Hz.
+    pub bin_hz: f64,
+    /// s1 at every bin.
+    pub s1: Vec<f64>,
+    /// First singular vector u1 at every bin, in channel units (u1 of the standardised matrix
+    /// times σ_c), unit norm.
+    pub u1: Vec<Vec<Complex64>>,
+}
+
 /// First-mode frequency of `channels` (at least 2, equally long, sampled at `fs` Hz) by FDD:
 /// the Welch CSD matrix with `cfg` (analysis.md §3), standardised over the band, its first
 /// singular value peak-picked as in §13.2 steps 3–5 with the same threshold, the MAC of u1 at the
@@ -45,6 +57,16 @@ pub fn identify_fdd(
     cfg: WelchConfig,
     settings: &PeakSettings,
 ) -> Result<PeakEstimate> {
+    fdd_with_spectrum(channels, fs, cfg, settings).map(|(e, _)| e)
+}
+
+/// [`identify_fdd`] and the s1 spectrum with its singular vectors.
+pub fn fdd_with_spectrum(
+    channels: &[&[f64]],
+    fs: f64,
+    cfg: WelchConfig,
+    settings: &PeakSettings,
+) -> Result<(PeakEstimate, FddSpectrum)> {
     let n_ch = channels.len();
     if n_ch < 2 {
         return Err(Error::invalid(
@@ -125,5 +147,16 @@ pub fn identify_fdd(
         },
     )?;
     est.mode_check = Some(mode_check);
-    Ok(est)
+    let u1 = decomposed
+        .into_iter()
+        .map(|(_, _, u)| {
+            let mut v: Vec<Complex64> = u.iter().zip(&sigma).map(|(z, s)| z * s).collect();
+            let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            for z in &mut v {
+                *z /= norm;
+            }
+            v
+        })
+        .collect();
+    Ok((est, FddSpectrum { bin_hz, s1, u1 }))
 }

@@ -5,6 +5,8 @@
 //! - [`anpsd`]: Method A, lowest prominent peak of the averaged normalised PSD (§13.2).
 //! - [`decay`]: Method C, free-decay fit by Levenberg–Marquardt (§13.5).
 //! - [`fdd`]: Method B, frequency domain decomposition across channels with MAC (§13.3).
+//! - [`ssi`]: covariance-driven stochastic subspace identification with an automated
+//!   stabilisation diagram (methods.md §1).
 //! - [`uncertainty`]: moving-block bootstrap over Welch segments (§13.4).
 //! - [`estimate`]: band, settings and the estimate shared by Methods A and B.
 //! - [`table`]: rows of `modal.parquet` (§16), measured and model, and their comparison.
@@ -17,6 +19,7 @@ pub mod decay;
 pub mod estimate;
 pub mod fdd;
 pub mod peak;
+pub mod ssi;
 pub mod table;
 pub mod uncertainty;
 

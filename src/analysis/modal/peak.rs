@@ -111,6 +111,45 @@ pub fn lowest_prominent_peak(s: &[f64], min_prominence_db: f64) -> Option<Peak> 
     })
 }
 
+/// Half-width of the neighbourhood, relative to its frequency, over which a candidate peak must
+/// be the largest value (±10 %): a wiggle on the flank of a mode a few per cent away is not a
+/// mode of its own. Modes closer than that are beyond peak picking (FDD flags them by s2/s1);
+/// SSI separates them.
+pub const LOCAL_SPAN: f64 = 0.1;
+
+/// The lowest-frequency local maximum of L = 10 log10 `s` that is a credible mode: its
+/// prominence is ≥ `min_prominence_db`; it is the largest value of `s` within ±[`LOCAL_SPAN`] of
+/// its frequency; and its height is at least `min_share` of the largest value of `s`. `offset`
+/// is the absolute bin of `s[0]` (bin k has frequency ∝ k). A wiggle on the flank of a mode can
+/// pass the prominence rule alone (a random dip beside it), but not the other two.
+pub fn lowest_accepted_peak(
+    s: &[f64],
+    offset: usize,
+    min_prominence_db: f64,
+    min_share: f64,
+) -> Option<Peak> {
+    let l: Vec<f64> = s.iter().map(|&v| level_db(v)).collect();
+    let largest = s.iter().copied().fold(0.0, f64::max);
+    local_maxima(&l).into_iter().find_map(|p| {
+        let k = (offset + p) as f64;
+        let lo = ((k * (1.0 - LOCAL_SPAN)).ceil() as usize).saturating_sub(offset);
+        let hi = ((k * (1.0 + LOCAL_SPAN)).floor() as usize)
+            .saturating_sub(offset)
+            .min(s.len() - 1);
+        let dominant = s[lo.min(p)..=hi.max(p)].iter().all(|&v| v <= s[p]);
+        let prom = prominence(&l, p);
+        (prom >= min_prominence_db && dominant && s[p] >= min_share * largest).then(|| {
+            let (delta, l_peak) = parabolic_offset(l[p - 1], l[p], l[p + 1]);
+            Peak {
+                bin: p,
+                delta,
+                prominence_db: prom,
+                peak_value: 10f64.powf(l_peak / 10.0),
+            }
+        })
+    })
+}
+
 /// The largest value of L = 10 log10 `s` among bins `lo..=hi` (1 ≤ lo, hi ≤ n−2), interpolated
 /// with its neighbours: bin + δ. Used by the bootstrap, which tracks one mode near the full-record
 /// estimate (analysis.md §13.4).
@@ -193,6 +232,26 @@ mod tests {
         assert_eq!(pk.bin, 3);
         assert!(lowest_prominent_peak(&s, 20.0).unwrap().bin == 8);
         assert!(lowest_prominent_peak(&s, 40.0).is_none());
+    }
+
+    #[test]
+    fn a_wiggle_on_a_flank_or_a_tiny_peak_is_not_a_mode() {
+        // a mode at bin 40 on a flat background; a wiggle on its flank (bin 34 raised 3×, bin 35
+        // lowered 2×: prominence 6.3 dB); a small isolated peak at bin 10 (0.8 % of the mode)
+        let mut s: Vec<f64> = (0..80)
+            .map(|k| 1.0 + 1000.0 / (1.0 + ((k as f64 - 40.0) / 1.5).powi(2)))
+            .collect();
+        s[34] *= 3.0;
+        s[35] *= 0.5;
+        let clean = s.clone();
+        s[10] = 8.0;
+        assert_eq!(lowest_prominent_peak(&s, 3.0).unwrap().bin, 10);
+        assert_eq!(lowest_accepted_peak(&s, 0, 3.0, 0.01).unwrap().bin, 40);
+        // the small peak passes when the share floor is below it
+        assert_eq!(lowest_accepted_peak(&s, 0, 3.0, 1e-4).unwrap().bin, 10);
+        // the wiggle passes the prominence rule, not the dominance rule
+        assert_eq!(lowest_prominent_peak(&clean, 3.0).unwrap().bin, 34);
+        assert_eq!(lowest_accepted_peak(&clean, 0, 3.0, 1e-4).unwrap().bin, 40);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 
 use super::decay::DecayFit;
 use super::estimate::PeakEstimate;
+use super::ssi::SsiMode;
 use crate::error::{Error, Result};
 use crate::output::{ColumnData, ColumnSpec};
 use crate::units::unit;
@@ -45,6 +46,8 @@ pub enum ModalMethod {
     Fdd,
     /// Method C, `--method decay` (§13.5).
     FreeDecay,
+    /// SSI-cov with automated stabilisation, `--method ssi|auto` (methods.md §1).
+    SsiCov,
     /// Model eigen-analysis.
     Eigen,
 }
@@ -56,6 +59,7 @@ impl ModalMethod {
             ModalMethod::AnpsdPeak => "anpsd_peak",
             ModalMethod::Fdd => "fdd",
             ModalMethod::FreeDecay => "free_decay",
+            ModalMethod::SsiCov => "ssi_cov",
             ModalMethod::Eigen => "eigen",
         }
     }
@@ -116,8 +120,24 @@ pub struct ModalRow {
     pub reference_f_hz: Option<f64>,
     /// (f − f_measured)/f_measured for model rows, filled by [`compare_to_measured`].
     pub rel_diff_to_measured: Option<f64>,
-    /// Free-text notes.
+    /// Free-text notes (warnings included).
     pub notes: String,
+    /// The row holding the reported first (vertical) mode.
+    pub is_first_mode: Option<bool>,
+    /// SSI: stable poles in the mode's cluster.
+    pub n_stable_poles: Option<i64>,
+    /// SSI: distinct model orders in the cluster.
+    pub n_orders: Option<i64>,
+    /// SSI: model order of the representative pole (its shape is reported).
+    pub model_order: Option<i64>,
+    /// SSI: standard deviation of the cluster's frequencies (consistency, not a CI), Hz.
+    pub cluster_f_std_hz: Option<f64>,
+    /// SSI: standard deviation of the cluster's damping ratios.
+    pub cluster_damping_std: Option<f64>,
+    /// SSI: MAC of the mode shape to the FDD first singular vector at its frequency.
+    pub mac_to_fdd: Option<f64>,
+    /// SSI: share of the shape's energy on the `--vertical-columns`.
+    pub vertical_share: Option<f64>,
 }
 
 impl ModalRow {
@@ -151,6 +171,14 @@ impl ModalRow {
             reference_f_hz: None,
             rel_diff_to_measured: None,
             notes: String::new(),
+            is_first_mode: None,
+            n_stable_poles: None,
+            n_orders: None,
+            model_order: None,
+            cluster_f_std_hz: None,
+            cluster_damping_std: None,
+            mac_to_fdd: None,
+            vertical_share: None,
         }
     }
 
@@ -192,6 +220,7 @@ impl ModalRow {
             t_start_s: Some(window_s.0),
             t_end_s: Some(window_s.1),
             notes: notes.join("; "),
+            is_first_mode: Some(true),
             ..Self::bare(Source::Measured, record_id, method, est.frequency_hz)
         }
     }
@@ -236,11 +265,71 @@ impl ModalRow {
                 t_start_s + (fit.n_samples - 1) as f64 * fit.t_fit_s / fit.n_samples as f64,
             ),
             notes,
+            is_first_mode: Some(true),
             ..Self::bare(
                 Source::Measured,
                 record_id,
                 ModalMethod::FreeDecay,
                 m.f_n_hz,
+            )
+        }
+    }
+
+    /// The row of SSI mode `mode_index` (1 …) over `channels` of `record_id` in the window
+    /// [t_start_s, t_end_s]: cluster median f and ζ, the bootstrap interval over `n_segments`
+    /// segments of the record (null without bootstrap), the cluster's spread and size;
+    /// resolution_hz is the Fourier resolution 1/T of the window, for scale.
+    pub fn from_ssi(
+        mode: &SsiMode,
+        mode_index: i64,
+        record_id: &str,
+        channels: &[String],
+        window_s: (f64, f64),
+        confidence_level: f64,
+        n_segments: usize,
+    ) -> Self {
+        let mut notes = format!(
+            "SSI-cov: {} stable poles over {} orders (representative order {}), cluster f std \
+             {:.2e} Hz, zeta std {:.2e}, band-passed kurtosis {:.2}",
+            mode.n_stable_poles,
+            mode.n_orders,
+            mode.order,
+            mode.cluster_frequency_std_hz,
+            mode.cluster_damping_std,
+            mode.kurtosis
+        );
+        if mode.ci_hz.is_none() {
+            notes.push_str("; no bootstrap interval (record too short, or --bootstrap 0)");
+        }
+        Self {
+            resolution_hz: Some(1.0 / (window_s.1 - window_s.0)),
+            ci_lower_hz: mode.ci_hz.map(|c| c.0),
+            ci_upper_hz: mode.ci_hz.map(|c| c.1),
+            ci_method: mode
+                .ci_hz
+                .map(|_| "moving_block_bootstrap_record_segments".into()),
+            confidence_level: mode.ci_hz.map(|_| confidence_level),
+            damping_ratio: Some(mode.damping_ratio),
+            damping_ci_lower: mode.damping_ci.map(|c| c.0),
+            damping_ci_upper: mode.damping_ci.map(|c| c.1),
+            channels: channels.join(","),
+            n_segments: mode.ci_hz.map(|_| n_segments as i64),
+            forcing_line_suspect: Some(false),
+            t_start_s: Some(window_s.0),
+            t_end_s: Some(window_s.1),
+            notes,
+            is_first_mode: Some(false),
+            n_stable_poles: Some(mode.n_stable_poles as i64),
+            n_orders: Some(mode.n_orders as i64),
+            model_order: Some(mode.order as i64),
+            cluster_f_std_hz: Some(mode.cluster_frequency_std_hz),
+            cluster_damping_std: Some(mode.cluster_damping_std),
+            mode_index,
+            ..Self::bare(
+                Source::Measured,
+                record_id,
+                ModalMethod::SsiCov,
+                mode.frequency_hz,
             )
         }
     }
@@ -271,12 +360,20 @@ impl ModalRow {
 }
 
 /// Fills `rel_diff_to_measured` = (f − f_m)/f_m of every model row, f_m the measured row of the
-/// same `mode_index`; errors if a model row has no measured counterpart.
+/// same `mode_index` (for mode 1 the row marked `is_first_mode`, when there is one: the first
+/// vertical mode need not be the lowest mode); errors if a model row has no measured counterpart.
 pub fn compare_to_measured(rows: &mut [ModalRow]) -> Result<()> {
-    let measured: Vec<(i64, f64)> = rows
+    let first = rows
         .iter()
-        .filter(|r| r.source == Source::Measured)
-        .map(|r| (r.mode_index, r.frequency_hz))
+        .find(|r| r.source == Source::Measured && r.is_first_mode == Some(true))
+        .map(|r| (1, r.frequency_hz));
+    let measured: Vec<(i64, f64)> = first
+        .into_iter()
+        .chain(
+            rows.iter()
+                .filter(|r| r.source == Source::Measured)
+                .map(|r| (r.mode_index, r.frequency_hz)),
+        )
         .collect();
     for r in rows.iter_mut().filter(|r| r.source != Source::Measured) {
         let f_m = measured
@@ -315,7 +412,15 @@ pub fn render(rows: &[ModalRow]) -> String {
             "{:<22} {:<11} {:>4} {:>12.5} {:>25} {:>12} {:>9}  {}\n",
             r.source.as_str(),
             r.method.as_str(),
-            r.mode_index,
+            format!(
+                "{}{}",
+                if r.is_first_mode == Some(true) {
+                    "*"
+                } else {
+                    ""
+                },
+                r.mode_index
+            ),
             r.frequency_hz,
             ci,
             opt(r.resolution_hz, 5),
@@ -357,6 +462,14 @@ pub fn columns() -> Vec<ColumnSpec> {
         f("reference_f_hz", unit::HZ),
         f("rel_diff_to_measured", unit::ONE),
         ColumnSpec::utf8("notes"),
+        ColumnSpec::bool("is_first_mode").nullable(),
+        ColumnSpec::i64("n_stable_poles").nullable(),
+        ColumnSpec::i64("n_orders").nullable(),
+        ColumnSpec::i64("model_order").nullable(),
+        f("cluster_f_std_hz", unit::HZ),
+        f("cluster_damping_std", unit::ONE),
+        f("mac_to_fdd", unit::ONE),
+        f("vertical_share", unit::ONE),
     ]
 }
 
@@ -392,6 +505,14 @@ pub fn column_data(rows: &[ModalRow]) -> Vec<ColumnData> {
         f(|r| r.reference_f_hz),
         f(|r| r.rel_diff_to_measured),
         s(|r| r.notes.clone()),
+        ColumnData::BoolOpt(rows.iter().map(|r| r.is_first_mode).collect()),
+        ColumnData::I64Opt(rows.iter().map(|r| r.n_stable_poles).collect()),
+        ColumnData::I64Opt(rows.iter().map(|r| r.n_orders).collect()),
+        ColumnData::I64Opt(rows.iter().map(|r| r.model_order).collect()),
+        f(|r| r.cluster_f_std_hz),
+        f(|r| r.cluster_damping_std),
+        f(|r| r.mac_to_fdd),
+        f(|r| r.vertical_share),
     ]
 }
 

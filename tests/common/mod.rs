@@ -1,0 +1,88 @@
+//! Synthetic records with known modes, shared by the modal identification tests.
+
+#![allow(dead_code)] // each test file uses its own part
+
+use nalgebra::DMatrix;
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use std::f64::consts::PI;
+
+/// Eigenfrequencies (Hz) and mass-normalised mode shapes (columns) of a uniform shear frame of
+/// `n_floors` with m = 1 and k chosen so that its first frequency is `f1_hz`; checked against
+/// the closed form ω_m = 2√(k/m) sin((2m − 1)π/(2(2N + 1))).
+pub fn shear_frame(n_floors: usize, f1_hz: f64) -> (Vec<f64>, DMatrix<f64>) {
+    let s1 = (PI / (2.0 * (2 * n_floors + 1) as f64)).sin();
+    let k = (2.0 * PI * f1_hz / (2.0 * s1)).powi(2);
+    let mut stiff = DMatrix::<f64>::zeros(n_floors, n_floors);
+    for i in 0..n_floors {
+        stiff[(i, i)] = if i + 1 < n_floors { 2.0 * k } else { k };
+        if i + 1 < n_floors {
+            stiff[(i, i + 1)] = -k;
+            stiff[(i + 1, i)] = -k;
+        }
+    }
+    let eig = stiff.symmetric_eigen();
+    let mut order: Vec<usize> = (0..n_floors).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let f: Vec<f64> = order
+        .iter()
+        .map(|&i| eig.eigenvalues[i].sqrt() / (2.0 * PI))
+        .collect();
+    for (m, fm) in f.iter().enumerate() {
+        let closed = 2.0 * k.sqrt() * (((2 * m + 1) as f64) * s1.asin()).sin() / (2.0 * PI);
+        assert!(
+            (fm / closed - 1.0).abs() < 1e-12,
+            "mode {m}: {fm} vs {closed}"
+        );
+    }
+    let phi = DMatrix::from_fn(n_floors, n_floors, |i, m| eig.eigenvectors[(i, order[m])]);
+    (f, phi)
+}
+
+/// Channel accelerations Σ_m φ_cm q̈_m of modal coordinates q̈ + 2ζω q̇ + ω² q = p(t), each driven
+/// by an independent unit-variance force held over each step (random stream (seed, 0)),
+/// integrated exactly for that zero-order-hold input:
+/// s_{k+1} = e^{AΔt} s_k + A⁻¹(e^{AΔt} − I) b p_k; the acceleration sample is p_k − 2ζω q̇_k − ω² q_k.
+/// A burn-in of 10 time constants of the slowest decaying mode precedes the record.
+pub fn modal_accelerations(
+    f: &[f64],
+    zeta: &[f64],
+    phi: &DMatrix<f64>,
+    fs: f64,
+    n: usize,
+    seed: u64,
+) -> Vec<Vec<f64>> {
+    let dt = 1.0 / fs;
+    let mut rng = maglev_stochastic::rng::realization_rng(seed, 0).unwrap();
+    let mut out = vec![vec![0.0; n]; phi.nrows()];
+    let burn = f
+        .iter()
+        .zip(zeta)
+        .map(|(f, z)| (10.0 / (z * 2.0 * PI * f) * fs) as usize)
+        .max()
+        .unwrap_or(0);
+    for (m, (fm, &z)) in f.iter().zip(zeta).enumerate() {
+        let w = 2.0 * PI * fm;
+        let wd = w * (1.0 - z * z).sqrt();
+        let e = (-z * w * dt).exp();
+        let (c, s) = ((wd * dt).cos(), (wd * dt).sin());
+        let p00 = e * (c + z * w / wd * s);
+        let p01 = e * s / wd;
+        let p10 = -e * w * w / wd * s;
+        let p11 = e * (c - z * w / wd * s);
+        let g0 = (1.0 - p11 - 2.0 * z * w * p01) / (w * w);
+        let g1 = p01;
+        let (mut q, mut v) = (0.0, 0.0);
+        for k in 0..burn + n {
+            let p: f64 = rng.sample(StandardNormal);
+            if k >= burn {
+                let a = p - 2.0 * z * w * v - w * w * q;
+                for (i, o) in out.iter_mut().enumerate() {
+                    o[k - burn] += phi[(i, m)] * a;
+                }
+            }
+            (q, v) = (p00 * q + p01 * v + g0 * p, p10 * q + p11 * v + g1 * p);
+        }
+    }
+    out
+}
