@@ -271,7 +271,7 @@ pub enum Command {
         force: bool,
     },
     /// First vertical mode frequency of a measured record, with its uncertainty.
-    Frequency(frequency::FrequencyArgs),
+    Frequency(Box<frequency::FrequencyArgs>),
 }
 
 /// Plot arguments.

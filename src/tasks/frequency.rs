@@ -322,7 +322,14 @@ impl FrequencyRequest {
         let constant: Vec<bool> = rec
             .data
             .iter()
-            .map(|x| x.iter().all(|v| *v == x[0]))
+            .map(|x| {
+                let (lo, hi) = x
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                        (a.min(*v), b.max(*v))
+                    });
+                hi - lo <= 0.0
+            })
             .collect();
         if constant.iter().all(|c| *c) {
             return Err(Error::invalid(
