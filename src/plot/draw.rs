@@ -289,12 +289,17 @@ impl Figure {
 /// Width of the legend beside each panel, px.
 const LEGEND_WIDTH: u32 = 330;
 
-/// Renders figures as panels of one image (two columns when there are several), atomically.
-pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
+/// Registers the embedded font as "sans-serif" (once).
+pub(super) fn register_font() {
     REGISTER_FONT.call_once(|| {
         // The embedded font is valid; failure would only mean text is not drawn.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     });
+}
+
+/// Renders figures as panels of one image (two columns when there are several), atomically.
+pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
+    register_font();
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

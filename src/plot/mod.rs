@@ -13,6 +13,7 @@ mod draw;
 mod sweep;
 mod model;
 mod run_tables;
+pub mod stabilisation;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -258,6 +259,10 @@ pub fn plot_file_with(input: &Path, out: &Path, options: &PlotOptions) -> Result
         "critical_speeds" => curved::critical_speed_figures(&t)?,
         "covariance" => curved::covariance_figures(&t)?,
         "modes" => model::modes_figures(&t)?,
+        "modal" if t.metadata.contains_key(stabilisation::METADATA_KEY) => {
+            let d = stabilisation::from_metadata(&t.metadata, input).expect("key present")?;
+            return stabilisation::render(&d, out);
+        }
         "modal" => model::modal_figures(&t)?,
         "time_series" => model::time_series_figures(&t, options)?,
         "irregularity" => vec![xy_figure(
