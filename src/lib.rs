@@ -31,6 +31,7 @@ pub mod scenario;
 pub mod vehicle;
 
 pub mod analysis;
+pub mod reliability;
 
 pub mod output;
 pub mod plot;

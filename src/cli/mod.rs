@@ -12,6 +12,8 @@ use crate::excitation::Amplitudes;
 use crate::spectra::{Catalogue, WavelengthBand};
 use crate::tasks::{self, Progress};
 
+mod rare;
+
 /// Stochastic dynamics of maglev vehicles on elevated guideways.
 #[derive(Debug, Parser)]
 #[command(name = "maglev", version, about, long_about = None)]
@@ -150,6 +152,9 @@ pub enum Command {
     },
     /// Plot any output of the tool (PNG or SVG), by its kind.
     Plot(PlotArgs),
+    /// Design-level exceedance probability of a passage extreme by subset simulation, with the
+    /// most probable failing guideway.
+    Rare(rare::RareArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     Stability {
         /// Scenario file (TOML, see `curved::scenario`).
@@ -492,6 +497,10 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
+        Command::Rare(args) => Ok(args
+            .into_request()?
+            .run(&catalogue()?, &Bar::new("passages"))?
+            .render()),
         Command::Plot(PlotArgs { file, out }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
             crate::plot::plot_file(&file, &out)?;

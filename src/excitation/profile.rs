@@ -163,6 +163,14 @@ pub fn cell_weights(spectrum: &Spectrum, band: &WavelengthBand, grid: &ProfileGr
     w
 }
 
+/// The half-spectrum coefficient X_k = (a_k − i b_k)/2 of harmonic k with variance σ_k² from
+/// two standard normals: a_k = σ_k u_a, b_k = σ_k u_b (random amplitudes).
+#[inline]
+fn random_amplitude(s2: f64, u_a: f64, u_b: f64) -> Complex64 {
+    let s = s2.sqrt();
+    Complex64::new(0.5 * (s * u_a), -0.5 * (s * u_b))
+}
+
 /// Synthesises profiles of one spectrum, band and grid; reuses its FFT plan and buffers.
 /// Cloning shares the plan and copies the buffers (one clone per worker thread).
 #[derive(Clone)]
@@ -231,24 +239,70 @@ impl ProfileSynthesizer {
         );
         for (c, &s2) in self.coef.iter_mut().zip(&self.sigma2) {
             *c = if s2 > 0.0 {
-                let (a, b) = match self.amplitudes {
+                match self.amplitudes {
                     Amplitudes::Random => {
-                        let s = s2.sqrt();
                         let a: f64 = rng.sample(StandardNormal);
                         let b: f64 = rng.sample(StandardNormal);
-                        (s * a, s * b)
+                        random_amplitude(s2, a, b)
                     }
                     Amplitudes::Deterministic => {
                         let amp = (2.0 * s2).sqrt();
                         let phi = 2.0 * PI * rng.random::<f64>();
-                        (amp * phi.cos(), -amp * phi.sin())
+                        Complex64::new(0.5 * (amp * phi.cos()), -0.5 * (-amp * phi.sin()))
                     }
-                };
-                Complex64::new(0.5 * a, -0.5 * b)
+                }
             } else {
                 Complex64::new(0.0, 0.0)
             };
         }
+        self.transform(values, slopes);
+    }
+
+    /// Standard normals one random-amplitude profile consumes: two (a_k, b_k) per harmonic with
+    /// σ_k² > 0.
+    pub fn normals_needed(&self) -> usize {
+        2 * self.sigma2.iter().filter(|&&s2| s2 > 0.0).count()
+    }
+
+    /// The random-amplitude profile of given standard normals (methods.md §3): the m-th harmonic
+    /// with σ_k² > 0 gets a_k = σ_k u_{2m}, b_k = σ_k u_{2m+1} — the computation of
+    /// [`generate_into`](Self::generate_into) with the normals drawn from its stream in draw order.
+    /// Errors unless the synthesiser uses random amplitudes and `normals` has
+    /// [`normals_needed`](Self::normals_needed) values.
+    pub fn generate_from_normals(&mut self, normals: &[f64]) -> Result<Profile> {
+        if self.amplitudes != Amplitudes::Random {
+            return Err(Error::invalid(
+                "amplitudes",
+                self.amplitudes.as_str(),
+                "a profile of given standard normals needs random amplitudes",
+            ));
+        }
+        if normals.len() != self.normals_needed() {
+            return Err(Error::invalid(
+                "profile normals",
+                normals.len(),
+                format!("need exactly {} standard normals", self.normals_needed()),
+            ));
+        }
+        let mut u = normals.chunks_exact(2);
+        for (c, &s2) in self.coef.iter_mut().zip(&self.sigma2) {
+            *c = if s2 > 0.0 {
+                let ab = u
+                    .next()
+                    .expect("one pair per harmonic with σ_k² > 0 (counted above)");
+                random_amplitude(s2, ab[0], ab[1])
+            } else {
+                Complex64::new(0.0, 0.0)
+            };
+        }
+        let mut values = vec![0.0; self.grid.n];
+        let mut slopes = vec![0.0; self.grid.n];
+        self.transform(&mut values, Some(&mut slopes));
+        Ok(Profile::new(self.grid, values, slopes))
+    }
+
+    /// r_j (and r′_j) of the current coefficients by the inverse real FFT (spectra.md §5.3).
+    fn transform(&mut self, values: &mut [f64], slopes: Option<&mut [f64]>) {
         self.spectrum_buf.copy_from_slice(&self.coef);
         self.c2r
             .process_with_scratch(&mut self.spectrum_buf, values, &mut self.scratch)

@@ -6,6 +6,7 @@
 //! column against the other numeric columns.
 
 mod draw;
+mod rare;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -161,6 +162,7 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
         "exceedance" => return draw::render_grid(&exceedance_figures(&t)?, out),
         "maxima" => return draw::render_grid(&maxima_figures(&t)?, out),
         "comfort" => return draw::render_grid(&comfort_figures(&t)?, out),
+        "rare" => return draw::render_grid(&rare::figures(&t)?, out),
         "run_state" => {
             return Err(Error::invalid(
                 "plot input",

@@ -6,6 +6,7 @@ pub mod frequency;
 pub mod irregularity;
 pub mod modes;
 pub mod psd;
+pub mod rare;
 pub mod run;
 pub mod simulate;
 pub mod spectra_list;

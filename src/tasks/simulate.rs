@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::coupled::{GuidewayIrregularity, PassageConfig, PassageResult, Smooth, run_passage};
 use crate::error::{Error, Result};
-use crate::excitation::{Amplitudes, Profile, ProfileGrid, ProfileSynthesizer};
+use crate::excitation::{Amplitudes, NormalDraws, Profile, ProfileGrid, ProfileSynthesizer};
 use crate::guideway::Guideway;
 use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
 use crate::output::{Metadata, RunInfo};
@@ -16,7 +16,10 @@ use crate::rng::realization_rng;
 use crate::scenario::{MassExcitationConfig, Scenario};
 use crate::spectra::{Catalogue, WavelengthBand};
 use crate::units::{m_s_to_km_h, unit};
-use crate::vehicle::{MaglevCar, SampledBodyForces, Vehicle, band_limited_white_noise};
+use crate::vehicle::mass_excitation::{
+    band_limited_white_noise_from_normals, white_noise_normals_needed,
+};
+use crate::vehicle::{MaglevCar, SampledBodyForces, Vehicle};
 
 /// A resolved `maglev simulate` request.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,13 +63,15 @@ struct Resolved<'a> {
 
 /// The irregularity profile for a passage covering [x_min, x_max]: one realisation of the
 /// scenario's spectrum, Δx = λ_min/8 (spectra.md §5.6), lead-in taper 2λ_max starting at x_min.
-fn synthesize_profile<R: rand::Rng>(
+/// Random amplitudes take their standard normals from `draws`; random phases need its stream.
+/// Returns the profile, spectrum id and status, Δx and the harmonic variances σ_k².
+fn synthesize_profile(
     scenario: &Scenario,
     catalogue: &Catalogue,
-    rng: &mut R,
+    draws: &mut NormalDraws,
     x_min_m: f64,
     x_max_m: f64,
-) -> Result<(Profile, String, String, f64)> {
+) -> Result<(Profile, String, String, f64, Vec<f64>)> {
     let cfg = scenario.irregularity.as_ref().ok_or_else(|| {
         Error::bad_file(
             &scenario.path,
@@ -85,13 +90,27 @@ fn synthesize_profile<R: rand::Rng>(
     };
     let mut synth =
         ProfileSynthesizer::new(&spectrum, &band, grid, amplitudes, cfg.allow_extrapolation)?;
-    let mut profile = synth.generate(rng);
+    let mut profile = match amplitudes {
+        Amplitudes::Random => synth.generate_from_normals(&draws.take(synth.normals_needed())?)?,
+        Amplitudes::Deterministic => match draws.stream() {
+            Some(rng) => synth.generate(rng),
+            None => {
+                return Err(Error::bad_file(
+                    &scenario.path,
+                    "irregularity.amplitudes",
+                    "= \"deterministic\": random phases are not a function of standard \
+                     normals; use amplitudes = \"random\" (the default)",
+                ));
+            }
+        },
+    };
     profile.apply_lead_in_taper(2.0 * cfg.lambda_max_m)?;
     Ok((
         profile,
         spectrum.id().to_string(),
         spectrum.entry.status.as_str().to_string(),
         dx,
+        synth.weights().to_vec(),
     ))
 }
 
@@ -100,7 +119,7 @@ fn synthesize_profile<R: rand::Rng>(
 fn mass_excited_car(
     scenario: &Scenario,
     me: &MassExcitationConfig,
-    rng: Option<&mut rand::rngs::ChaCha8Rng>,
+    draws: Option<&mut NormalDraws>,
     duration_s: f64,
 ) -> Result<Box<dyn Vehicle>> {
     let Some(car) = scenario.maglev_car() else {
@@ -110,7 +129,7 @@ fn mass_excited_car(
             "mass excitation acts on the maglev_car only",
         ));
     };
-    let Some(rng) = rng else {
+    let Some(draws) = draws else {
         return Err(Error::bad_file(
             &scenario.path,
             "mass_excitation",
@@ -124,8 +143,13 @@ fn mass_excited_car(
     for q_w in std::iter::once(me.carriage_q_w_n2_s)
         .chain(std::iter::repeat_n(me.bogie_q_w_n2_s, car.bogies))
     {
-        let (dt, x) =
-            band_limited_white_noise(q_w.unwrap_or(0.0), me.band_max_hz, duration_s, rng)?;
+        let u = draws.take(white_noise_normals_needed(me.band_max_hz, duration_s)?)?;
+        let (dt, x) = band_limited_white_noise_from_normals(
+            q_w.unwrap_or(0.0),
+            me.band_max_hz,
+            duration_s,
+            &u,
+        )?;
         grid_dt = dt;
         series.push(x);
     }
@@ -148,6 +172,8 @@ pub(crate) struct PreparedPassage {
     pub profile: Option<Profile>,
     /// Its sample spacing, m.
     pub profile_dx_m: Option<f64>,
+    /// Its harmonic variances σ_k², m² (k = 0 … ⌊N/2⌋ of its grid), if random.
+    pub harmonic_variances_m2: Option<Vec<f64>>,
     /// Its lead-in taper, m.
     pub taper_length_m: Option<f64>,
     /// Metadata describing the random inputs.
@@ -162,33 +188,48 @@ impl PreparedPassage {
         speed_m_s: f64,
         random: Option<(u64, u64)>,
     ) -> Result<Self> {
+        let mut draws = match random {
+            Some((seed, realization)) => Some(NormalDraws::Stream(Box::new(realization_rng(
+                seed,
+                realization,
+            )?))),
+            None => None,
+        };
+        Self::with_draws(scenario, catalogue, speed_m_s, draws.as_mut())
+    }
+
+    /// Sets up the passage at `speed_m_s` with its random inputs from `draws` (profile
+    /// coefficients, then the body forces: conventions.md §6), or smooth without; the passage
+    /// of realisation i is the one of the normals its stream gives (methods.md §3).
+    pub(crate) fn with_draws(
+        scenario: &Scenario,
+        catalogue: &Catalogue,
+        speed_m_s: f64,
+        mut draws: Option<&mut NormalDraws>,
+    ) -> Result<Self> {
         let guideway = scenario.build_guideway()?;
         let mut vehicle = scenario.build_vehicle()?;
         let mut cfg = scenario.passage_config(speed_m_s);
         let taper = scenario
             .irregularity
             .as_ref()
-            .filter(|_| random.is_some())
+            .filter(|_| draws.is_some())
             .map(|c| 2.0 * c.lambda_max_m);
         cfg.lead_in_m = taper.unwrap_or(0.0);
         let tl = cfg.timeline(vehicle.point_offsets_m(), guideway.length_m());
         let mut md_extra: Vec<(&'static str, String)> = Vec::new();
-        let mut rng = match random {
-            Some((seed, realization)) => Some(realization_rng(seed, realization)?),
-            None => None,
-        };
-        let (profile, dx) = match &mut rng {
-            None => (None, None),
-            Some(rng) => {
-                let (p, id, status, dx) =
-                    synthesize_profile(scenario, catalogue, rng, tl.x_min_m, tl.x_max_m)?;
+        let (profile, dx, weights) = match draws.as_deref_mut() {
+            None => (None, None, None),
+            Some(draws) => {
+                let (p, id, status, dx, weights) =
+                    synthesize_profile(scenario, catalogue, draws, tl.x_min_m, tl.x_max_m)?;
                 md_extra.push(("spectrum_id", id));
                 md_extra.push(("spectrum_status", status));
-                (Some(p), Some(dx))
+                (Some(p), Some(dx), Some(weights))
             }
         };
         if let Some(me) = &scenario.mass_excitation {
-            vehicle = mass_excited_car(scenario, me, rng.as_mut(), tl.t_end_s + guideway.dt_s())?;
+            vehicle = mass_excited_car(scenario, me, draws, tl.t_end_s + guideway.dt_s())?;
             md_extra.push((
                 "mass_excitation_band_max_hz",
                 format!("{:?}", me.band_max_hz),
@@ -212,6 +253,7 @@ impl PreparedPassage {
             cfg,
             profile,
             profile_dx_m: dx,
+            harmonic_variances_m2: weights,
             taper_length_m: taper,
             metadata: md_extra,
         })

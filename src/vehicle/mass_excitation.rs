@@ -86,6 +86,14 @@ pub fn band_limited_white_noise<R: Rng + ?Sized>(
     duration_s: f64,
     rng: &mut R,
 ) -> Result<(f64, Vec<f64>)> {
+    let needed = white_noise_normals_needed(band_max_hz, duration_s)?;
+    check_intensity(q_w, duration_s)?;
+    let u: Vec<f64> = (0..needed).map(|_| StandardNormal.sample(rng)).collect();
+    band_limited_white_noise_from_normals(q_w, band_max_hz, duration_s, &u)
+}
+
+/// The grid (Δt_w, N, Δf) of [`band_limited_white_noise`] and its number of harmonics.
+fn white_noise_grid(band_max_hz: f64, duration_s: f64) -> Result<(f64, usize, f64, usize)> {
     if !(band_max_hz.is_finite() && band_max_hz > 0.0) {
         return Err(Error::invalid(
             "mass_excitation.band_max_hz",
@@ -93,6 +101,29 @@ pub fn band_limited_white_noise<R: Rng + ?Sized>(
             "must be > 0 Hz",
         ));
     }
+    if !(duration_s.is_finite() && duration_s > 0.0) {
+        return Err(Error::invalid(
+            "white-noise duration_s",
+            duration_s,
+            "must be > 0 s",
+        ));
+    }
+    let dt = 1.0 / (4.0 * band_max_hz);
+    let n = next_5_smooth(((duration_s / dt).ceil() as usize).max(8));
+    let df = 1.0 / (n as f64 * dt);
+    let harmonics = (1..=n / 2)
+        .take_while(|&k| cell_hz(k, df, band_max_hz) > 0.0)
+        .count();
+    Ok((dt, n, df, harmonics))
+}
+
+/// The part of harmonic k's cell [f_k − Δf/2, f_k + Δf/2] inside [0, f_max], Hz.
+fn cell_hz(k: usize, df: f64, band_max_hz: f64) -> f64 {
+    let f = k as f64 * df;
+    ((f + 0.5 * df).min(band_max_hz) - (f - 0.5 * df)).max(0.0)
+}
+
+fn check_intensity(q_w: f64, duration_s: f64) -> Result<()> {
     if !(q_w.is_finite() && q_w >= 0.0 && duration_s.is_finite() && duration_s > 0.0) {
         return Err(Error::invalid(
             "white-noise intensity q_w",
@@ -100,21 +131,41 @@ pub fn band_limited_white_noise<R: Rng + ?Sized>(
             "must be ≥ 0 (and duration > 0)",
         ));
     }
-    let dt = 1.0 / (4.0 * band_max_hz);
-    let n = next_5_smooth(((duration_s / dt).ceil() as usize).max(8));
-    let df = 1.0 / (n as f64 * dt);
+    Ok(())
+}
+
+/// Standard normals one [`band_limited_white_noise`] series consumes (two per harmonic).
+pub fn white_noise_normals_needed(band_max_hz: f64, duration_s: f64) -> Result<usize> {
+    Ok(2 * white_noise_grid(band_max_hz, duration_s)?.3)
+}
+
+/// [`band_limited_white_noise`] of given standard normals: a_k = σ_k u_{2k−2}, b_k = σ_k u_{2k−1}
+/// (methods.md §3) — the computation of the random series with the normals of its stream.
+pub fn band_limited_white_noise_from_normals(
+    q_w: f64,
+    band_max_hz: f64,
+    duration_s: f64,
+    normals: &[f64],
+) -> Result<(f64, Vec<f64>)> {
+    let (dt, n, df, harmonics) = white_noise_grid(band_max_hz, duration_s)?;
+    check_intensity(q_w, duration_s)?;
+    if normals.len() != 2 * harmonics {
+        return Err(Error::invalid(
+            "white-noise normals",
+            normals.len(),
+            format!("need exactly {} standard normals", 2 * harmonics),
+        ));
+    }
     let w0 = 2.0 * q_w;
     let mut spec = vec![Complex64::new(0.0, 0.0); n / 2 + 1];
-    for (k, x) in spec.iter_mut().enumerate().skip(1) {
-        let f = k as f64 * df;
-        let cell = ((f + 0.5 * df).min(band_max_hz) - (f - 0.5 * df)).max(0.0);
-        if cell <= 0.0 {
-            break;
-        }
-        let sigma = (w0 * cell).sqrt();
-        let a: f64 = StandardNormal.sample(rng);
-        let b: f64 = StandardNormal.sample(rng);
-        *x = Complex64::new(0.5 * sigma * a, -0.5 * sigma * b);
+    for (i, (x, ab)) in spec
+        .iter_mut()
+        .skip(1)
+        .zip(normals.chunks_exact(2))
+        .enumerate()
+    {
+        let sigma = (w0 * cell_hz(i + 1, df, band_max_hz)).sqrt();
+        *x = Complex64::new(0.5 * sigma * ab[0], -0.5 * sigma * ab[1]);
     }
     let c2r = RealFftPlanner::<f64>::new().plan_fft_inverse(n);
     let mut out = vec![0.0; n];
@@ -143,6 +194,29 @@ mod tests {
             (var - want).abs() < 5.0 * want / harmonics.sqrt(),
             "{var} vs {want}"
         );
+    }
+
+    /// The series of given standard normals is the random series of the stream they were drawn
+    /// from, bit for bit (subset simulation's entry point); a wrong count is refused.
+    #[test]
+    fn noise_of_given_normals_equals_the_stream_draw() {
+        let (q_w, f_max, t) = (2.5, 40.0, 3.0);
+        let (dt, x) = band_limited_white_noise(
+            q_w,
+            f_max,
+            t,
+            &mut crate::rng::realization_rng(5, 2).unwrap(),
+        )
+        .unwrap();
+        let needed = white_noise_normals_needed(f_max, t).unwrap();
+        let mut rng = crate::rng::realization_rng(5, 2).unwrap();
+        let u: Vec<f64> = (0..needed)
+            .map(|_| StandardNormal.sample(&mut rng))
+            .collect();
+        let (dt2, y) = band_limited_white_noise_from_normals(q_w, f_max, t, &u).unwrap();
+        assert_eq!(dt.to_bits(), dt2.to_bits());
+        assert_eq!(x, y);
+        assert!(band_limited_white_noise_from_normals(q_w, f_max, t, &u[2..]).is_err());
     }
 
     #[test]

@@ -456,3 +456,37 @@ fn moving_point_series_has_time_domain_target_g6() {
     assert!(frac >= 0.93, "{frac} of {n} bins");
     assert!((median - 1.0).abs() <= 0.05, "median ratio {median}");
 }
+
+/// The profile of given standard normals is the random-amplitude profile of the stream the
+/// normals were drawn from, bit for bit (subset simulation's entry point, methods.md §3);
+/// random phases and a wrong count are refused.
+#[test]
+fn profile_of_given_normals_equals_the_stream_draw() {
+    use rand_distr::{Distribution, StandardNormal};
+    let mut s = synth(
+        "german_low_vertical",
+        (1.0, 80.0),
+        300.0,
+        0.125,
+        Amplitudes::Random,
+    );
+    let needed = s.normals_needed();
+    let harmonics = s.weights().iter().filter(|&&w| w > 0.0).count();
+    assert_eq!(needed, 2 * harmonics);
+    let from_stream = s.generate(&mut realization_rng(42, 7).unwrap());
+    let mut rng = realization_rng(42, 7).unwrap();
+    let u: Vec<f64> = (0..needed)
+        .map(|_| StandardNormal.sample(&mut rng))
+        .collect();
+    let given = s.generate_from_normals(&u).unwrap();
+    assert_eq!(from_stream, given);
+    assert!(s.generate_from_normals(&u[1..]).is_err());
+    let mut d = synth(
+        "german_low_vertical",
+        (1.0, 80.0),
+        300.0,
+        0.125,
+        Amplitudes::Deterministic,
+    );
+    assert!(d.generate_from_normals(&u).is_err());
+}
