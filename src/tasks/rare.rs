@@ -591,6 +591,73 @@ mod tests {
         assert!(model.passage(Some(&longer)).is_err());
     }
 
+    /// The sprung mass on the VFIFE span (linear) at a level with p ≈ 1e-2: subset simulation
+    /// (N = 500) agrees with crude Monte Carlo over 3000 passages of another seed set up exactly
+    /// as `maglev run` sets them up (`PreparedPassage::new`, same window and statistic): the
+    /// difference is within 3 standard deviations of the two estimates combined, and the 95 %
+    /// Wilson interval overlaps the subset-simulation interval.
+    #[test]
+    fn subset_simulation_agrees_with_crude_monte_carlo_on_the_sprung_mass() {
+        use rayon::prelude::*;
+        let path =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/rare-sprung-mass-1span.toml");
+        let s = Scenario::load(&path).unwrap();
+        let cat = Catalogue::bundled().unwrap();
+        let v = 100.0 / 3.6;
+        let limit = Limit {
+            channel: "mass_accel_m_s2".into(),
+            barrier: Barrier::Abs,
+            threshold: 0.42,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let rep = RareRequest {
+            scenario: path.clone(),
+            speed_m_s: v,
+            target: Some(limit.clone()),
+            samples_per_level: 500,
+            p0: 0.1,
+            seed: 7,
+            out_dir: dir.path().to_path_buf(),
+            force: false,
+        }
+        .run(&cat, &crate::tasks::NoProgress)
+        .unwrap();
+        let r = &rep.targets[0].result;
+        let model = PassageOfNormals {
+            scenario: &s,
+            catalogue: &cat,
+            speed_m_s: v,
+            window_start_s: 2.0 * s.irregularity.as_ref().unwrap().lambda_max_m / v,
+        };
+        let m = 3000u64;
+        let k = (0..m)
+            .into_par_iter()
+            .map(|i| {
+                let r = PreparedPassage::new(&s, &cat, v, Some((1001, i)))
+                    .unwrap()
+                    .run()
+                    .map_err(|e| e.to_string());
+                model.g(&r, &limit).unwrap() > limit.threshold
+            })
+            .filter(|&x| x)
+            .count() as u64;
+        let p_mc = k as f64 / m as f64;
+        assert!(
+            p_mc > 3e-3 && p_mc < 3e-2,
+            "p = {p_mc}: not the p ≈ 1e-2 regime"
+        );
+        let sd = ((r.cov * r.p).powi(2) + p_mc * (1.0 - p_mc) / m as f64).sqrt();
+        assert!(
+            (r.p - p_mc).abs() <= 3.0 * sd,
+            "subset {} (CoV {}) vs crude {p_mc} ({k}/{m})",
+            r.p,
+            r.cov
+        );
+        let (lo, hi) = crate::analysis::intervals::wilson(k, m, 0.95);
+        assert!(lo <= r.interval.1 && r.interval.0 <= hi);
+        assert!(r.evaluations < m);
+    }
+
     #[test]
     fn extremes_per_barrier() {
         let x = [0.5, -2.0, 1.5];
