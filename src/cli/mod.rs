@@ -15,6 +15,7 @@ use crate::spectra::{Catalogue, WavelengthBand};
 use crate::tasks::{self, Progress};
 
 pub mod frequency;
+mod rare;
 
 /// Stochastic dynamics of maglev vehicles on elevated guideways.
 #[derive(Debug, Parser)]
@@ -156,6 +157,9 @@ pub enum Command {
     Plot(PlotArgs),
     /// Passages over a dense speed grid: peaks, dynamic amplification, resonance maps.
     Sweep(sweep::SweepArgs),
+    /// Design-level exceedance probability of a passage extreme by subset simulation, with the
+    /// most probable failing guideway.
+    Rare(rare::RareArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     Stability {
         /// Scenario file (TOML, see `curved::scenario`).
@@ -421,6 +425,10 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
+        Command::Rare(args) => Ok(args
+            .into_request()?
+            .run(&catalogue()?, &Bar::new("passages"))?
+            .render()),
         Command::Sweep(args) => Ok(args
             .into_request()?
             .run(&catalogue()?, &Bar::new("passages"))?

@@ -14,6 +14,7 @@ mod sweep;
 mod model;
 mod run_tables;
 pub mod stabilisation;
+mod rare;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -251,6 +252,7 @@ pub fn plot_file_with(input: &Path, out: &Path, options: &PlotOptions) -> Result
     let figures = match kind.as_str() {
         "psd" | "target_psd" => psd_figures(&t, &title)?,
         "sweep" => sweep::sweep_figures(&t)?,
+        "rare" => rare::figures(&t)?,
         "exceedance" => run_tables::exceedance_figures(&t)?,
         "maxima" => run_tables::maxima_figures(&t)?,
         "comfort" => run_tables::comfort_figures(&t)?,
