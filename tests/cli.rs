@@ -406,7 +406,7 @@ fn small_monte_carlo_run_is_reproducible_across_threads() {
     small_scenario(&dir, "");
     let printed = small_run(&dir, "1", 0, 3, "a");
     assert!(
-        printed.contains("car_accel_m_s2") && printed.contains("80.0"),
+        printed.contains("car_accel_m_s2") && printed.contains("\n    80 "),
         "{printed}"
     );
     small_run(&dir, "2", 0, 3, "b");
@@ -647,11 +647,6 @@ threshold = 1.0e-5
     let barriers = text("barrier");
     // 2 σ-levels for each of the two channels, then the limit
     assert_eq!(channels.len(), 5, "{channels:?}");
-    let k = channels
-        .iter()
-        .zip(&barriers)
-        .position(|(c, b)| c == "magnet1_gap_dev_m" && b == "abs")
-        .expect("limit row");
     let f = |n: &str| {
         batch
             .column_by_name(n)
@@ -659,6 +654,14 @@ threshold = 1.0e-5
             .as_primitive::<arrow_array::types::Float64Type>()
             .clone()
     };
+    // the σ-levels of the gap channel are on its abs barrier too: the limit row has no level_sigma
+    let k = (0..channels.len())
+        .position(|i| {
+            channels[i] == "magnet1_gap_dev_m"
+                && barriers[i] == "abs"
+                && f("level_sigma").is_null(i)
+        })
+        .expect("limit row");
     assert_eq!(f("threshold").value(k), 1.0e-5);
     assert!(f("level_sigma").is_null(k));
     // a 10 µm gap band is left many times per passage by a response of tens of µm

@@ -2,26 +2,25 @@
 //! to 1e-10 on records of odd and even length, orders 2, 3 and 4 and several cut-offs and sample
 //! rates (tests/interop/check_filter.py). Fails, not skips, when Python, numpy or scipy is missing.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
 use maglev_stochastic::analysis::filter::{ButterworthLowpass, Padding, ZeroPhase};
 use serde_json::json;
 
-/// Runs `script args` with the Python that has numpy and scipy (the one place to change when it
-/// moves to a venv) and returns its stdout and stderr; panics, naming the cause, if it fails.
+/// Runs `script args` in the pinned Python environment (tests/common/python.rs) and returns its
+/// stdout and stderr; panics, naming the cause, if it fails.
 fn run_python(script: &Path, args: &[&Path]) -> String {
-    let out = Command::new("python3")
+    let out = Command::new(common::python::python())
         .arg(script)
         .args(args)
         .output()
-        .expect("python3 must be installed (with numpy and scipy) for tests/filter_vs_scipy.rs");
+        .expect("the venv's python runs");
     let mut text = String::from_utf8_lossy(&out.stdout).into_owned();
     text.push_str(&String::from_utf8_lossy(&out.stderr));
-    assert!(
-        out.status.success(),
-        "filter differs from scipy, or numpy/scipy are missing:\n{text}"
-    );
+    assert!(out.status.success(), "filter differs from scipy:\n{text}");
     text
 }
 

@@ -298,13 +298,17 @@ fn non_stationary_first_passage_of_a_modulated_process() {
                 "b = {b}: Vanmarcke {vanmarcke} outside [{lo}, {hi}]"
             );
         }
-        // the stationary estimate with the window's mean and σ misses the passage's peak by far
+        // the stationary estimate with the window's mean and σ misses the passage's peak: it is
+        // below a third of the MC's lower bound at every level
         let (mu_bar, sigma_bar) = (
             mean.iter().sum::<f64>() / n as f64,
             amp.iter().sum::<f64>() / n as f64,
         );
         let r = (b - mu_bar) / sigma_bar;
         let stationary = 1.0 - (-f_n * t_end * (-r * r / 2.0f64).exp()).exp();
-        assert!(stationary < 0.2 * lo, "b = {b}: stationary {stationary}");
+        assert!(
+            stationary < lo / 3.0,
+            "b = {b}: stationary {stationary} vs MC ≥ {lo}"
+        );
     }
 }

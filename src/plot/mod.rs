@@ -10,11 +10,11 @@
 
 mod curved;
 mod draw;
-mod sweep;
 mod model;
+mod rare;
 mod run_tables;
 pub mod stabilisation;
-mod rare;
+mod sweep;
 
 use std::collections::BTreeMap;
 use std::fs::File;

@@ -1,6 +1,10 @@
-//! Synthetic records with known modes, shared by the modal identification tests.
+//! Helpers shared by integration tests (`mod common;`): synthetic records with known modes for
+//! the modal identification tests, and the pinned Python environment of the cross-checks
+//! ([`python`]).
 
 #![allow(dead_code)] // each test file uses its own part
+
+pub mod python;
 
 use nalgebra::DMatrix;
 use rand::RngExt;

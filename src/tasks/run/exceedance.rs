@@ -63,7 +63,9 @@ fn counted_rate_hz(c: &ChannelReduction, level: &Level, duration_s: f64) -> Opti
 
 /// Rice rate and first-passage estimates of a level for a stationary Gaussian response of mean
 /// μ and the given moments (analysis.md §7, §9): `(ν_rice, p_poisson, p_vanmarcke)`. For abs the
-/// two barriers b and −b are taken as independent (exact for Poisson).
+/// two barriers b and −b are taken as independent (exact for Poisson). A channel without a random
+/// part (σ = 0, e.g. the guideway under moving forces, which do not feel the irregularity) is the
+/// deterministic limit: no crossings, and the level is exceeded exactly when the mean reaches it.
 fn gaussian_estimates(
     level: &Level,
     mu: f64,
@@ -71,6 +73,16 @@ fn gaussian_estimates(
     duration_s: f64,
 ) -> (f64, f64, f64) {
     let (nu0, sigma, de) = (m.nu0_plus_hz(), m.sigma(), m.delta_e());
+    if !(sigma > 0.0 && nu0.is_finite()) {
+        let b = level.threshold;
+        let reached = match level.barrier {
+            Barrier::Upper => mu >= b,
+            Barrier::Lower => mu <= b,
+            Barrier::Abs => mu.abs() >= b,
+        };
+        let p = if reached { 1.0 } else { 0.0 };
+        return (0.0, p, p);
+    }
     let rice = |r: f64| nu0 * (-r * r / 2.0).exp();
     // a level at or below the mean is exceeded almost surely
     let vanmarcke = |r: f64| {
@@ -89,6 +101,12 @@ fn gaussian_estimates(
     let nu: f64 = rs.iter().map(|&r| rice(r)).sum();
     let survive: f64 = rs.iter().map(|&r| 1.0 - vanmarcke(r)).product();
     (nu, -(-nu * duration_s).exp_m1(), 1.0 - survive)
+}
+
+/// Vanmarcke's δ_e of the stationary moments; 1 (broadband: Vanmarcke = Poisson) where it is
+/// undefined because the channel has no random part.
+fn delta_e_or_broadband(m: &SpectralMoments) -> f64 {
+    Some(m.delta_e()).filter(|d| d.is_finite()).unwrap_or(1.0)
 }
 
 /// Non-stationary Poisson and Vanmarcke estimates of a level from the ensemble μ(t), σ(t),
@@ -240,8 +258,8 @@ pub(super) fn write_exceedance(
         ColumnSpec::utf8("gev_note").nullable(),
         ColumnSpec::f64("mean", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::f64("sigma", PER_ROW).unit_in("quantity_unit"),
-        ColumnSpec::f64("nu0_plus_hz", unit::HZ),
-        ColumnSpec::f64("q_vanmarcke", unit::ONE),
+        ColumnSpec::f64_nullable("nu0_plus_hz", unit::HZ),
+        ColumnSpec::f64_nullable("q_vanmarcke", unit::ONE),
         ColumnSpec::f64("moment_f_low_hz", unit::HZ),
         ColumnSpec::f64("moment_f_high_hz", unit::HZ),
     ];
@@ -321,7 +339,7 @@ fn channel_rows(
         let nonstationary = cs
             .nonstationary
             .as_ref()
-            .map(|g| nonstationary_estimates(level, g, cs.moments.delta_e()));
+            .map(|g| nonstationary_estimates(level, g, delta_e_or_broadband(&cs.moments)));
         if !fits.iter().any(|f| f.0 == level.barrier) {
             fits.push((level.barrier, gev_fit(&sample)));
         }
@@ -378,8 +396,13 @@ fn channel_rows(
             ColumnData::Utf8Opt(vec![gev_note]),
             ColumnData::F64(vec![mu]),
             ColumnData::F64(vec![sigma]),
-            ColumnData::F64(vec![cs.moments.nu0_plus_hz()]),
-            ColumnData::F64(vec![cs.moments.q_vanmarcke()]),
+            // undefined (null) for a channel without a random part
+            ColumnData::F64Opt(vec![
+                Some(cs.moments.nu0_plus_hz()).filter(|v| v.is_finite()),
+            ]),
+            ColumnData::F64Opt(vec![
+                Some(cs.moments.q_vanmarcke()).filter(|v| v.is_finite()),
+            ]),
             ColumnData::F64(vec![cs.moments.f_low_hz]),
             ColumnData::F64(vec![cs.moments.f_high_hz]),
         ]);
