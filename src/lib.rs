@@ -30,6 +30,9 @@ pub mod guideway;
 pub mod scenario;
 pub mod vehicle;
 
+// response statistics of the linear(ised) models
+pub mod pem;
+
 pub mod analysis;
 
 pub mod output;

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod pem;
+
 use crate::analysis::{Average, Detrend, Window};
 use crate::error::{Error, Result};
 use crate::excitation::Amplitudes;
@@ -150,6 +152,8 @@ pub enum Command {
     },
     /// Plot any output of the tool (PNG or SVG), by its kind.
     Plot(PlotArgs),
+    /// σ(t) of a passage by the pseudo-excitation method, with no sampling error.
+    Pem(pem::PemArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     Stability {
         /// Scenario file (TOML, see `curved::scenario`).
@@ -492,6 +496,10 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
+        Command::Pem(args) => Ok(args
+            .into_request()?
+            .run(&catalogue()?, &Bar::new("lines"))?
+            .render()),
         Command::Plot(PlotArgs { file, out }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
             crate::plot::plot_file(&file, &out)?;

@@ -125,6 +125,34 @@ impl Figure {
 
 /// Renders figures as panels of one image (two columns when there are several), atomically.
 pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
+    render_panels(figures, path)
+}
+
+/// Something drawn into one panel of an image.
+pub(super) trait Panel {
+    /// Draws into `area`.
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+impl Panel for Figure {
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(area)
+    }
+}
+
+/// [`render_grid`] for any panels.
+pub(super) fn render_panels<P: Panel>(figures: &[P], path: &Path) -> Result<()> {
     REGISTER_FONT.call_once(|| {
         // The embedded font is valid; failure would only mean text is not drawn.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
@@ -165,8 +193,8 @@ pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
-fn draw_panels<DB: DrawingBackend>(
-    figures: &[Figure],
+fn draw_panels<DB: DrawingBackend, P: Panel>(
+    figures: &[P],
     root: &DrawingArea<DB, Shift>,
     grid: (usize, usize),
 ) -> std::result::Result<(), String>
@@ -175,7 +203,7 @@ where
 {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     for (fig, area) in figures.iter().zip(root.split_evenly(grid)) {
-        fig.draw(&area)?;
+        fig.draw_panel(&area)?;
     }
     root.present().map_err(|e| e.to_string())
 }

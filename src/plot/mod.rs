@@ -6,6 +6,7 @@
 //! column against the other numeric columns.
 
 mod draw;
+pub mod pem;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -161,6 +162,10 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
         "exceedance" => return draw::render_grid(&exceedance_figures(&t)?, out),
         "maxima" => return draw::render_grid(&maxima_figures(&t)?, out),
         "comfort" => return draw::render_grid(&comfort_figures(&t)?, out),
+        "pem_sigma" | "pem_sigma_mc" => {
+            return draw::render_grid(&pem::sigma_figures(&t, None)?, out);
+        }
+        "evolutionary_psd" => return draw::render_panels(&pem::epsd_maps(&t)?, out),
         "run_state" => {
             return Err(Error::invalid(
                 "plot input",

@@ -5,6 +5,7 @@ pub mod compare;
 pub mod frequency;
 pub mod irregularity;
 pub mod modes;
+pub mod pem;
 pub mod psd;
 pub mod run;
 pub mod simulate;

@@ -67,6 +67,25 @@ fn synthesize_profile<R: rand::Rng>(
     x_min_m: f64,
     x_max_m: f64,
 ) -> Result<(Profile, String, String, f64)> {
+    let (mut synth, id, status, dx) = profile_synthesizer(scenario, catalogue, x_min_m, x_max_m)?;
+    let lambda_max_m = scenario
+        .irregularity
+        .as_ref()
+        .map_or(0.0, |c| c.lambda_max_m);
+    let mut profile = synth.generate(rng);
+    profile.apply_lead_in_taper(2.0 * lambda_max_m)?;
+    Ok((profile, id, status, dx))
+}
+
+/// The synthesiser of [`synthesize_profile`] (grid from x_min over x_max − x_min + 2Δx, Δx =
+/// λ_min/8) with the spectrum's id and status and Δx; the pseudo-excitation method takes its
+/// grid and cell weights.
+pub(crate) fn profile_synthesizer(
+    scenario: &Scenario,
+    catalogue: &Catalogue,
+    x_min_m: f64,
+    x_max_m: f64,
+) -> Result<(ProfileSynthesizer, String, String, f64)> {
     let cfg = scenario.irregularity.as_ref().ok_or_else(|| {
         Error::bad_file(
             &scenario.path,
@@ -83,12 +102,10 @@ fn synthesize_profile<R: rand::Rng>(
     } else {
         Amplitudes::Random
     };
-    let mut synth =
+    let synth =
         ProfileSynthesizer::new(&spectrum, &band, grid, amplitudes, cfg.allow_extrapolation)?;
-    let mut profile = synth.generate(rng);
-    profile.apply_lead_in_taper(2.0 * cfg.lambda_max_m)?;
     Ok((
-        profile,
+        synth,
         spectrum.id().to_string(),
         spectrum.entry.status.as_str().to_string(),
         dx,

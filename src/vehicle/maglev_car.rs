@@ -12,7 +12,7 @@
 //! undamped central difference y_{n+1} = 2y_n − y_{n−1} + Δt²Q_n/M; δ̇ and ḣ are backward
 //! differences (§3.6).
 
-use super::magnet::{MagnetParams, PdMagnet};
+use super::magnet::{MagnetParams, PdMagnet, TangentMagnet};
 use super::{BodyForces, ChannelSpec, Event, EventLog, RailSample, Vehicle};
 use crate::error::{Error, Result};
 use crate::units::unit;
@@ -183,6 +183,8 @@ impl MaglevCarParams {
 pub struct MaglevCar {
     p: MaglevCarParams,
     magnet: PdMagnet,
+    /// The tangent magnet law instead of the PD law ([`MaglevCar::linearised`]).
+    tangent: Option<TangentMagnet>,
     bogie_s_m: Vec<f64>,
     magnet_d_m: [f64; 4],
     offsets_m: Vec<f64>,
@@ -233,6 +235,7 @@ impl MaglevCar {
         let n_mag = 4 * n;
         Ok(Self {
             magnet: PdMagnet { params: p.magnet },
+            tangent: None,
             bogie_s_m: p.bogie_offsets_m(),
             magnet_d_m: p.magnet_offsets_in_bogie_m(),
             offsets_m: p.magnet_offsets_m(),
@@ -257,6 +260,20 @@ impl MaglevCar {
             comfort_s_m: p.comfort_point_offsets_m(),
             p,
         })
+    }
+
+    /// The car linearised about its levitation equilibrium (methods.md §2): every magnet follows
+    /// the [`TangentMagnet`] law (k_h, k_ḣ of the PD law at h_eq, no current clamping); the air
+    /// springs and the rigid bodies are linear already. Used by the pseudo-excitation method.
+    pub fn linearised(p: MaglevCarParams) -> Result<Self> {
+        let mut car = Self::new(p)?;
+        car.tangent = Some(TangentMagnet::new(&car.p.magnet, car.gap_eq_m, car.f_s_n));
+        Ok(car)
+    }
+
+    /// Whether the magnets follow the tangent law ([`MaglevCar::linearised`]).
+    pub fn is_linearised(&self) -> bool {
+        self.tangent.is_some()
     }
 
     /// Adds white-noise mass excitation (§3.8): forces on carriage, bogie 1…n.
@@ -362,7 +379,10 @@ impl Vehicle for MaglevCar {
                 } else {
                     (h - h_prev) * inv_dt
                 };
-                let out = self.magnet.evaluate(h, rate);
+                let out = match &self.tangent {
+                    None => self.magnet.evaluate(h, rate),
+                    Some(t) => t.evaluate(h, rate),
+                };
                 if let Some(kind) = out.clamp {
                     self.events.record(kind, m + 1, t_s, s.x_m);
                 }

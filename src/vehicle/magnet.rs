@@ -89,6 +89,55 @@ impl MagnetParams {
     }
 }
 
+/// The PD magnet law linearised about its levitation equilibrium (methods.md §2): with
+/// Δh = h − h_eq, I = I_eq + K_pΔh + K_dḣ and F = F_s + k_hΔh + k_ḣḣ, where k_h = ∂F/∂h and
+/// k_ḣ = ∂F/∂ḣ at (h_eq, 0) ([`MagnetParams::linearised`]). No clamping: the current may go
+/// negative (the nonlinearity the pseudo-excitation method cannot represent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TangentMagnet {
+    /// Equilibrium gap h_eq [m].
+    pub gap_eq_m: f64,
+    /// Equilibrium current I_eq = K_p(h_eq − h₀) + I₀ [A].
+    pub current_eq_a: f64,
+    /// Static force F_s [N].
+    pub force_eq_n: f64,
+    /// Proportional gain K_p [A/m].
+    pub kp_a_m: f64,
+    /// Derivative gain K_d [A·s/m].
+    pub kd_a_s_m: f64,
+    /// Tangent stiffness k_h [N/m].
+    pub k_h_n_m: f64,
+    /// Tangent damping k_ḣ [N·s/m].
+    pub k_hdot_n_s_m: f64,
+}
+
+impl TangentMagnet {
+    /// The tangent of `params` at the equilibrium gap `gap_eq_m` under `static_force_n`.
+    pub fn new(params: &MagnetParams, gap_eq_m: f64, static_force_n: f64) -> Self {
+        let (k_h_n_m, k_hdot_n_s_m) = params.linearised(gap_eq_m, static_force_n);
+        Self {
+            gap_eq_m,
+            current_eq_a: params.commanded_current_a(gap_eq_m, 0.0),
+            force_eq_n: static_force_n,
+            kp_a_m: params.kp_a_m,
+            kd_a_s_m: params.kd_a_s_m,
+            k_h_n_m,
+            k_hdot_n_s_m,
+        }
+    }
+
+    /// Linear current and force at gap `gap_m` and rate `gap_rate_m_s` (never clamped).
+    #[inline]
+    pub fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput {
+        let dh = gap_m - self.gap_eq_m;
+        MagnetOutput {
+            current_a: self.current_eq_a + self.kp_a_m * dh + self.kd_a_s_m * gap_rate_m_s,
+            force_n: self.force_eq_n + self.k_h_n_m * dh + self.k_hdot_n_s_m * gap_rate_m_s,
+            clamp: None,
+        }
+    }
+}
+
 /// Output of one magnet evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MagnetOutput {
@@ -193,6 +242,26 @@ mod tests {
         assert!(k > 0.0 && c > 0.0);
         assert!((z - r).abs() < 1e-12, "steady z_m = {z:e}, r = {r:e}");
         assert!(z_max > 0.0);
+    }
+
+    /// The tangent law is the first-order Taylor expansion of the PD law: its error shrinks as
+    /// the square of the perturbation (ratio 4 when the step halves), and it equals the PD law at
+    /// the equilibrium.
+    #[test]
+    fn tangent_magnet_is_the_first_order_expansion() {
+        let p = MagnetParams::paper002(F_S);
+        let h = p.equilibrium_gap_m(F_S).unwrap();
+        let (pd, lin) = (PdMagnet { params: p }, TangentMagnet::new(&p, h, F_S));
+        assert!((lin.evaluate(h, 0.0).force_n - pd.evaluate(h, 0.0).force_n).abs() < 1e-9);
+        let err = |e: f64| {
+            let (dh, rate) = (1e-5 * e, 1e-3 * e);
+            let (a, b) = (pd.evaluate(h + dh, rate), lin.evaluate(h + dh, rate));
+            assert!((a.current_a - b.current_a).abs() < 1e-12);
+            (a.force_n - b.force_n).abs()
+        };
+        let ratio = err(1.0) / err(0.5);
+        assert!((ratio - 4.0).abs() < 0.05, "{ratio}");
+        assert_eq!(lin.evaluate(1e-3, -10.0).clamp, None);
     }
 
     #[test]

@@ -14,7 +14,7 @@ pub mod moving_force;
 pub mod sprung_mass;
 
 pub use maglev_car::{MaglevCar, MaglevCarParams};
-pub use magnet::{MagnetParams, PdMagnet};
+pub use magnet::{MagnetParams, PdMagnet, TangentMagnet};
 pub use mass_excitation::{BodyForces, SampledBodyForces, band_limited_white_noise};
 pub use moving_force::MovingForces;
 pub use sprung_mass::{SprungMass, SprungMassParams};

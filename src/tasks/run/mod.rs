@@ -12,7 +12,7 @@
 
 mod comfort;
 mod exceedance;
-mod ordered;
+pub(crate) mod ordered;
 mod reduce;
 mod state;
 mod tables;
@@ -108,7 +108,7 @@ fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
 
 /// The analysis settings with the channel list resolved: the scenario's (or the default set),
 /// then any channel a limit names; every name checked against the scenario's channels.
-fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
+pub(crate) fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
     let available: Vec<String> = scenario.channels()?.into_iter().map(|c| c.name).collect();
     let a = &scenario.analysis;
     a.check_channels(&available)

@@ -49,7 +49,7 @@ impl<T, C: FnMut(u64, T) -> Result<()>> Sequencer<T, C> {
 /// state per worker) and passes each result to `consume` in increasing i. A failure (of `work`
 /// or `consume`) at index f skips the work of every index after f that has not started; the
 /// failure with the smallest index is returned, after every smaller index has been consumed.
-pub(super) fn for_each_in_order<S, T, I, W, C>(
+pub(crate) fn for_each_in_order<S, T, I, W, C>(
     indices: Range<u64>,
     init: I,
     work: W,
