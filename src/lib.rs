@@ -34,6 +34,7 @@ pub mod vehicle;
 pub mod pem;
 
 pub mod analysis;
+pub mod reliability;
 
 pub mod output;
 pub mod plot;

@@ -181,9 +181,22 @@ pub const KEYS: &[KeyDoc] = &[
     ),
     k(
         "vehicle.force_n",
-        "moving force: downward magnitude P, > 0",
+        "moving force: downward magnitude P, > 0 (with offsets_m: the same P at every offset)",
         "N",
-        "required",
+        "required unless forces_n",
+    ),
+    k(
+        "vehicle.offsets_m",
+        "moving force layout: offsets s_i of the forces from the reference point, front first \
+         (non-increasing, forward positive); replaces count and spacing_m",
+        "m",
+        "none (a train of count forces)",
+    ),
+    k(
+        "vehicle.forces_n",
+        "moving force layout: downward magnitudes P_i, one per offset, each > 0",
+        "N",
+        "force_n at every offset",
     ),
     k(
         "vehicle.count",
@@ -316,7 +329,7 @@ pub const KEYS: &[KeyDoc] = &[
     ),
     k(
         "analysis.levels_sigma",
-        "default exceedance levels k·σ above the ensemble mean, ascending, each in (0, 8]",
+        "default exceedance levels: k·σ of the random part beyond the ensemble mean's extreme, on the channel's barrier side (above for upper, below for lower, beyond ± for abs), ascending, each in (0, 8]",
         "1",
         "[1.0, 1.5, ..., 5.0]",
     ),
@@ -331,6 +344,18 @@ pub const KEYS: &[KeyDoc] = &[
         "confidence level of every interval (PSD, Wilson, Clopper-Pearson, GEV), in (0, 1)",
         "1",
         "0.95",
+    ),
+    k(
+        "analysis.psd_resolution_hz",
+        "largest PSD bin spacing of maglev run (nperseg = ceil(fs/df), at most the analysis window), in (0, 10]",
+        "Hz",
+        "0.125",
+    ),
+    k(
+        "analysis.barriers",
+        "design barrier per channel, overriding the physical default: a table such as { span3_mid_disp_m = \"lower\" } with \"upper\", \"lower\" or \"abs\"",
+        "-",
+        "span deflections and absolute gaps lower; forces and currents upper; everything else abs",
     ),
     k(
         "analysis.limits",

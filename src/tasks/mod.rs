@@ -3,13 +3,16 @@
 
 pub mod compare;
 pub mod frequency;
+pub mod frequency_ssi;
 pub mod irregularity;
 pub mod modes;
 pub mod pem;
 pub mod psd;
+pub mod rare;
 pub mod run;
 pub mod simulate;
 pub mod spectra_list;
+pub mod sweep;
 
 /// Receives progress of long tasks (the CLI shows a progress bar; tests pass [`NoProgress`]).
 pub trait Progress: Sync {
