@@ -1,11 +1,17 @@
 //! Every bundled VFIFE scenario (a `[guideway]` section) through every command that accepts it:
-//! `modes`, `simulate` (smooth, and over a random guideway), `run` with a few passages and
+//! `modes`, `simulate` (smooth, and over a random guideway), `run` with a few passages,
+//! `sweep` over two speeds, `pem` with a few lines (a clear refusal for moving forces, which do
+//! not feel the irregularity), `rare` beyond the run's design value of its first channel, and
 //! `frequency --compare`. A validation scenario without an `[irregularity]` section gets one
 //! for `simulate` and `run`, so that every vehicle type passes through the Monte Carlo job
 //! (issue 11, defect 6). Scenarios are discovered from `scenarios/`, so a new one is covered.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use arrow_array::Array;
+use arrow_array::cast::AsArray;
+use arrow_array::types::Float64Type;
 
 const MAGLEV: &str = env!("CARGO_BIN_EXE_maglev");
 
@@ -49,6 +55,44 @@ fn ok(args: &[&str]) -> String {
     let (success, text) = maglev(args);
     assert!(success, "maglev {} failed:\n{text}", args.join(" "));
     text
+}
+
+/// The first row of a run's `summary.parquet`: channel, barrier and a level three standard
+/// deviations of the extreme beyond the signed design value, on the barrier's side.
+fn beyond_design_value(summary: &Path) -> (String, String, f64) {
+    let file = std::fs::File::open(summary).unwrap();
+    let batch = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .unwrap()
+        .build()
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap();
+    let text = |n: &str| {
+        batch
+            .column_by_name(n)
+            .unwrap()
+            .as_string::<i32>()
+            .value(0)
+            .to_string()
+    };
+    let design = batch
+        .column_by_name("design_value")
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    let spread = batch
+        .column_by_name("std_extreme")
+        .unwrap()
+        .as_primitive::<Float64Type>()
+        .value(0);
+    assert!(!design.is_null(0), "{}: design value", summary.display());
+    let side = if text("barrier") == "lower" {
+        -1.0
+    } else {
+        1.0
+    };
+    let level = design.value(0) + side * 3.0 * spread;
+    (text("channel"), text("barrier"), level)
 }
 
 /// The lowest speed of a scenario's `speeds_km_h`, as written.
@@ -134,6 +178,65 @@ fn every_vfife_scenario_runs_through_every_command() {
         for plot in ["psd", "maxima", "exceedance"] {
             let f = dir.join("run").join(format!("{plot}.png"));
             assert!(f.is_file(), "{name}: run drew no {plot}.png");
+        }
+        let speed: f64 = v.parse().unwrap();
+        ok(&[
+            "sweep",
+            s,
+            "--speeds",
+            &format!("{speed}:{}:5", speed + 5.0),
+            "--smooth",
+            "--out",
+            &d("sweep"),
+        ]);
+        assert!(dir.join("sweep/sweep.parquet").is_file(), "{name}: sweep");
+        let pem = [
+            "pem",
+            r,
+            "--speed-km-h",
+            &v,
+            "--lines",
+            "6",
+            "--out",
+            &d("pem"),
+        ];
+        if text.contains("type = \"moving_force\"") {
+            let (success, said) = maglev(&pem);
+            assert!(!success && said.contains("vehicle.type"), "{name}: {said}");
+        } else {
+            ok(&pem);
+            for f in ["sigma", "evolutionary_psd", "exceedance"] {
+                let f = dir.join("pem").join(format!("{f}.parquet"));
+                assert!(f.is_file(), "{name}: pem wrote no {}", f.display());
+            }
+        }
+        // a design-level event beyond the run's design value
+        let (channel, barrier, level) = beyond_design_value(&dir.join("run/summary.parquet"));
+        let rare = [
+            "rare",
+            r,
+            "--speed-km-h",
+            &v,
+            "--channel",
+            &channel,
+            "--barrier",
+            &barrier,
+            "--threshold",
+            &format!("{level}"),
+            "--samples-per-level",
+            "20",
+            "--seed",
+            "2",
+            "--out",
+            &d("rare"),
+        ];
+        if text.contains("type = \"moving_force\"") {
+            // the guideway under moving forces is deterministic: refused, the irregularity unread
+            let (success, said) = maglev(&rare);
+            assert!(!success && said.contains("vehicle.type"), "{name}: {said}");
+        } else {
+            ok(&rare);
+            assert!(dir.join("rare/rare.parquet").is_file(), "{name}: rare");
         }
         // the model's frequencies beside a measured record (a clean 7 Hz free decay)
         let record = dir.join("decay.csv");

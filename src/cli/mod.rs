@@ -8,6 +8,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod pem;
+
 use crate::analysis::{Average, Detrend, Window};
 use crate::error::{Error, Result};
 use crate::excitation::Amplitudes;
@@ -160,6 +162,8 @@ pub enum Command {
     /// Design-level exceedance probability of a passage extreme by subset simulation, with the
     /// most probable failing guideway.
     Rare(rare::RareArgs),
+    /// σ(t) of a passage by the pseudo-excitation method, with no sampling error.
+    Pem(pem::PemArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     Stability {
         /// Scenario file (TOML, see `curved::scenario`).
@@ -425,6 +429,10 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
+        Command::Pem(args) => Ok(args
+            .into_request()?
+            .run(&catalogue()?, &Bar::new("lines"))?
+            .render()),
         Command::Rare(args) => Ok(args
             .into_request()?
             .run(&catalogue()?, &Bar::new("passages"))?

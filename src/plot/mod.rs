@@ -11,6 +11,7 @@
 mod curved;
 mod draw;
 mod model;
+pub mod pem;
 mod rare;
 mod run_tables;
 pub mod stabilisation;
@@ -261,6 +262,8 @@ pub fn plot_file_with(input: &Path, out: &Path, options: &PlotOptions) -> Result
         "critical_speeds" => curved::critical_speed_figures(&t)?,
         "covariance" => curved::covariance_figures(&t)?,
         "modes" => model::modes_figures(&t)?,
+        "pem_sigma" | "pem_sigma_mc" => pem::sigma_figures(&t, None)?,
+        "evolutionary_psd" => return draw::render_panels(&pem::epsd_maps(&t)?, out),
         "modal" if t.metadata.contains_key(stabilisation::METADATA_KEY) => {
             let d = stabilisation::from_metadata(&t.metadata, input).expect("key present")?;
             return stabilisation::render(&d, out);

@@ -6,6 +6,8 @@ pub mod frequency;
 pub mod frequency_ssi;
 pub mod irregularity;
 pub mod modes;
+pub(crate) mod passage_levels;
+pub mod pem;
 pub mod psd;
 pub mod rare;
 pub mod run;

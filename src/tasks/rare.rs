@@ -24,7 +24,7 @@ use crate::excitation::NormalDraws;
 use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
 use crate::output::{Metadata, RunInfo};
 use crate::reliability::{SubsetConfig, SubsetResult, subset_simulation};
-use crate::scenario::{Barrier, Limit, Scenario};
+use crate::scenario::{Barrier, Limit, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
 use crate::units::{m_s_to_km_h, unit};
 
@@ -262,6 +262,17 @@ impl RareRequest {
                 "maglev rare needs an [irregularity] section (the random input)",
             ));
         };
+        if matches!(
+            scenario.vehicle,
+            VehicleConfig::MovingForce { .. } | VehicleConfig::MovingForceLayout { .. }
+        ) {
+            return Err(Error::bad_file(
+                &scenario.path,
+                "vehicle.type",
+                "moving forces do not read the irregularity, so the passage is not random; \
+                 maglev rare needs a maglev_car or a sprung_mass",
+            ));
+        }
         let targets = self.targets(&scenario)?;
         std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         let rare_path = self.out_dir.join("rare.parquet");

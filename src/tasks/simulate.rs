@@ -74,6 +74,39 @@ fn synthesize_profile(
     x_min_m: f64,
     x_max_m: f64,
 ) -> Result<(Profile, String, String, f64, Vec<f64>)> {
+    let (mut synth, id, status, dx) = profile_synthesizer(scenario, catalogue, x_min_m, x_max_m)?;
+    let cfg = scenario
+        .irregularity
+        .as_ref()
+        .expect("profile_synthesizer checked the [irregularity] section");
+    let mut profile = match cfg.amplitudes.as_str() {
+        "deterministic" => match draws.stream() {
+            Some(rng) => synth.generate(rng),
+            None => {
+                return Err(Error::bad_file(
+                    &scenario.path,
+                    "irregularity.amplitudes",
+                    "= \"deterministic\": random phases are not a function of standard \
+                     normals; use amplitudes = \"random\" (the default)",
+                ));
+            }
+        },
+        _ => synth.generate_from_normals(&draws.take(synth.normals_needed())?)?,
+    };
+    profile.apply_lead_in_taper(2.0 * cfg.lambda_max_m)?;
+    let weights = synth.weights().to_vec();
+    Ok((profile, id, status, dx, weights))
+}
+
+/// The synthesiser of [`synthesize_profile`] (grid from x_min over x_max − x_min + 2Δx, Δx =
+/// λ_min/8) with the spectrum's id and status and Δx; the pseudo-excitation method takes its
+/// grid and cell weights.
+pub(crate) fn profile_synthesizer(
+    scenario: &Scenario,
+    catalogue: &Catalogue,
+    x_min_m: f64,
+    x_max_m: f64,
+) -> Result<(ProfileSynthesizer, String, String, f64)> {
     let cfg = scenario.irregularity.as_ref().ok_or_else(|| {
         Error::bad_file(
             &scenario.path,
@@ -90,29 +123,13 @@ fn synthesize_profile(
     } else {
         Amplitudes::Random
     };
-    let mut synth =
+    let synth =
         ProfileSynthesizer::new(&spectrum, &band, grid, amplitudes, cfg.allow_extrapolation)?;
-    let mut profile = match amplitudes {
-        Amplitudes::Random => synth.generate_from_normals(&draws.take(synth.normals_needed())?)?,
-        Amplitudes::Deterministic => match draws.stream() {
-            Some(rng) => synth.generate(rng),
-            None => {
-                return Err(Error::bad_file(
-                    &scenario.path,
-                    "irregularity.amplitudes",
-                    "= \"deterministic\": random phases are not a function of standard \
-                     normals; use amplitudes = \"random\" (the default)",
-                ));
-            }
-        },
-    };
-    profile.apply_lead_in_taper(2.0 * cfg.lambda_max_m)?;
     Ok((
-        profile,
+        synth,
         spectrum.id().to_string(),
         spectrum.entry.status.as_str().to_string(),
         dx,
-        synth.weights().to_vec(),
     ))
 }
 

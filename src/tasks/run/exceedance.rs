@@ -10,23 +10,15 @@ use super::reduce::{ChannelReduction, SpeedResult};
 use super::tables::{ChannelStats, PER_ROW, RunContext};
 use crate::analysis::ensemble::WindowStats;
 use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
-use crate::analysis::first_passage::{NonStationaryGaussian, vanmarcke_single};
+use crate::analysis::first_passage::vanmarcke_single;
 use crate::analysis::intervals::{clopper_pearson, wilson};
 use crate::analysis::moments::SpectralMoments;
 use crate::error::Result;
 use crate::output::TableWriter;
 use crate::output::parquet::{ColumnData, ColumnSpec};
 use crate::scenario::{AnalysisConfig, Barrier};
+use crate::tasks::passage_levels::{Level, nonstationary_estimates, sigma_levels};
 use crate::units::{speed_label_km_h, unit};
-
-/// One exceedance level of one channel.
-#[derive(Debug, Clone, Copy)]
-struct Level {
-    barrier: Barrier,
-    threshold: f64,
-    /// k for the default σ-levels; `None` for a scenario limit.
-    level_sigma: Option<f64>,
-}
 
 /// The window statistic a barrier is about: max (upper), −min (lower), |x|max (abs), so that
 /// "exceeds" is always "statistic > level" with level b, −b, b.
@@ -107,61 +99,6 @@ fn gaussian_estimates(
 /// undefined because the channel has no random part.
 fn delta_e_or_broadband(m: &SpectralMoments) -> f64 {
     Some(m.delta_e()).filter(|d| d.is_finite()).unwrap_or(1.0)
-}
-
-/// Non-stationary Poisson and Vanmarcke estimates of a level from the ensemble μ(t), σ(t),
-/// σ_ẋ(t) (analysis.md §9.5); abs takes b and −b as independent barriers, as the stationary
-/// estimates do.
-fn nonstationary_estimates(level: &Level, g: &NonStationaryGaussian, delta_e: f64) -> (f64, f64) {
-    let b = level.threshold;
-    let one = |b: f64, upward: bool| {
-        (
-            g.p_poisson_single(b, upward),
-            g.p_vanmarcke_single(b, upward, delta_e),
-        )
-    };
-    match level.barrier {
-        Barrier::Upper => one(b, true),
-        Barrier::Lower => one(b, false),
-        Barrier::Abs => {
-            let (pu, vu) = one(b, true);
-            let (pl, vl) = one(-b, false);
-            (1.0 - (1.0 - pu) * (1.0 - pl), 1.0 - (1.0 - vu) * (1.0 - vl))
-        }
-    }
-}
-
-/// The σ-levels of a channel on its design barrier: k·σ beyond the barrier-side extreme of the
-/// ensemble mean μ(t*) (its maximum for upper, minimum for lower, largest |μ| for abs), σ the
-/// random part's ensemble σ(t*) at that instant (the stationary σ when it is 0 or unknown). For a
-/// stationary channel μ(t*) ≈ μ; for a passage channel (a deflection) the levels lie beyond the
-/// deterministic peak, where the probabilities are not trivially 1.
-fn sigma_levels(barrier: Barrier, levels_sigma: &[f64], cs: &ChannelStats) -> Vec<Level> {
-    let m = &cs.mean_series;
-    let key = |k: usize| match barrier {
-        Barrier::Upper => m[k],
-        Barrier::Lower => -m[k],
-        Barrier::Abs => m[k].abs(),
-    };
-    let t_star = (0..m.len())
-        .max_by(|&a, &b| key(a).total_cmp(&key(b)))
-        .unwrap_or(0);
-    let sigma = match cs.sigma_series.get(t_star) {
-        Some(&s) if s > 0.0 => s,
-        _ => cs.moments.sigma(),
-    };
-    levels_sigma
-        .iter()
-        .map(|&k| Level {
-            barrier,
-            threshold: match barrier {
-                Barrier::Upper => m[t_star] + k * sigma,
-                Barrier::Lower => m[t_star] - k * sigma,
-                Barrier::Abs => m[t_star].abs() + k * sigma,
-            },
-            level_sigma: Some(k),
-        })
-        .collect()
 }
 
 /// Whether a failed passage (magnet contact, divergence) exceeds every level of `channel`: for
@@ -308,7 +245,13 @@ fn channel_rows(
     let duration = passages[0].1.duration_s;
     let n_completed = passages.len() as u64;
     let n_runs = n_completed + failed;
-    let mut levels = sigma_levels(a.barrier(&c.name), &a.levels_sigma, cs);
+    let mut levels = sigma_levels(
+        a.barrier(&c.name),
+        &a.levels_sigma,
+        &cs.mean_series,
+        &cs.sigma_series,
+        cs.moments.sigma(),
+    );
     levels.extend(
         a.limits
             .iter()

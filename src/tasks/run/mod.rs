@@ -12,7 +12,7 @@
 
 mod comfort;
 mod exceedance;
-mod ordered;
+pub(crate) mod ordered;
 mod reduce;
 mod state;
 mod tables;
