@@ -107,3 +107,131 @@ fn bad_input_names_the_flag() {
         assert!(e.contains(needle), "{extra:?}: {e}");
     }
 }
+
+/// The rows of a Parquet file as one record batch.
+fn batch(path: &Path) -> arrow_array::RecordBatch {
+    let file = std::fs::File::open(path).unwrap();
+    parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .unwrap()
+        .build()
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+}
+
+fn f64_at(b: &arrow_array::RecordBatch, column: &str, row: usize) -> f64 {
+    use arrow_array::cast::AsArray;
+    b.column_by_name(column)
+        .unwrap()
+        .as_primitive::<arrow_array::types::Float64Type>()
+        .value(row)
+}
+
+fn i64_at(b: &arrow_array::RecordBatch, column: &str, row: usize) -> i64 {
+    use arrow_array::cast::AsArray;
+    b.column_by_name(column)
+        .unwrap()
+        .as_primitive::<arrow_array::types::Int64Type>()
+        .value(row)
+}
+
+/// The sprung mass on the VFIFE span (linear) at a level with p ≈ 1e-2: `maglev rare` (N = 500)
+/// agrees with the crude Monte Carlo of `maglev run` over 3000 passages (another seed) at the
+/// same limit, both read from the files users read: the difference is within 3 standard
+/// deviations of the two estimates combined (subset CoV·p and the binomial σ), and run's 95 %
+/// Wilson interval overlaps the subset-simulation interval. Both take the same statistic (the
+/// 30 Hz low-passed body acceleration over the window after the lead-in taper).
+#[test]
+fn rare_agrees_with_the_crude_monte_carlo_of_maglev_run() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let text = std::fs::read_to_string(scenario()).unwrap();
+    let text = text.replace("threshold = 0.5", "threshold = 0.42");
+    assert!(
+        text.contains("threshold = 0.42"),
+        "the scenario's limit moved"
+    );
+    let scen = dir.join("sprung.toml");
+    std::fs::write(&scen, text).unwrap();
+    let scen = scen.to_str().unwrap();
+    let run = maglev(
+        &[
+            "run",
+            scen,
+            "--realizations",
+            "3000",
+            "--seed",
+            "1001",
+            "--out",
+            "run",
+        ],
+        dir,
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let ex = batch(&dir.join("run/exceedance.parquet"));
+    let row = (0..ex.num_rows())
+        .find(|&i| {
+            use arrow_array::Array;
+            ex.column_by_name("level_sigma").unwrap().is_null(i)
+        })
+        .expect("the limit row");
+    assert_eq!(f64_at(&ex, "threshold", row), 0.42);
+    let (k, m) = (i64_at(&ex, "k_exceed", row), i64_at(&ex, "n_runs", row));
+    assert_eq!(m, 3000);
+    let p_mc = f64_at(&ex, "p_mc", row);
+    assert!(
+        p_mc > 3e-3 && p_mc < 3e-2,
+        "p = {p_mc}: not the p ≈ 1e-2 regime"
+    );
+    let (w_lo, w_hi) = (
+        f64_at(&ex, "wilson_low", row),
+        f64_at(&ex, "wilson_high", row),
+    );
+
+    let rare = maglev(
+        &[
+            "rare",
+            scen,
+            "--speed-km-h",
+            "100",
+            "--samples-per-level",
+            "500",
+            "--seed",
+            "7",
+            "--out",
+            "rare",
+        ],
+        dir,
+    );
+    assert!(
+        rare.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rare.stderr)
+    );
+    let r = batch(&dir.join("rare/rare.parquet"));
+    let last = r.num_rows() - 1;
+    use arrow_array::cast::AsArray;
+    assert!(
+        r.column_by_name("is_final")
+            .unwrap()
+            .as_boolean()
+            .value(last)
+    );
+    let (p, cov) = (f64_at(&r, "cumulative_p", last), f64_at(&r, "cov", last));
+    let (lo, hi) = (f64_at(&r, "p_low", last), f64_at(&r, "p_high", last));
+    let sd = ((cov * p).powi(2) + p_mc * (1.0 - p_mc) / m as f64).sqrt();
+    eprintln!(
+        "subset {p:.4e} (CoV {cov:.3}, [{lo:.3e}, {hi:.3e}]) vs run {p_mc:.4e} ({k}/{m}, Wilson [{w_lo:.3e}, {w_hi:.3e}])"
+    );
+    assert!((p - p_mc).abs() <= 3.0 * sd, "subset {p} vs run {p_mc}");
+    assert!(w_lo <= hi && lo <= w_hi, "intervals do not overlap");
+    assert!(
+        i64_at(&r, "passages_spent", last) < m,
+        "subset simulation spent more than crude MC"
+    );
+}

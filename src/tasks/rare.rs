@@ -18,14 +18,16 @@ use serde::Serialize;
 
 use super::Progress;
 use super::simulate::PreparedPassage;
+use crate::analysis::filter::ZeroPhase;
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
 use crate::excitation::NormalDraws;
 use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
 use crate::output::{Metadata, RunInfo};
 use crate::reliability::{SubsetConfig, SubsetResult, subset_simulation};
-use crate::scenario::{Barrier, Limit, Scenario, VehicleConfig};
+use crate::scenario::{Barrier, IrregularityConfig, Limit, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
+use crate::tasks::run::acceleration_cutoff_hz;
 use crate::units::{m_s_to_km_h, unit};
 
 /// The conditional sampler, as written to metadata.
@@ -133,6 +135,24 @@ struct PassageOfNormals<'a> {
     window_start_s: f64,
 }
 
+impl<'a> PassageOfNormals<'a> {
+    /// The passages `maglev run` makes at `speed_m_s`, with its analysis window (after the
+    /// lead-in taper 2λ_max).
+    fn new(
+        scenario: &'a Scenario,
+        catalogue: &'a Catalogue,
+        speed_m_s: f64,
+        irregularity: &IrregularityConfig,
+    ) -> Self {
+        Self {
+            scenario,
+            catalogue,
+            speed_m_s,
+            window_start_s: 2.0 * irregularity.lambda_max_m / speed_m_s,
+        }
+    }
+}
+
 impl PassageOfNormals<'_> {
     /// The passage of `u` (`None`: u = 0); `Err(status)` inside for contact or divergence.
     fn passage(
@@ -183,7 +203,15 @@ impl PassageOfNormals<'_> {
                     limit.channel
                 ))
             })?;
-        Ok(extreme(limit.barrier, x))
+        // the statistic of `maglev run`: accelerations after its zero-phase low-pass
+        match acceleration_cutoff_hz(self.scenario, &limit.channel) {
+            Some(fc) => {
+                let mut x = x.to_vec();
+                ZeroPhase::acceleration_lowpass(fc, 1.0 / r.sample_interval_s())?.apply(&mut x)?;
+                Ok(extreme(limit.barrier, &x))
+            }
+            None => Ok(extreme(limit.barrier, x)),
+        }
     }
 }
 
@@ -277,12 +305,7 @@ impl RareRequest {
         std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
         let rare_path = self.out_dir.join("rare.parquet");
         check_output_path(&rare_path, self.force)?;
-        let model = PassageOfNormals {
-            scenario: &scenario,
-            catalogue,
-            speed_m_s: self.speed_m_s,
-            window_start_s: 2.0 * irregularity.lambda_max_m / self.speed_m_s,
-        };
+        let model = PassageOfNormals::new(&scenario, catalogue, self.speed_m_s, irregularity);
         let dimension = model.dimension()?;
         let (_, nominal) = model.passage(None)?;
         let mut results = Vec::new();
@@ -600,73 +623,6 @@ mod tests {
         let mut longer = u.clone();
         longer.push(0.0);
         assert!(model.passage(Some(&longer)).is_err());
-    }
-
-    /// The sprung mass on the VFIFE span (linear) at a level with p ≈ 1e-2: subset simulation
-    /// (N = 500) agrees with crude Monte Carlo over 3000 passages of another seed set up exactly
-    /// as `maglev run` sets them up (`PreparedPassage::new`, same window and statistic): the
-    /// difference is within 3 standard deviations of the two estimates combined, and the 95 %
-    /// Wilson interval overlaps the subset-simulation interval.
-    #[test]
-    fn subset_simulation_agrees_with_crude_monte_carlo_on_the_sprung_mass() {
-        use rayon::prelude::*;
-        let path =
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/rare-sprung-mass-1span.toml");
-        let s = Scenario::load(&path).unwrap();
-        let cat = Catalogue::bundled().unwrap();
-        let v = 100.0 / 3.6;
-        let limit = Limit {
-            channel: "mass_accel_m_s2".into(),
-            barrier: Barrier::Abs,
-            threshold: 0.42,
-        };
-        let dir = tempfile::tempdir().unwrap();
-        let rep = RareRequest {
-            scenario: path.clone(),
-            speed_m_s: v,
-            target: Some(limit.clone()),
-            samples_per_level: 500,
-            p0: 0.1,
-            seed: 7,
-            out_dir: dir.path().to_path_buf(),
-            force: false,
-        }
-        .run(&cat, &crate::tasks::NoProgress)
-        .unwrap();
-        let r = &rep.targets[0].result;
-        let model = PassageOfNormals {
-            scenario: &s,
-            catalogue: &cat,
-            speed_m_s: v,
-            window_start_s: 2.0 * s.irregularity.as_ref().unwrap().lambda_max_m / v,
-        };
-        let m = 3000u64;
-        let k = (0..m)
-            .into_par_iter()
-            .map(|i| {
-                let r = PreparedPassage::new(&s, &cat, v, Some((1001, i)))
-                    .unwrap()
-                    .run()
-                    .map_err(|e| e.to_string());
-                model.g(&r, &limit).unwrap() > limit.threshold
-            })
-            .filter(|&x| x)
-            .count() as u64;
-        let p_mc = k as f64 / m as f64;
-        assert!(
-            p_mc > 3e-3 && p_mc < 3e-2,
-            "p = {p_mc}: not the p ≈ 1e-2 regime"
-        );
-        let sd = ((r.cov * r.p).powi(2) + p_mc * (1.0 - p_mc) / m as f64).sqrt();
-        assert!(
-            (r.p - p_mc).abs() <= 3.0 * sd,
-            "subset {} (CoV {}) vs crude {p_mc} ({k}/{m})",
-            r.p,
-            r.cov
-        );
-        let (lo, hi) = crate::analysis::intervals::wilson(k, m, 0.95);
-        assert!(lo <= r.interval.1 && r.interval.0 <= hi);
-        assert!(r.evaluations < m);
     }
 
     #[test]

@@ -107,6 +107,22 @@ fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
     .collect()
 }
 
+/// Cut-off of the zero-phase low-pass an acceleration channel's statistics are taken after
+/// (analysis.md §1.1): the deck at max(30 Hz, 1.5 f₁, f₃) of the bare span (closed form), the
+/// vehicle at 30 Hz; `None` for channels that are not accelerations.
+pub(crate) fn acceleration_cutoff_hz(scenario: &Scenario, channel: &str) -> Option<f64> {
+    if !channel.ends_with("_accel_m_s2") {
+        return None;
+    }
+    let g = &scenario.guideway;
+    let f_bare = |j: usize| g.omega_bare_rad_s(j) / (2.0 * std::f64::consts::PI);
+    Some(if channel.starts_with("span") {
+        deck_cutoff_hz(f_bare(1), f_bare(3))
+    } else {
+        VEHICLE_BODY_CUTOFF_HZ
+    })
+}
+
 /// The analysis settings with the channel list resolved: the scenario's (or the default set),
 /// then any channel a limit names; every name checked against the scenario's channels.
 pub(crate) fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
@@ -123,21 +139,9 @@ pub(crate) fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
             channels.push(l.channel.clone());
         }
     }
-    // analysis.md §1.1: acceleration metrics after a zero-phase low-pass — the deck at
-    // max(30 Hz, 1.5 f₁, f₃) of the bare span (closed form), the vehicle at 30 Hz
-    let g = &scenario.guideway;
-    let f_bare = |j: usize| g.omega_bare_rad_s(j) / (2.0 * std::f64::consts::PI);
     let lowpass_hz = channels
         .iter()
-        .filter(|c| c.ends_with("_accel_m_s2"))
-        .map(|c| {
-            let fc = if c.starts_with("span") {
-                deck_cutoff_hz(f_bare(1), f_bare(3))
-            } else {
-                VEHICLE_BODY_CUTOFF_HZ
-            };
-            (c.clone(), fc)
-        })
+        .filter_map(|c| Some((c.clone(), acceleration_cutoff_hz(scenario, c)?)))
         .collect();
     Ok(AnalysisConfig {
         channels: Some(channels),
