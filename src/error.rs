@@ -82,6 +82,16 @@ pub enum Error {
         /// The gap at that step [m] (≤ 0 or NaN).
         gap_m: f64,
     },
+    /// The simulated state left physical bounds (non-finite, or a jump no real motion makes in
+    /// one step): a numerical blow-up, not an outcome of the model. A Monte Carlo run records it
+    /// as a failed passage, distinct from [`Error::Contact`].
+    #[error("the simulation diverged at t = {t_s:.6} s: {detail}")]
+    Diverged {
+        /// Time [s].
+        t_s: f64,
+        /// What left its bounds, where, and what to change.
+        detail: String,
+    },
 }
 
 impl Error {
@@ -102,11 +112,34 @@ impl Error {
         }
     }
 
+    /// Renames the input of an [`Error::InvalidInput`] from a library name to the flag or key
+    /// the user wrote (`("nperseg", "--nperseg")` pairs); other errors pass unchanged.
+    pub fn named_as(self, names: &[(&str, &str)]) -> Error {
+        match self {
+            Error::InvalidInput {
+                what,
+                value,
+                allowed,
+            } => Error::InvalidInput {
+                what: names
+                    .iter()
+                    .find(|(from, _)| *from == what)
+                    .map_or(what, |(_, to)| to.to_string()),
+                value,
+                allowed,
+            },
+            other => other,
+        }
+    }
+
     /// Exit code of the CLI for this error: 2 for a user's mistake (including a file that cannot be
     /// read or written where the user pointed), 1 for an internal failure.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Numerical(_) | Error::Contact { .. } | Error::Parquet { .. } => 1,
+            Error::Numerical(_)
+            | Error::Contact { .. }
+            | Error::Diverged { .. }
+            | Error::Parquet { .. } => 1,
             _ => 2,
         }
     }
@@ -119,7 +152,7 @@ impl Error {
     ) -> Self {
         Error::InvalidInput {
             what: what.into(),
-            value: value.to_string(),
+            value: tidy_number(value.to_string()),
             allowed: allowed.into(),
         }
     }
@@ -143,5 +176,24 @@ impl Error {
             path: path.into(),
             source,
         }
+    }
+}
+
+/// A number as a user would write it: round-off of unit conversions removed (12 significant
+/// digits) and huge or tiny magnitudes in exponent form (`1e308`, not 309 digits); other text
+/// unchanged.
+fn tidy_number(text: String) -> String {
+    let Ok(x) = text.parse::<f64>() else {
+        return text;
+    };
+    if !x.is_finite() || text.len() <= 12 {
+        return text;
+    }
+    let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
+    let plain = format!("{rounded}");
+    if plain.len() <= 16 {
+        plain
+    } else {
+        format!("{rounded:e}")
     }
 }

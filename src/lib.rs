@@ -15,6 +15,7 @@
 
 // foundations
 pub mod error;
+pub mod limits;
 pub mod numerics;
 pub mod rng;
 pub mod units;

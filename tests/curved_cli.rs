@@ -79,7 +79,7 @@ fn stability_and_curve_response_write_their_tables() {
             "--seed",
             "9",
             "--out",
-            "o",
+            "o2",
         ],
         dir.path(),
     );
@@ -88,8 +88,9 @@ fn stability_and_curve_response_write_their_tables() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // an output folder holds one command's set (a folder is replaced as a whole)
     for f in ["covariance.parquet", "psd.parquet", "target_psd.parquet"] {
-        assert!(dir.path().join("o").join(f).exists());
+        assert!(dir.path().join("o2").join(f).exists());
     }
     // A speed where the vertical crest loses its equilibrium is reported, not a crash.
     let out = maglev(

@@ -1,5 +1,7 @@
 //! Runs the Python interoperability checks (pyarrow reads every output; `maglev psd` equals
-//! scipy.signal.welch to 1e-10). Needs `pip install pyarrow scipy numpy` (done by `.ci/run`).
+//! scipy.signal.welch to 1e-10) in the pinned environment of `tests/common/python.rs`.
+
+mod common;
 
 use std::process::Command;
 
@@ -10,7 +12,7 @@ fn python_reads_outputs_and_psd_matches_scipy() {
         env!("CARGO_MANIFEST_DIR"),
         "/tests/interop/check_outputs.py"
     );
-    let out = Command::new("python3")
+    let out = Command::new(common::python::python())
         .args([
             script,
             env!("CARGO_BIN_EXE_maglev"),
@@ -18,15 +20,12 @@ fn python_reads_outputs_and_psd_matches_scipy() {
         ])
         .env_remove("MAGLEV_SPECTRA_DIR")
         .output()
-        .expect("python3 is installed");
+        .expect("the venv's python runs");
     let text = format!(
         "{}{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(
-        out.status.success(),
-        "interop checks failed (missing packages? pip install pyarrow scipy numpy):\n{text}"
-    );
+    assert!(out.status.success(), "interop checks failed:\n{text}");
     assert!(text.contains("all checks passed"), "{text}");
 }

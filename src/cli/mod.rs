@@ -198,6 +198,7 @@ pub enum Command {
         force: bool,
     },
     /// One passage of the scenario's vehicle over the VFIFE guideway.
+    #[command(allow_negative_numbers = true)]
     Simulate {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -214,7 +215,7 @@ pub enum Command {
         #[arg(long)]
         smooth: bool,
         /// Output folder for timeseries.parquet and summary.parquet.
-        #[arg(long, default_value = ".")]
+        #[arg(long, default_value = "maglev-simulate")]
         out: PathBuf,
         /// Overwrite existing outputs.
         #[arg(long)]
@@ -360,6 +361,9 @@ pub struct PlotArgs {
     /// Output image (.png or .svg; default: the input with .png).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Overwrite an existing image.
+    #[arg(long)]
+    pub force: bool,
 }
 
 fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
@@ -401,9 +405,7 @@ impl Progress for Bar {
 /// Runs the parsed command line; returns the text to print.
 pub fn run(cli: Cli) -> Result<String> {
     if let Some(t) = cli.threads {
-        if t == 0 {
-            return Err(Error::invalid("--threads", 0, "must be at least 1"));
-        }
+        crate::limits::check_threads(t)?;
         // A second call in the same process (tests) keeps the first pool; results do not depend on it.
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
@@ -492,8 +494,9 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run()?.render())
         }
-        Command::Plot(PlotArgs { file, out }) => {
+        Command::Plot(PlotArgs { file, out, force }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
+            crate::plot::check_output(&out, force)?;
             crate::plot::plot_file(&file, &out)?;
             Ok(format!("wrote {}\n", out.display()))
         }

@@ -4,8 +4,9 @@
 //! mass M_j = mL/2, stiffness M_jω_j², damping a₀M_j); the car by its 2 + 2n DOFs. Each air
 //! spring adds k_c aaᵀ, c_c aaᵀ with δ = a·u; each magnet adds k_m bbᵀ, c_m bbᵀ with
 //! b·u = w(x_i) − z_m,i (beam part zero for a magnet off that span: rigid ground). The
-//! first-order system A = [[0, I], [−M⁻¹K, −M⁻¹C]] is solved for its complex eigenvalues λ;
-//! eigenvectors by inverse iteration. f = |λ|/2π, ζ = −Re λ/|λ|; overdamped (real) eigenvalues
+//! first-order system A = [[0, I], [−M⁻¹K, −M⁻¹C]] is solved for its complex eigenvalues λ, in
+//! the undamped modal coordinates of the symmetric-definite pair (K, M) so that no solver can
+//! loop ([`FirstOrder`]); eigenvectors by inverse iteration. f = |λ|/2π, ζ = −Re λ/|λ|; overdamped (real) eigenvalues
 //! are not listed.
 
 use nalgebra::{Complex, DMatrix, DVector};
@@ -151,18 +152,9 @@ pub fn frozen_car_modes(
             add(&v, km, cm);
         }
     }
-    let mut sys = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    for r in 0..n {
-        sys[(r, n + r)] = 1.0;
-        for s in 0..n {
-            sys[(n + r, s)] = -k[(r, s)] / mass[r];
-            sys[(n + r, n + s)] = -c[(r, s)] / mass[r];
-        }
-    }
-    let lambdas = sys.complex_eigenvalues();
-    let sys_c = sys.map(|x| Complex::new(x, 0.0));
+    let solved = FirstOrder::solve(&mass, &k, &c)?;
     let mut modes = Vec::new();
-    for lam in lambdas.iter() {
+    for lam in solved.lambdas.iter() {
         let mag = lam.norm();
         if !(lam.re.is_finite() && lam.im.is_finite()) {
             return Err(Error::Numerical(
@@ -172,8 +164,7 @@ pub fn frozen_car_modes(
         if lam.im <= 1e-9 * mag {
             continue;
         }
-        let shape = eigenvector(&sys_c, *lam)?;
-        let ke: Vec<f64> = (0..n).map(|r| mass[r] * shape[r].norm_sqr()).collect();
+        let ke = solved.kinetic_energy(*lam)?;
         let total: f64 = ke.iter().sum();
         let beam: f64 = ke[..nb].iter().sum();
         modes.push(FrozenMode {
@@ -195,7 +186,89 @@ pub fn frozen_car_modes(
     })
 }
 
-/// Eigenvector of `a` for eigenvalue `lam` by two steps of inverse iteration with the shift
+/// Iteration cap of the symmetric eigen-solver per matrix dimension (it converges in a few
+/// sweeps per eigenvalue; the cap only turns a stall into an error).
+const ITERATIONS_PER_DIM: usize = 200;
+
+/// The first-order system M ü + C u̇ + K u = 0 (M diagonal > 0, K and C symmetric), solved so
+/// that nothing can loop.
+///
+/// 1. Symmetric-definite step: K̃ = M^{-1/2} K M^{-1/2} = Φ Ω² Φᵀ (symmetric eigen, always
+///    converges; K̃ must be positive definite).
+/// 2. In the undamped modal coordinates z = (Ω q, q̇) with x = M^{1/2}u = Φ q the system is
+///    ż = [[0, Ω], [−Ω, −C̃]] z, C̃ = Φᵀ M^{-1/2} C M^{-1/2} Φ: a similarity transform of
+///    [[0, I], [−M⁻¹K, −M⁻¹C]] with the same eigenvalues, balanced by construction (entries of
+///    the size of Ω), solved by [`crate::numerics::eigen::complex_eigenvalues`] (bounded).
+/// 3. Eigenvectors by inverse iteration on that matrix; the kinetic energy of DOF r is |x_r|².
+struct FirstOrder {
+    /// [[0, Ω], [−Ω, −C̃]] as a complex matrix (for inverse iteration).
+    system: DMatrix<Complex<f64>>,
+    /// Undamped modal matrix Φ (orthonormal columns).
+    phi: DMatrix<f64>,
+    /// Undamped natural frequencies ω_j [rad/s].
+    omega: DVector<f64>,
+    /// Eigenvalues of the damped system.
+    lambdas: Vec<Complex<f64>>,
+}
+
+impl FirstOrder {
+    fn solve(mass: &[f64], k: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<Self> {
+        let n = mass.len();
+        let s: Vec<f64> = mass.iter().map(|m| 1.0 / m.sqrt()).collect();
+        let scaled = |a: &DMatrix<f64>| DMatrix::from_fn(n, n, |r, q| s[r] * a[(r, q)] * s[q]);
+        let k_s = scaled(k);
+        let eig = nalgebra::SymmetricEigen::try_new(k_s, f64::EPSILON, ITERATIONS_PER_DIM * n)
+            .ok_or_else(|| {
+                Error::Numerical(format!(
+                    "frozen-car stiffness eigenproblem ({n} DOFs) did not converge"
+                ))
+            })?;
+        if let Some(w2) = eig
+            .eigenvalues
+            .iter()
+            .find(|w2| !(w2.is_finite() && **w2 > 0.0))
+        {
+            return Err(Error::Numerical(format!(
+                "frozen-car stiffness matrix is not positive definite (eigenvalue {w2:e})"
+            )));
+        }
+        let omega = eig.eigenvalues.map(f64::sqrt);
+        let phi = eig.eigenvectors;
+        let c_modal = phi.transpose() * scaled(c) * &phi;
+        let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        for j in 0..n {
+            a[(j, n + j)] = omega[j];
+            a[(n + j, j)] = -omega[j];
+            for l in 0..n {
+                a[(n + j, n + l)] = -c_modal[(j, l)];
+            }
+        }
+        let lambdas = crate::numerics::eigen::complex_eigenvalues(&a, "frozen-car modes")?;
+        Ok(Self {
+            system: a.map(|x| Complex::new(x, 0.0)),
+            phi,
+            omega,
+            lambdas,
+        })
+    }
+
+    /// Kinetic energy m_r|u_r|² = |x_r|² of every DOF in the mode of eigenvalue `lam`.
+    fn kinetic_energy(&self, lam: Complex<f64>) -> Result<Vec<f64>> {
+        let n = self.omega.len();
+        let z = eigenvector(&self.system, lam)?;
+        let q: Vec<Complex<f64>> = (0..n).map(|j| z[j] / self.omega[j]).collect();
+        Ok((0..n)
+            .map(|r| {
+                (0..n)
+                    .map(|j| q[j] * self.phi[(r, j)])
+                    .sum::<Complex<f64>>()
+                    .norm_sqr()
+            })
+            .collect())
+    }
+}
+
+/// Eigenvector of `a` for eigenvalue `lam` by three steps of inverse iteration with the shift
 /// λ(1 + 1e-10(1 + i)) (keeps the shifted matrix invertible).
 fn eigenvector(a: &DMatrix<Complex<f64>>, lam: Complex<f64>) -> Result<DVector<Complex<f64>>> {
     let n = a.nrows();

@@ -233,6 +233,16 @@ pub fn run_passage(
     let mut channels = guideway_channels(spans);
     let n_g = channels.len();
     channels.extend(vehicle.channels());
+    let samples = t_end / dt / every as f64 + 1.0;
+    crate::limits::check_memory(
+        "speed",
+        format!("{} km/h", crate::units::m_s_to_km_h(v)),
+        samples * (channels.len() + 1) as f64 * 8.0,
+        &format!(
+            "{samples:.3e} recorded samples of {} channels over a passage of {t_end:.3e} s",
+            channels.len() + 1
+        ),
+    )?;
     let n_samples = (steps / every + 1) as usize;
     let mut data: Vec<Vec<f64>> = (0..channels.len())
         .map(|_| Vec::with_capacity(n_samples))
@@ -269,11 +279,14 @@ pub fn run_passage(
             if !(w.is_finite() && slope.is_finite()) {
                 // Points ahead of this one that are off the profile are reported first.
                 irr.sample_rail(&mut rail[..i])?;
-                return Err(Error::Numerical(format!(
-                    "guideway diverged (non-finite deflection) at t = {t:.6} s under point {} at \
-                     x = {x:.3} m; Δt = {dt:.4e} s",
-                    i + 1
-                )));
+                return Err(Error::Diverged {
+                    t_s: t,
+                    detail: format!(
+                        "guideway deflection non-finite under point {} at x = {x:.3} m; \
+                         Δt = {dt:.4e} s",
+                        i + 1
+                    ),
+                });
             }
             (rail[i].x_m, rail[i].w_m, rail[i].slope) = (x, w, slope);
         }
@@ -299,11 +312,14 @@ pub fn run_passage(
         guideway.advance();
         if record {
             if let Some((span, p)) = guideway.first_non_finite() {
-                return Err(Error::Numerical(format!(
-                    "guideway diverged at t = {t:.6} s (span {}, particle {p}); car reference at \
-                     x = {x_ref:.3} m; Δt = {dt:.4e} s",
-                    span + 1
-                )));
+                return Err(Error::Diverged {
+                    t_s: t,
+                    detail: format!(
+                        "guideway state non-finite (span {}, particle {p}); car reference at \
+                         x = {x_ref:.3} m; Δt = {dt:.4e} s",
+                        span + 1
+                    ),
+                });
             }
             for k in 0..spans {
                 row[4 * k + 1] = guideway.mid_acceleration_m_s2(k);

@@ -16,7 +16,7 @@ use super::stochastic::{
 use crate::analysis::{WelchConfig, WelchPlan};
 use crate::error::{Error, Result};
 use crate::output::parquet::{ColumnData, ColumnSpec, write_table};
-use crate::output::{Metadata, RunInfo};
+use crate::output::{Metadata, OutputDir, RunInfo};
 use crate::units::{m_s_to_km_h, psd_unit, unit};
 
 /// One eigenvalue of one axis at one grid speed.
@@ -773,18 +773,37 @@ pub fn write_curve_response(
     )
 }
 
-fn prepare_out_dir(out_dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))
+/// Writes a command's whole set through an [`OutputDir`] (checked before the work by `check`).
+fn write_transactionally(
+    dir: &Path,
+    force: bool,
+    names: &[&str],
+    write: impl FnOnce(&Path) -> Result<()>,
+) -> Result<()> {
+    let names: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    let out = OutputDir::begin("--out", dir, force, &names)?;
+    write(out.staging())?;
+    out.commit().map(|_| ())
+}
+
+const STABILITY_FILES: [&str; 2] = ["eigenvalues.parquet", "critical_speeds.parquet"];
+const RESPONSE_FILES: [&str; 3] = ["covariance.parquet", "psd.parquet", "target_psd.parquet"];
+
+fn check_out_dir(dir: Option<&Path>, force: bool, names: &[&str]) -> Result<()> {
+    let names: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    dir.map_or(Ok(()), |d| OutputDir::check("--out", d, force, &names))
 }
 
 /// `maglev stability SCENARIO [--out DIR] [--force]`: prints the table, writes the two tables
 /// when `out_dir` is given.
 pub fn run_stability(scenario_path: &Path, out_dir: Option<&Path>, force: bool) -> Result<String> {
     let scenario = CurvedScenario::load(scenario_path)?;
+    check_out_dir(out_dir, force, &STABILITY_FILES)?;
     let result = stability(&scenario)?;
     if let Some(dir) = out_dir {
-        prepare_out_dir(dir)?;
-        write_stability(&result, &scenario, dir, force)?;
+        write_transactionally(dir, force, &STABILITY_FILES, |d| {
+            write_stability(&result, &scenario, d, false)
+        })?;
     }
     Ok(result.render(&scenario))
 }
@@ -800,6 +819,7 @@ pub fn run_curve_response(
     force: bool,
 ) -> Result<String> {
     let scenario = CurvedScenario::load(scenario_path)?;
+    check_out_dir(out_dir, force, &RESPONSE_FILES)?;
     let result = curve_response(
         &scenario,
         crate::units::km_h_to_m_s(speed_km_h),
@@ -807,8 +827,9 @@ pub fn run_curve_response(
         seed.unwrap_or(scenario.simulation.seed),
     )?;
     if let Some(dir) = out_dir {
-        prepare_out_dir(dir)?;
-        write_curve_response(&result, &scenario, dir, force)?;
+        write_transactionally(dir, force, &RESPONSE_FILES, |d| {
+            write_curve_response(&result, &scenario, d, false)
+        })?;
     }
     Ok(result.render())
 }

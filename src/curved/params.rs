@@ -184,6 +184,11 @@ pub struct CurvedModel {
     pub mode: Mode,
 }
 
+/// Largest accepted proportional gain k_p [V/m].
+pub const MAX_KP_V_M: f64 = 1e9;
+/// Largest accepted derivative gain k_d [V·s/m].
+pub const MAX_KD_V_S_M: f64 = 1e8;
+
 impl CurvedModel {
     /// Paper Table 1 on straight, level track without aerodynamic load, both axes at
     /// (k_p, k_d) = (`kp_v_m`, 500 V·s/m), single lateral magnet.
@@ -227,6 +232,41 @@ impl CurvedModel {
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
                 return Err(Error::invalid(name, value, "must be finite and > 0"));
+            }
+        }
+        // Gains far beyond any controller (the paper's are k_p = 5e3–2e4 V/m, k_d = 500 V·s/m)
+        // only produce state matrices whose eigenvalues lose every digit.
+        let gains = [
+            (
+                "control.lateral.kp_v_m",
+                self.lateral_gains.kp_v_m,
+                MAX_KP_V_M,
+            ),
+            (
+                "control.vertical.kp_v_m",
+                self.vertical_gains.kp_v_m,
+                MAX_KP_V_M,
+            ),
+            (
+                "control.lateral.kd_v_s_m",
+                self.lateral_gains.kd_v_s_m,
+                MAX_KD_V_S_M,
+            ),
+            (
+                "control.vertical.kd_v_s_m",
+                self.vertical_gains.kd_v_s_m,
+                MAX_KD_V_S_M,
+            ),
+        ];
+        for (name, value, max) in gains {
+            if value > max {
+                return Err(Error::invalid(
+                    name,
+                    value,
+                    format!(
+                        "must be at most {max:e} (the paper's gains are 5e3–2e4 V/m, 500 V·s/m)"
+                    ),
+                ));
             }
         }
         let non_negative = [

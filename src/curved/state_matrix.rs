@@ -226,30 +226,28 @@ impl AxisBlock {
     /// blocks, whose entries span four decades (back-EMF gain ≈ 1.8e3 s⁻¹ against O(1) terms);
     /// without it the eigenvalues lose about 6 digits.
     pub fn eigenvalues(&self) -> Spectrum {
-        fn balanced<D: Dim, S: StorageMut<f64, D, D>>(
-            a: &mut Matrix<f64, D, D, S>,
-        ) -> &Matrix<f64, D, D, S> {
-            balance(a);
-            a
-        }
-        match *self {
-            Self::Two(mut a) => Spectrum::sorted(balanced(&mut a).complex_eigenvalues().as_slice()),
-            Self::Three(mut a) => {
-                Spectrum::sorted(balanced(&mut a).complex_eigenvalues().as_slice())
-            }
-            Self::Four(mut a) => {
-                Spectrum::sorted(balanced(&mut a).complex_eigenvalues().as_slice())
-            }
-        }
+        let mut a = self.to_dmatrix();
+        balance(&mut a);
+        // Bounded: a stall of every attempt gives NaN eigenvalues, which every caller refuses
+        // (no finite growth rate, no table row) instead of looping.
+        let n = a.nrows();
+        let values = crate::numerics::eigen::complex_eigenvalues(&a, "state matrix")
+            .unwrap_or_else(|_| vec![Complex::new(f64::NAN, f64::NAN); n]);
+        Spectrum::sorted(&values)
     }
 }
 
+/// Sweep cap of [`balance`].
+const BALANCE_SWEEPS: usize = 100;
+
 /// Parlett–Reinsch balancing D⁻¹AD with D a diagonal of powers of 2 (exact in floating point):
-/// equalises the off-diagonal row and column 1-norms, leaving the eigenvalues unchanged.
+/// equalises the off-diagonal row and column 1-norms, leaving the eigenvalues unchanged. At most
+/// [`BALANCE_SWEEPS`] sweeps (a few suffice; extreme entries such as gains near f64::MAX could
+/// otherwise cycle), and no scaling that would overflow.
 pub fn balance<D: Dim, S: StorageMut<f64, D, D>>(a: &mut Matrix<f64, D, D, S>) {
     const RADIX: f64 = 2.0;
     let n = a.nrows();
-    loop {
+    for _ in 0..BALANCE_SWEEPS {
         let mut converged = true;
         for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
@@ -259,7 +257,7 @@ pub fn balance<D: Dim, S: StorageMut<f64, D, D>>(a: &mut Matrix<f64, D, D, S>) {
                     r += a[(i, j)].abs();
                 }
             }
-            if c == 0.0 || r == 0.0 {
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
                 continue;
             }
             let s = c + r;
@@ -275,7 +273,9 @@ pub fn balance<D: Dim, S: StorageMut<f64, D, D>>(a: &mut Matrix<f64, D, D, S>) {
                 r_s *= RADIX;
                 f /= RADIX;
             }
-            if (c_s + r_s) < 0.95 * s {
+            let scaled_fits =
+                (0..n).all(|j| (a[(i, j)] / f).is_finite() && (a[(j, i)] * f).is_finite());
+            if (c_s + r_s) < 0.95 * s && scaled_fits {
                 converged = false;
                 for j in 0..n {
                     a[(i, j)] /= f;

@@ -1,6 +1,7 @@
 //! Small numerical building blocks shared by the physics: quadrature, Levenberg–Marquardt and
 //! FFT-friendly sizes.
 
+pub mod eigen;
 pub mod linear_sde;
 pub mod lm;
 pub mod optimize;

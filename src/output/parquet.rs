@@ -18,6 +18,7 @@ use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
+use super::cleanup::{TempPath, remove_stale, temp_sibling};
 use super::metadata::{Metadata, validate_metadata};
 use crate::error::{Error, Result};
 
@@ -170,7 +171,7 @@ pub fn check_output_path(path: &Path, force: bool) -> Result<()> {
         && !parent.is_dir()
     {
         return Err(Error::invalid(
-            "output path",
+            "--out",
             path.display(),
             format!("the folder {} does not exist", parent.display()),
         ));
@@ -181,7 +182,7 @@ pub fn check_output_path(path: &Path, force: bool) -> Result<()> {
 /// A Parquet table being written.
 pub struct TableWriter {
     path: PathBuf,
-    tmp_path: PathBuf,
+    tmp: TempPath,
     schema: SchemaRef,
     writer: Option<ArrowWriter<File>>,
 }
@@ -201,12 +202,9 @@ impl TableWriter {
             md,
         ));
         validate_metadata(&schema)?;
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".into());
-        let tmp_path = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-        let file = File::create(&tmp_path).map_err(|e| Error::io(&tmp_path, e))?;
+        remove_stale(path);
+        let tmp = TempPath::remove_on_failure(temp_sibling(path, "tmp"));
+        let file = File::create(tmp.path()).map_err(|e| Error::io(tmp.path(), e))?;
         let kv = metadata
             .as_map()
             .iter()
@@ -224,7 +222,7 @@ impl TableWriter {
         })?;
         Ok(Self {
             path: path.to_path_buf(),
-            tmp_path,
+            tmp,
             schema,
             writer: Some(writer),
         })
@@ -274,20 +272,15 @@ impl TableWriter {
         }
     }
 
-    /// Closes the file and renames it into place.
+    /// Closes the file and renames it into place (on any failure the temporary file is removed
+    /// when `self` drops).
     pub fn finish(mut self) -> Result<()> {
         validate_metadata(&self.schema)?;
         let writer = self.writer.take().expect("open until finish");
         writer.close().map_err(|e| self.parquet_err(e))?;
-        std::fs::rename(&self.tmp_path, &self.path).map_err(|e| Error::io(&self.path, e))
-    }
-}
-
-impl Drop for TableWriter {
-    fn drop(&mut self) {
-        if self.writer.is_some() {
-            let _ = std::fs::remove_file(&self.tmp_path);
-        }
+        std::fs::rename(self.tmp.path(), &self.path).map_err(|e| Error::io(&self.path, e))?;
+        self.tmp.release();
+        Ok(())
     }
 }
 

@@ -129,40 +129,36 @@ pub fn render_grid(figures: &[Figure], path: &Path) -> Result<()> {
         // The embedded font is valid; failure would only mean text is not drawn.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     });
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
     let is_svg = path.extension().is_some_and(|e| e == "svg");
-    let tmp = path.with_file_name(format!(
-        ".{name}.{}.tmp.{}",
-        std::process::id(),
-        if is_svg { "svg" } else { "png" }
-    ));
+    crate::output::cleanup::remove_stale(path);
+    let tmp = crate::output::cleanup::TempPath::remove_on_failure(
+        crate::output::cleanup::temp_sibling(path, if is_svg { "tmp.svg" } else { "tmp.png" }),
+    );
     let cols = if figures.len() > 1 { 2 } else { 1 };
     let rows = figures.len().div_ceil(cols).max(1);
     let size = (1000 * cols as u32, 640 * rows as u32);
     let drawn = if is_svg {
         draw_panels(
             figures,
-            &SVGBackend::new(&tmp, size).into_drawing_area(),
+            &SVGBackend::new(tmp.path(), size).into_drawing_area(),
             (rows, cols),
         )
     } else {
         draw_panels(
             figures,
-            &BitMapBackend::new(&tmp, size).into_drawing_area(),
+            &BitMapBackend::new(tmp.path(), size).into_drawing_area(),
             (rows, cols),
         )
     };
     if let Err(e) = drawn {
-        let _ = std::fs::remove_file(&tmp);
         return Err(Error::Numerical(format!(
             "{}: drawing failed: {e}",
             path.display()
         )));
     }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    std::fs::rename(tmp.path(), path).map_err(|e| Error::io(path, e))?;
+    tmp.release();
+    Ok(())
 }
 
 fn draw_panels<DB: DrawingBackend>(

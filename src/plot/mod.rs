@@ -147,6 +147,19 @@ pub fn default_output(input: &Path) -> PathBuf {
     input.with_extension("png")
 }
 
+/// Checks a picture path before any work: `.png` or `.svg` (the format follows the extension),
+/// an existing folder, and no existing file unless `force`.
+pub fn check_output(out: &Path, force: bool) -> Result<()> {
+    if !out.extension().is_some_and(|e| e == "png" || e == "svg") {
+        return Err(Error::invalid(
+            "--out",
+            out.display(),
+            "pictures are written as .png or .svg, chosen by the extension",
+        ));
+    }
+    crate::output::parquet::check_output_path(out, force)
+}
+
 /// Plots `input` (a Parquet file written by this tool) to `out` (`.png` or `.svg`).
 pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
     let t = read_table(input)?;

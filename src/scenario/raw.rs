@@ -157,12 +157,19 @@ impl RawScenario {
             }),
         };
         let rs = self.simulation;
-        if rs.speeds_km_h.is_empty() || rs.speeds_km_h.iter().any(|v| !(v.is_finite() && *v > 0.0))
+        if rs.speeds_km_h.is_empty()
+            || rs
+                .speeds_km_h
+                .iter()
+                .any(|v| crate::limits::check_speed_km_h("simulation.speeds_km_h", *v).is_err())
         {
             return Err(Error::invalid(
                 "simulation.speeds_km_h",
                 format!("{:?}", rs.speeds_km_h),
-                "must be a non-empty list of speeds > 0 km/h",
+                format!(
+                    "must be a non-empty list of speeds > 0 and at most {} km/h",
+                    crate::limits::MAX_SPEED_KM_H
+                ),
             ));
         }
         let simulation = SimulationConfig {

@@ -372,6 +372,17 @@ fn check_entry(raw: RawEntry, family: &str, path: &Path) -> Result<CatalogueEntr
                         format!("non-finite value {v}"),
                     ));
                 }
+                if form::param_must_be_positive(&raw.form, name)
+                    && let Some(v) = values.iter().find(|v| **v <= 0.0)
+                {
+                    return Err(bad(
+                        &format!("params.{name}"),
+                        format!(
+                            "= {v}: must be > 0 (in '{unit}'); form '{}' needs a positive {name}",
+                            raw.form
+                        ),
+                    ));
+                }
                 params.insert(name.to_string(), values);
             }
         }

@@ -138,6 +138,16 @@ pub struct FormSignature {
 
 const AREA_RAD_M: &str = "m^2*rad/m";
 
+/// Whether parameter `name` of form `form` must be positive: every amplitude, frequency, break
+/// and length is; only the rational7 coefficients and the exponents of `power_law_piecewise`
+/// and ISO 8608 (`w`) may take any finite value.
+pub fn param_must_be_positive(form: &str, name: &str) -> bool {
+    !matches!(
+        (form, name),
+        ("rational7", _) | ("power_law_piecewise", "k") | ("iso8608", "w")
+    )
+}
+
 /// The signature of the form named `name`, or `None` if no such form exists.
 pub fn signature(name: &str) -> Option<FormSignature> {
     use Variable::*;

@@ -163,6 +163,9 @@ fn read_channels(input: &Path, columns: &[String], sampling: &Sampling) -> Resul
     })
 }
 
+/// Largest accepted `--bootstrap`.
+const MAX_BOOTSTRAP: usize = 1_000_000;
+
 impl FrequencyRequest {
     /// Reads the record, identifies the first mode and writes `modal.parquet` if `out` is given.
     /// With `compare`, appends the scenario's model rows (bare, loaded, free vibration) and
@@ -179,11 +182,21 @@ impl FrequencyRequest {
                 "must lie strictly between 0 and 1",
             ));
         }
-        if self.n_bootstrap == 0 {
+        if !(1..=MAX_BOOTSTRAP).contains(&self.n_bootstrap) {
             return Err(Error::invalid(
                 "--bootstrap",
-                0,
-                "need at least 1 resample (999 recommended)",
+                self.n_bootstrap,
+                format!(
+                    "must be 1 to {MAX_BOOTSTRAP} resamples (999 recommended; beyond 1e6 the \
+                     interval's Monte Carlo error is negligible)"
+                ),
+            ));
+        }
+        if !(self.prominence_db.is_finite() && self.prominence_db >= 0.0) {
+            return Err(Error::invalid(
+                "--prominence-db",
+                self.prominence_db,
+                "must be a finite level ≥ 0 dB (default 3)",
             ));
         }
         if let Some(r) = self.reference_hz.filter(|r| !(r.is_finite() && *r > 0.0)) {

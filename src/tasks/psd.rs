@@ -178,6 +178,16 @@ impl PsdRequest {
                 self.average,
             )?,
         };
+        crate::limits::check_memory(
+            if self.nfft.is_some() {
+                "--nfft"
+            } else {
+                "--nperseg"
+            },
+            cfg.nfft,
+            cfg.nfft as f64 * 8.0 * 8.0,
+            "about 8 work arrays of nfft f64",
+        )?;
         let mut plan = WelchPlan::new(cfg);
         let mut est = plan.estimate(x, fs)?;
         for g in &groups[1..] {

@@ -10,7 +10,8 @@ use crate::coupled::{GuidewayIrregularity, PassageConfig, PassageResult, Smooth,
 use crate::error::{Error, Result};
 use crate::excitation::{Amplitudes, Profile, ProfileGrid, ProfileSynthesizer};
 use crate::guideway::Guideway;
-use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
+use crate::output::OutputDir;
+use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter};
 use crate::output::{Metadata, RunInfo};
 use crate::rng::realization_rng;
 use crate::scenario::{MassExcitationConfig, Scenario};
@@ -227,25 +228,22 @@ impl PreparedPassage {
     }
 }
 
+/// The files of a `maglev simulate` output folder.
+const TIMESERIES: &str = "timeseries.parquet";
+const SUMMARY: &str = "summary.parquet";
+
 impl SimulateRequest {
     /// Runs the passage and writes the two files.
     pub fn run(&self, catalogue: &Catalogue) -> Result<SimulateReport> {
         let scenario = Scenario::load(&self.scenario)?;
-        if !(self.speed_m_s.is_finite() && self.speed_m_s > 0.0) {
-            return Err(Error::invalid(
-                "--speed-km-h",
-                m_s_to_km_h(self.speed_m_s),
-                "must be > 0",
-            ));
-        }
-        std::fs::create_dir_all(&self.out_dir).map_err(|e| Error::io(&self.out_dir, e))?;
-        let ts_path = self.out_dir.join("timeseries.parquet");
-        let sum_path = self.out_dir.join("summary.parquet");
-        check_output_path(&ts_path, self.force)?;
-        check_output_path(&sum_path, self.force)?;
+        crate::limits::check_speed_km_h("--speed-km-h", m_s_to_km_h(self.speed_m_s))?;
+        let names = [TIMESERIES.to_string(), SUMMARY.to_string()];
+        OutputDir::check("--out", &self.out_dir, self.force, &names)?;
         let random = self.irregularity_seed.map(|seed| (seed, self.realization));
         let mut prepared = PreparedPassage::new(&scenario, catalogue, self.speed_m_s, random)?;
-        let result = prepared.run()?;
+        let result = prepared
+            .run()
+            .map_err(|e| e.named_as(&[("speed", "--speed-km-h")]))?;
         let (profile, dx, taper, md_extra) = (
             &prepared.profile,
             prepared.profile_dx_m,
@@ -314,7 +312,8 @@ impl SimulateRequest {
                 .iter()
                 .map(|c| ColumnSpec::f64(&c.name, c.unit)),
         );
-        let mut w = TableWriter::create(&ts_path, &cols, &md, self.force)?;
+        let out = OutputDir::begin("--out", &self.out_dir, self.force, &names)?;
+        let mut w = TableWriter::create(&out.staged(TIMESERIES), &cols, &md, false)?;
         let mut data = vec![ColumnData::F64(result.t_s.clone())];
         data.extend(result.data.iter().map(|d| ColumnData::F64(d.clone())));
         w.write(data)?;
@@ -332,7 +331,7 @@ impl SimulateRequest {
             ColumnSpec::f64("mean", per_row),
             ColumnSpec::f64("rms", per_row),
         ];
-        let mut w = TableWriter::create(&sum_path, &cols, &md, self.force)?;
+        let mut w = TableWriter::create(&out.staged(SUMMARY), &cols, &md, false)?;
         w.write(vec![
             ColumnData::Utf8(summary.iter().map(|s| s.channel.clone()).collect()),
             ColumnData::Utf8(
@@ -347,11 +346,13 @@ impl SimulateRequest {
             ColumnData::F64(summary.iter().map(|s| s.rms).collect()),
         ])?;
         w.finish()?;
+        let files = vec![out.final_path(TIMESERIES), out.final_path(SUMMARY)];
+        out.commit()?;
         Ok(SimulateReport {
             result,
             scenario_name: scenario.name,
             speed_m_s: self.speed_m_s,
-            files: vec![ts_path, sum_path],
+            files,
         })
     }
 }

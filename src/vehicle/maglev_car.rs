@@ -348,7 +348,22 @@ impl Vehicle for MaglevCar {
                 let s = &rail[m];
                 let z_m = z_b + dj * theta_b;
                 let h = self.gap_eq_m + s.w_m + s.r_m - z_m;
-                if h.is_nan() || h <= 0.0 {
+                if !h.is_finite() || h < -self.gap_eq_m {
+                    // No motion takes a magnet through the rail by more than its whole air gap
+                    // within one step: the state has blown up.
+                    return Err(Error::Diverged {
+                        t_s,
+                        detail: format!(
+                            "magnet {} gap {h:.3e} m at station x = {:.3} m (beyond −{:.3e} m, \
+                             the equilibrium gap); reduce simulation.time_step_s or check the \
+                             guideway and vehicle parameters",
+                            m + 1,
+                            s.x_m,
+                            self.gap_eq_m
+                        ),
+                    });
+                }
+                if h <= 0.0 {
                     return Err(Error::Contact {
                         magnet: m + 1,
                         t_s,
@@ -400,10 +415,12 @@ impl Vehicle for MaglevCar {
                 dt_next,
             );
             if !next.is_finite() {
-                return Err(Error::Numerical(format!(
-                    "vehicle state became non-finite at t = {t_s:.6} s (DOF {k}); \
-                     reduce time_step_s"
-                )));
+                return Err(Error::Diverged {
+                    t_s,
+                    detail: format!(
+                        "vehicle state became non-finite (DOF {k}); reduce simulation.time_step_s"
+                    ),
+                });
             }
             self.y_prev[k] = self.y[k];
             self.y[k] = next;

@@ -117,9 +117,10 @@ impl Vehicle for SprungMass {
             self.dt_next_s,
         );
         if !next.is_finite() {
-            return Err(Error::Numerical(format!(
-                "sprung mass state became non-finite at t = {t_s:.6} s"
-            )));
+            return Err(Error::Diverged {
+                t_s,
+                detail: "sprung mass state became non-finite; reduce simulation.time_step_s".into(),
+            });
         }
         self.z_prev = self.z;
         self.z = next;

@@ -28,8 +28,7 @@ use super::simulate::PreparedPassage;
 use crate::analysis::WelchPlan;
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
-use crate::output::parquet::check_output_path;
-use crate::output::{Metadata, RunInfo};
+use crate::output::{Metadata, OutputDir, RunInfo};
 use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
 use crate::units::m_s_to_km_h;
@@ -154,8 +153,10 @@ fn passage(
             },
             e.to_string(),
         ))),
-        Err(Error::Numerical(m)) => Ok(Err(PassageStatus::Diverged(m))),
-        Err(other) => Err(other),
+        Err(e @ Error::Diverged { .. }) => Ok(Err(PassageStatus::Diverged(e.to_string()))),
+        Err(other) => Err(other
+            .named_as(&[("speed", "simulation.speeds_km_h")])
+            .in_file(&scenario.path)),
     }
 }
 
@@ -175,16 +176,32 @@ fn format_ranges(indices: impl Iterator<Item = u64>) -> String {
         .join(",")
 }
 
-/// Writes every table, the state and the plots of `results` into `out_dir`.
+/// Every file a run folder holds: the tables, the state and the plots.
+fn output_names() -> Vec<String> {
+    let mut names: Vec<String> = TABLES
+        .iter()
+        .chain(&["state"])
+        .map(|f| format!("{f}.parquet"))
+        .collect();
+    for name in PLOTTED {
+        for ext in ["png", "svg"] {
+            names.push(format!("{name}.{ext}"));
+        }
+    }
+    names
+}
+
+/// Writes every table, the state and the plots of `results` into a staging folder and swaps it
+/// in as `out_dir` (one run's complete output, or the previous folder untouched).
 fn write_outputs(
     out_dir: &Path,
     results: Vec<SpeedResult>,
     ctx: &RunContext,
     force: bool,
 ) -> Result<RunReport> {
-    let files: [PathBuf; 5] = TABLES.map(|f| out_dir.join(format!("{f}.parquet")));
-    tables::write_all(&files, &results, ctx, force)?;
-    let state = out_dir.join("state.parquet");
+    let out = OutputDir::begin("--out", out_dir, force, &output_names())?;
+    let files: [PathBuf; 5] = TABLES.map(|f| out.staged(&format!("{f}.parquet")));
+    tables::write_all(&files, &results, ctx, false)?;
     let mut md = Metadata::for_run("run_state", &ctx.info);
     for (k, v) in &ctx.extra {
         md.set(k, v.clone());
@@ -193,31 +210,28 @@ fn write_outputs(
         "analysis_json",
         serde_json::to_string(&ctx.analysis).expect("serialisable"),
     );
-    state::write_state(&state, &results, &md, force)?;
-    let mut all = files.to_vec();
-    all.push(state);
+    state::write_state(&out.staged("state.parquet"), &results, &md, false)?;
     for name in PLOTTED {
         for ext in ["png", "svg"] {
-            let picture = out_dir.join(format!("{name}.{ext}"));
-            crate::plot::plot_file(&out_dir.join(format!("{name}.parquet")), &picture)?;
-            all.push(picture);
+            crate::plot::plot_file(
+                &out.staged(&format!("{name}.parquet")),
+                &out.staged(&format!("{name}.{ext}")),
+            )?;
         }
     }
+    let files = output_names().iter().map(|n| out.final_path(n)).collect();
+    out.commit()?;
     Ok(RunReport {
         scenario_name: ctx.info.scenario_name.clone(),
         speeds: results,
         analysis: ctx.analysis.clone(),
-        files: all,
+        files,
     })
 }
 
-/// Refuses existing outputs in `out_dir` unless `force`, before any work; creates the folder.
-fn prepare_out_dir(out_dir: &Path, force: bool) -> Result<()> {
-    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
-    for f in TABLES.iter().chain(&["state"]) {
-        check_output_path(&out_dir.join(format!("{f}.parquet")), force)?;
-    }
-    Ok(())
+/// Refuses an output folder that may not be written, before any work (nothing is created).
+fn check_out_dir(out_dir: &Path, force: bool) -> Result<()> {
+    OutputDir::check("--out", out_dir, force, &output_names())
 }
 
 /// Metadata every file of a run over `indices` carries besides §8.2's.
@@ -266,7 +280,7 @@ impl RunRequest {
             ));
         }
         let analysis = resolve_analysis(&scenario)?;
-        prepare_out_dir(&self.out_dir, self.force)?;
+        check_out_dir(&self.out_dir, self.force)?;
         let speeds = scenario.simulation.speeds_m_s.clone();
         progress.start(self.realizations * speeds.len() as u64);
         let channels = analysis.channels.clone().expect("resolved");
@@ -427,6 +441,22 @@ impl MergeRequest {
                 "give at least two run folders",
             ));
         }
+        check_out_dir(&self.out_dir, self.force)?;
+        let out = self.out_dir.canonicalize().ok();
+        if let Some(input) = self
+            .inputs
+            .iter()
+            .find(|d| out.is_some() && d.canonicalize().ok() == out)
+        {
+            return Err(Error::invalid(
+                "--out",
+                self.out_dir.display(),
+                format!(
+                    "is the input run {}; write the merged run to a new folder",
+                    input.display()
+                ),
+            ));
+        }
         let mut merged: Option<(Vec<SpeedResult>, BTreeMap<String, String>)> = None;
         for dir in &self.inputs {
             let (results, md) = state::read_run(dir)?;
@@ -480,7 +510,6 @@ impl MergeRequest {
             analysis,
             extra: extra_metadata(indices.into_iter(), note),
         };
-        prepare_out_dir(&self.out_dir, self.force)?;
         write_outputs(&self.out_dir, results, &ctx, self.force)
     }
 }
