@@ -791,10 +791,13 @@ fn record_cases(out: &mut Vec<Case>, parquet: &[u8]) {
     ));
 }
 
+/// Arguments, input files and needles of an output-path case.
+type OutputCase<'a> = (Vec<&'a str>, Vec<(&'a str, Vec<u8>)>, Vec<&'a str>);
+
 fn output_cases(out: &mut Vec<Case>, parquet: &[u8]) {
     let csv = cosine_csv(400).into_bytes();
     let p = parquet.to_vec();
-    let cases: Vec<(Vec<&str>, Vec<(&str, Vec<u8>)>, Vec<&str>)> = vec![
+    let cases: Vec<OutputCase> = vec![
         (
             vec![
                 "psd",
