@@ -212,6 +212,7 @@ pub enum Command {
         force: bool,
     },
     /// One passage of the scenario's vehicle over the VFIFE guideway.
+    #[command(allow_negative_numbers = true)]
     Simulate {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -228,7 +229,7 @@ pub enum Command {
         #[arg(long)]
         smooth: bool,
         /// Output folder for timeseries.parquet and summary.parquet.
-        #[arg(long, default_value = ".")]
+        #[arg(long, default_value = "maglev-simulate")]
         out: PathBuf,
         /// Overwrite existing outputs.
         #[arg(long)]
@@ -297,6 +298,9 @@ pub struct PlotArgs {
     /// Time series only: the channels to draw, comma-separated (default: all, one panel per unit).
     #[arg(long, value_delimiter = ',')]
     pub channels: Option<Vec<String>>,
+    /// Overwrite an existing image.
+    #[arg(long)]
+    pub force: bool,
 }
 
 fn parse_param(s: &str) -> std::result::Result<(String, f64), String> {
@@ -338,9 +342,7 @@ impl Progress for Bar {
 /// Runs the parsed command line; returns the text to print.
 pub fn run(cli: Cli) -> Result<String> {
     if let Some(t) = cli.threads {
-        if t == 0 {
-            return Err(Error::invalid("--threads", 0, "must be at least 1"));
-        }
+        crate::limits::check_threads(t)?;
         // A second call in the same process (tests) keeps the first pool; results do not depend on it.
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
@@ -445,8 +447,10 @@ pub fn run(cli: Cli) -> Result<String> {
             file,
             out,
             channels,
+            force,
         }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
+            crate::plot::check_output(&out, force)?;
             crate::plot::plot_file_with(&file, &out, &crate::plot::PlotOptions { channels })?;
             Ok(format!("wrote {}\n", out.display()))
         }

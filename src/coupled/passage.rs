@@ -291,8 +291,17 @@ fn passage_loop(
     let mut stoppable: Vec<usize> = (0..spans)
         .filter(|k| !keep[4 * k..4 * k + 4].iter().any(|&c| c))
         .collect();
-    let n_samples = (steps / every + 1) as usize;
     let n_kept = keep.iter().filter(|&&c| c).count();
+    let samples = t_end / dt / every as f64 + 1.0;
+    crate::limits::check_memory(
+        "speed",
+        format!("{} km/h", crate::units::m_s_to_km_h(v)),
+        samples * (n_kept + 1) as f64 * 8.0,
+        &format!(
+            "{samples:.3e} recorded samples of {n_kept} channels over a passage of {t_end:.3e} s"
+        ),
+    )?;
+    let n_samples = (steps / every + 1) as usize;
     let mut data: Vec<Vec<f64>> = (0..n_kept).map(|_| Vec::with_capacity(n_samples)).collect();
     let mut t_rec = Vec::with_capacity(n_samples);
     let mut row = vec![0.0; channels.len()];
@@ -326,11 +335,14 @@ fn passage_loop(
             if !(w.is_finite() && slope.is_finite()) {
                 // Points ahead of this one that are off the profile are reported first.
                 irr.sample_rail(&mut rail[..i])?;
-                return Err(Error::Numerical(format!(
-                    "guideway diverged (non-finite deflection) at t = {t:.6} s under point {} at \
-                     x = {x:.3} m; Δt = {dt:.4e} s",
-                    i + 1
-                )));
+                return Err(Error::Diverged {
+                    t_s: t,
+                    detail: format!(
+                        "guideway deflection non-finite under point {} at x = {x:.3} m; \
+                         Δt = {dt:.4e} s",
+                        i + 1
+                    ),
+                });
             }
             (rail[i].x_m, rail[i].w_m, rail[i].slope) = (x, w, slope);
         }
@@ -363,11 +375,14 @@ fn passage_loop(
         guideway.advance();
         if record {
             if let Some((span, p)) = guideway.first_non_finite() {
-                return Err(Error::Numerical(format!(
-                    "guideway diverged at t = {t:.6} s (span {}, particle {p}); car reference at \
-                     x = {x_ref:.3} m; Δt = {dt:.4e} s",
-                    span + 1
-                )));
+                return Err(Error::Diverged {
+                    t_s: t,
+                    detail: format!(
+                        "guideway state non-finite (span {}, particle {p}); car reference at \
+                         x = {x_ref:.3} m; Δt = {dt:.4e} s",
+                        span + 1
+                    ),
+                });
             }
             for k in 0..spans {
                 row[4 * k + 1] = guideway.mid_acceleration_m_s2(k);

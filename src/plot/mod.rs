@@ -226,23 +226,36 @@ pub fn plot_file(input: &Path, out: &Path) -> Result<()> {
     plot_file_with(input, out, &PlotOptions::default())
 }
 
-/// [`plot_file`] with options. An output extension other than `.png`/`.svg` is refused (exit 2)
-/// before anything is read.
-pub fn plot_file_with(input: &Path, out: &Path, options: &PlotOptions) -> Result<()> {
+/// Checks a picture path before any work: a supported extension (the format follows it), an
+/// existing folder, and no existing file unless `force`.
+pub fn check_output(out: &Path, force: bool) -> Result<()> {
+    check_extension(out)?;
+    crate::output::parquet::check_output_path(out, force)
+}
+
+/// Refuses (exit 2) an extension other than [`SUPPORTED_EXTENSIONS`].
+fn check_extension(out: &Path) -> Result<()> {
     let ext = out
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase())
         .unwrap_or_default();
-    if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
-        return Err(Error::invalid(
-            "--out",
-            out.display(),
-            format!(
-                "the image format is chosen by the extension; supported: {}",
-                SUPPORTED_EXTENSIONS.map(|e| format!(".{e}")).join(", ")
-            ),
-        ));
+    if SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+        return Ok(());
     }
+    Err(Error::invalid(
+        "--out",
+        out.display(),
+        format!(
+            "the image format is chosen by the extension; supported: {}",
+            SUPPORTED_EXTENSIONS.map(|e| format!(".{e}")).join(", ")
+        ),
+    ))
+}
+
+/// [`plot_file`] with options. An output extension other than `.png`/`.svg` is refused (exit 2)
+/// before anything is read.
+pub fn plot_file_with(input: &Path, out: &Path, options: &PlotOptions) -> Result<()> {
+    check_extension(out)?;
     let t = read_table(input)?;
     let kind = t.metadata.get("file_kind").cloned().unwrap_or_default();
     let title = format!(
