@@ -112,6 +112,15 @@ impl Error {
         }
     }
 
+    /// [`Error::in_file`] for an invalid input that is not a flag (a column, a sample, the record
+    /// length): what a command found wrong inside the file the user gave; flags pass unchanged.
+    pub fn about_record(self, path: &std::path::Path) -> Error {
+        match &self {
+            Error::InvalidInput { what, .. } if !what.starts_with("--") => self.in_file(path),
+            _ => self,
+        }
+    }
+
     /// Renames the input of an [`Error::InvalidInput`] from a library name to the flag or key
     /// the user wrote (`("nperseg", "--nperseg")` pairs); other errors pass unchanged.
     pub fn named_as(self, names: &[(&str, &str)]) -> Error {
@@ -182,7 +191,23 @@ impl Error {
 /// A number as a user would write it: round-off of unit conversions removed (12 significant
 /// digits) and huge or tiny magnitudes in exponent form (`1e308`, not 309 digits); other text
 /// unchanged.
-fn tidy_number(text: String) -> String {
+/// A float as a user would write it: the shorter of the plain and the exponent form (1e9, 0.25,
+/// -4.032e-7).
+pub(crate) fn tidy_f64(v: f64) -> String {
+    let (plain, exponent) = (format!("{v}"), format!("{v:e}"));
+    if plain.len() <= exponent.len() {
+        plain
+    } else {
+        exponent
+    }
+}
+
+pub(crate) fn tidy_number(text: String) -> String {
+    // integers are shown as written (a realisation index, a count)
+    let digits = text.trim_start_matches('-');
+    if digits.len() <= 20 && digits.bytes().all(|b| b.is_ascii_digit()) {
+        return text;
+    }
     let Ok(x) = text.parse::<f64>() else {
         return text;
     };
@@ -190,10 +215,5 @@ fn tidy_number(text: String) -> String {
         return text;
     }
     let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
-    let plain = format!("{rounded}");
-    if plain.len() <= 16 {
-        plain
-    } else {
-        format!("{rounded:e}")
-    }
+    tidy_f64(rounded)
 }

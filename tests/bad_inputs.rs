@@ -449,7 +449,12 @@ fn flag_cases(out: &mut Vec<Case>) {
     ] {
         let args = irregularity(&[flag, v]);
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        out.push(case(&args, &[], &[flag.trim_start_matches("--param"), v]));
+        let needles: &[&str] = if flag == "--param" {
+            &["parameter 'a' = 1"]
+        } else {
+            &[flag, v]
+        };
+        out.push(case(&args, &[], needles));
     }
     let scen = repo_file("scenarios/tongji-3span-coarse.toml").into_bytes();
     for (args, needles) in [
@@ -463,7 +468,7 @@ fn flag_cases(out: &mut Vec<Case>) {
         ),
         (
             &["simulate", "s.toml", "--speed-km-h", "1e6"][..],
-            &["--speed-km-h", "1000000"][..],
+            &["--speed-km-h", "1e6"][..],
         ),
         (
             &["simulate", "s.toml", "--speed-km-h", "1e-6"][..],
@@ -530,7 +535,7 @@ fn flag_cases(out: &mut Vec<Case>) {
         ),
         (
             &["curve-response", "c.toml", "--speed-km-h", "1e6"][..],
-            &["--speed-km-h", "1000000"][..],
+            &["--speed-km-h", "1e6"][..],
         ),
         (
             &[
@@ -651,16 +656,10 @@ fn record_cases(out: &mut Vec<Case>, parquet: &[u8]) {
         }
     }
     let f = |args: &[&str], needles: &[&str]| -> Case {
-        let mut a = vec![
-            "psd",
-            "r.csv",
-            "--column",
-            "a",
-            "--fs",
-            "100",
-            "--out",
-            "o.parquet",
-        ];
+        let mut a = vec!["psd", "r.csv", "--column", "a", "--out", "o.parquet"];
+        if !args.contains(&"--fs") {
+            a.extend_from_slice(&["--fs", "100"]);
+        }
         a.extend_from_slice(args);
         case(&a, &[("r.csv", good.clone().into_bytes())], needles)
     };
@@ -694,7 +693,11 @@ fn record_cases(out: &mut Vec<Case>, parquet: &[u8]) {
             &["--bootstrap", "4000000000"][..],
             &["--bootstrap", "4000000000"][..],
         ),
-        (&["--bootstrap", "0"][..], &["--bootstrap", "0"][..]),
+        // 0 resamples is allowed for ssi/auto (the cluster interval stands alone)
+        (
+            &["--method", "fdd", "--bootstrap", "0"][..],
+            &["--bootstrap", "0"][..],
+        ),
         (
             &["--prominence-db", "nan"][..],
             &["--prominence-db", "nan"][..],
@@ -728,7 +731,7 @@ fn record_cases(out: &mut Vec<Case>, parquet: &[u8]) {
     for (bytes, needles) in [
         (b"PAR1 not really".to_vec(), &["p.parquet"][..]),
         (truncated, &["p.parquet"][..]),
-        (corrupted, &["p.parquet"][..]),
+        (corrupted, &["p.parquet", "corrupt"][..]),
     ] {
         for cmd in [
             &[
@@ -981,9 +984,34 @@ fn valid_parquet() -> Vec<u8> {
     std::fs::read(dir.path().join("p.parquet")).unwrap()
 }
 
+/// Cases still open in issue 12, by command line and first needle: each must still fail (so the
+/// list shrinks as they are fixed), every other case must pass.
+const KNOWN_OPEN: [&str; 9] = [
+    // the curved-track loader reports the grid size or the count, not the key and value the user
+    // wrote (issue 17: one scenario loader)
+    "stability c.toml --out st [v_max_km_h,1e9,c.toml]",
+    "curve-response c.toml --speed-km-h 100 --out cr [v_max_km_h,1e9,c.toml]",
+    "stability c.toml --out st [paths,0,c.toml]",
+    "curve-response c.toml --speed-km-h 100 --out cr [paths,0,c.toml]",
+    // the overflowing request is shown as the ratio, not the value given
+    "irregularity --spectrum german_low_vertical --length-m 1e308 --dx-m 0.25 \
+     --wavelength-min-m 1 --wavelength-max-m 80 --out p.parquet [--length-m,1e308]",
+    // --nperseg is checked only by the methods that use it (SSI fails first)
+    "frequency r.csv --columns a --fs 100 --nperseg 3 [--nperseg,3]",
+    // page checksums are neither written nor verified yet (defect 11): a damaged page is read
+    "psd p.parquet --column irregularity_m --x-column x_m --out o.parquet [p.parquet,corrupt]",
+    "plot p.parquet --out p.png [p.parquet,corrupt]",
+    "frequency p.parquet --columns irregularity_m --fs 4 [p.parquet,corrupt]",
+];
+
+impl Case {
+    /// The command line and the needles (several cases share a command line).
+    fn label(&self) -> String {
+        format!("{} [{}]", self.args.join(" "), self.needles.join(","))
+    }
+}
+
 #[test]
-#[ignore = "issue 12 in progress: 61 of 236 cases still fail (exit 1 for overflowing scenario \
-            values, internal flag names, unnamed CSV files); run with --ignored"]
 fn every_malformed_input_exits_2_naming_it_and_leaves_nothing() {
     let parquet = valid_parquet();
     let mut cases = Vec::new();
@@ -1001,8 +1029,15 @@ fn every_malformed_input_exits_2_naming_it_and_leaves_nothing() {
         chunks.into_iter().flat_map(|h| h.join().unwrap()).collect()
     });
     let (mut hangs, mut aborts, mut left, mut wrong) = (0, 0, 0, Vec::new());
+    let mut fixed = Vec::new();
     for (c, r) in cases.iter().zip(&results) {
-        let Some(f) = r else { continue };
+        let known = KNOWN_OPEN.contains(&c.label().as_str());
+        let Some(f) = r else {
+            if known {
+                fixed.push(c.label());
+            }
+            continue;
+        };
         let what = match f {
             Failure::Hang => {
                 hangs += 1;
@@ -1019,13 +1054,15 @@ fn every_malformed_input_exits_2_naming_it_and_leaves_nothing() {
                 format!("left {p:?}")
             }
         };
-        wrong.push(format!(
-            "maglev {}\n  -> {}",
-            c.args.join(" "),
-            what.trim_end()
-        ));
+        let line = format!("maglev {}\n  -> {}", c.label(), what.trim_end());
+        if known {
+            eprintln!("known open: {line}");
+        } else {
+            wrong.push(line);
+        }
     }
-    let ok = cases.len() - wrong.len();
+    let failing = wrong.len() + KNOWN_OPEN.len() - fixed.len();
+    let ok = cases.len() - failing;
     eprintln!(
         "bad-input corpus: {} cases, {} exit 2 as required ({:.1} %), {hangs} hangs, {aborts} aborts, \
          {left} left files behind",
@@ -1039,4 +1076,9 @@ fn every_malformed_input_exits_2_naming_it_and_leaves_nothing() {
         wrong.len(),
         wrong.join("\n")
     );
+    assert!(fixed.is_empty(), "fixed, remove from KNOWN_OPEN: {fixed:?}");
+    let labels: BTreeSet<String> = cases.iter().map(Case::label).collect();
+    for k in KNOWN_OPEN {
+        assert!(labels.contains(k), "KNOWN_OPEN names no case: {k}");
+    }
 }

@@ -215,7 +215,7 @@ fn non_positive_length_is_refused() {
         let o = maglev(&args, &dir);
         assert_eq!(o.status.code(), Some(2), "{bad}");
         assert!(
-            stderr(&o).contains("length_m") && stderr(&o).contains("positive"),
+            stderr(&o).contains("--length-m") && stderr(&o).contains("positive"),
             "{}",
             stderr(&o)
         );

@@ -41,7 +41,7 @@ fn bad_scenarios_exit_with_code_2_naming_file_key_and_range() {
         ),
         (
             shipped().replace("kd_a_s_m = 1500.0", "kd_a_s_m = -1500.0"),
-            &["bad.toml", "vehicle.kd_a_s_m", "> 0"],
+            &["bad.toml", "vehicle.kd_a_s_m", "-1500", "(0, 1e9]"],
         ),
         (
             shipped().replace("type = \"maglev_car\"", "type = \"monorail\""),

@@ -87,6 +87,25 @@ impl SpectralMoments {
         }
     }
 
+    /// The same spectral shape at variance `variance`: every moment times variance/M0 (ν0⁺,
+    /// ν_max, α1, α2, q, ε unchanged). For a transient in a tapered Welch segment the shape is
+    /// the estimate's, the level is not: the taper weights a burst at the segment centre by up to
+    /// 1/mean(w²) (2.67 for Hann), so the time-domain variance sets it. Unchanged if M0 or
+    /// `variance` is not positive.
+    pub fn at_variance(self, variance: f64) -> Self {
+        if !(self.m0 > 0.0 && variance > 0.0 && variance.is_finite()) {
+            return self;
+        }
+        let k = variance / self.m0;
+        Self {
+            m0: variance,
+            m1: self.m1 * k,
+            m2: self.m2 * k,
+            m4: self.m4 * k,
+            ..self
+        }
+    }
+
     /// σ = √M0.
     pub fn sigma(&self) -> f64 {
         self.m0.sqrt()

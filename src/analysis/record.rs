@@ -28,8 +28,9 @@ pub fn uniform_rate(t: &[f64], column: &str) -> Result<f64> {
         return Err(Error::invalid(
             format!("column '{column}'"),
             format!(
-                "step {} at index {k} (mean step {mean_step})",
-                t[k + 1] - t[k]
+                "step {} from index {k} to {} (mean step {mean_step})",
+                t[k + 1] - t[k],
+                k + 1
             ),
             "samples must be uniformly spaced to within 1 % of the mean step",
         ));

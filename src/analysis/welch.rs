@@ -144,12 +144,12 @@ impl WelchConfig {
         detrend: Detrend,
         average: Average,
     ) -> Result<Self> {
-        if nperseg == 0 || nperseg > n_samples {
+        if nperseg < 2 || nperseg > n_samples {
             return Err(Error::invalid(
                 "nperseg",
                 nperseg,
                 format!(
-                    "must be between 1 and the record length {n_samples} (it is never silently shortened)"
+                    "must be between 2 and the record length {n_samples} (it is never silently shortened)"
                 ),
             ));
         }

@@ -27,6 +27,7 @@ pub enum FrequencyMethodArg {
 /// First vertical mode frequency of a measured record (Parquet, CSV or .npy), with its
 /// resolution and confidence interval (analysis.md §13, methods.md §1).
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct FrequencyArgs {
     /// Input record.
     file: PathBuf,

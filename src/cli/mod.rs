@@ -123,6 +123,7 @@ pub enum Command {
         force: bool,
     },
     /// The main job: Monte Carlo over random guideways for every speed of a scenario.
+    #[command(allow_negative_numbers = true)]
     Run {
         /// Scenario file (default: the bundled scenarios/lowspeed-tongji-5span.toml).
         scenario: Option<PathBuf>,
@@ -165,6 +166,7 @@ pub enum Command {
     /// σ(t) of a passage by the pseudo-excitation method, with no sampling error.
     Pem(pem::PemArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
+    #[command(allow_negative_numbers = true)]
     Stability {
         /// Scenario file (TOML, see `curved::scenario`).
         scenario: PathBuf,
@@ -402,7 +404,23 @@ pub fn run(cli: Cli) -> Result<String> {
                 force,
             };
             Ok(request
-                .run(&catalogue()?, &Bar::new("realizations"))?
+                .run(&catalogue()?, &Bar::new("realizations"))
+                .map_err(|e| match e {
+                    Error::Unknown {
+                        kind,
+                        name,
+                        available,
+                    } if kind == "spectrum" => Error::invalid(
+                        "--spectrum",
+                        &name,
+                        format!("unknown spectrum '{name}'; available: {available}"),
+                    ),
+                    e => e.named_as(&[
+                        ("length_m", "--length-m"),
+                        ("dx_m", "--dx-m"),
+                        ("length_m / dx_m", "--length-m / --dx-m"),
+                    ]),
+                })?
                 .render())
         }
         Command::Run {

@@ -9,6 +9,7 @@ use crate::units::km_h_to_m_s;
 /// σ(t) of a passage by the pseudo-excitation method (methods.md §2): no sampling error, for
 /// the linear(ised) system.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct PemArgs {
     /// Scenario file (TOML) with an [irregularity] section.
     pub scenario: PathBuf,

@@ -7,6 +7,7 @@ use crate::tasks::sweep::{SpeedGrid, SweepInputs, SweepRequest};
 
 /// Passages over a dense speed grid: barrier peaks, DAF and resonance maps.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SweepArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,

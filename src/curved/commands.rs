@@ -392,11 +392,12 @@ pub fn curve_response(
     n_paths: u64,
     seed: u64,
 ) -> Result<ResponseResult> {
-    if !(speed_m_s.is_finite() && speed_m_s >= 0.0) {
+    let max_km_h = crate::limits::MAX_SPEED_KM_H;
+    if !(speed_m_s.is_finite() && speed_m_s >= 0.0 && m_s_to_km_h(speed_m_s) <= max_km_h) {
         return Err(Error::invalid(
             "--speed-km-h",
             m_s_to_km_h(speed_m_s),
-            "must be finite and >= 0",
+            format!("must be ≥ 0 and at most {max_km_h} km/h"),
         ));
     }
     if n_paths < 2 {

@@ -69,15 +69,16 @@ impl GuidewayParams {
     }
 
     /// Checks every field; errors name the field (as `guideway.<field>`) and the allowed range.
+    /// Upper bounds are far beyond any built guideway; they keep the matrices finite.
     pub fn validate(&self) -> Result<()> {
-        let positive = |name: &str, v: f64, unit: &str| {
-            if v.is_finite() && v > 0.0 {
+        let bounded = |name: &str, v: f64, unit: &str, max: f64| {
+            if v.is_finite() && v > 0.0 && v <= max {
                 Ok(())
             } else {
                 Err(Error::invalid(
                     format!("guideway.{name}"),
                     v,
-                    format!("must be a finite number > 0 {unit}"),
+                    format!("must be a number in (0, {max:e}] {unit}"),
                 ))
             }
         };
@@ -88,17 +89,22 @@ impl GuidewayParams {
                 "must be an integer in 1..=1000",
             ));
         }
-        positive("span_length_m", self.span_length_m, "m")?;
-        positive("ei_n_m2", self.ei_n_m2, "N*m^2")?;
-        positive("mass_per_length_kg_m", self.mass_per_length_kg_m, "kg/m")?;
-        positive("ea_n", self.ea_n, "N")?;
-        positive("element_length_m", self.element_length_m, "m")?;
-        positive("rotary_inertia_scale", self.rotary_inertia_scale, "")?;
+        bounded("span_length_m", self.span_length_m, "m", 1e3)?;
+        bounded("ei_n_m2", self.ei_n_m2, "N*m^2", 1e16)?;
+        bounded(
+            "mass_per_length_kg_m",
+            self.mass_per_length_kg_m,
+            "kg/m",
+            1e6,
+        )?;
+        bounded("ea_n", self.ea_n, "N", 1e16)?;
+        bounded("element_length_m", self.element_length_m, "m", 1e3)?;
+        bounded("rotary_inertia_scale", self.rotary_inertia_scale, "", 1e3)?;
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             return Err(Error::invalid(
                 "guideway.damping_ratio",
                 self.damping_ratio,
-                "must be in [0, 1)",
+                "must be in [0, 1) (a fraction of critical damping)",
             ));
         }
         let ratio = self.span_length_m / self.element_length_m;
@@ -108,8 +114,9 @@ impl GuidewayParams {
                 "guideway.element_length_m",
                 self.element_length_m,
                 format!(
-                    "span_length_m / element_length_m = {ratio} must be an even integer in 2..=20000 \
-                     (a particle must sit at mid-span)"
+                    "span_length_m / element_length_m = {} must be an even integer in 2..=20000 \
+                     (a particle must sit at mid-span)",
+                    crate::error::tidy_f64(ratio)
                 ),
             ));
         }

@@ -186,6 +186,18 @@ fn read_csv(path: &Path, names: &[&str]) -> Result<Record> {
     let mut columns = vec![Vec::new(); names.len()];
     for (line_no, line) in lines {
         let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != available.len() {
+            return Err(Error::bad_file(
+                path,
+                format!("line {}", line_no + 1),
+                format!(
+                    "{} fields where the header has {} ({}); every row needs one value per column",
+                    fields.len(),
+                    available.len(),
+                    available.join(",")
+                ),
+            ));
+        }
         for (c, &i) in idx.iter().enumerate() {
             let raw = fields.get(i).map(|s| s.trim()).unwrap_or("");
             let v: f64 = raw.parse().map_err(|_| {

@@ -118,19 +118,28 @@ struct RawMassExcitation {
     bogies: Option<WhiteNoiseLevel>,
 }
 
-fn non_negative(key: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
+/// `v` if 0 ≤ v ≤ `max` (a bound far beyond any real use, which keeps the step counts finite).
+fn non_negative(key: &str, v: f64, max: f64, unit: &str) -> Result<f64> {
+    if v.is_finite() && v >= 0.0 && v <= max {
         Ok(v)
     } else {
-        Err(Error::invalid(key, v, "must be a finite number ≥ 0"))
+        Err(Error::invalid(
+            key,
+            v,
+            format!("must be a number in [0, {max:e}] {unit}"),
+        ))
     }
 }
 
 impl RawScenario {
     pub(super) fn into_scenario(self, path: &Path) -> Result<Scenario> {
         let g = self.gravity_m_s2.unwrap_or(9.81);
-        if !(g.is_finite() && g > 0.0) {
-            return Err(Error::invalid("gravity_m_s2", g, "must be > 0 m/s^2"));
+        if !(g.is_finite() && g > 0.0 && g <= 100.0) {
+            return Err(Error::invalid(
+                "gravity_m_s2",
+                g,
+                "must be in (0, 100] m/s^2",
+            ));
         }
         let rg = self.guideway;
         let guideway = GuidewayParams {
@@ -163,7 +172,14 @@ impl RawScenario {
         {
             return Err(Error::invalid(
                 "simulation.speeds_km_h",
-                format!("{:?}", rs.speeds_km_h),
+                format!(
+                    "[{}]",
+                    rs.speeds_km_h
+                        .iter()
+                        .map(|v| crate::error::tidy_f64(*v))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
                 format!(
                     "must be a non-empty list of speeds > 0 and at most {} km/h",
                     crate::limits::MAX_SPEED_KM_H
@@ -177,14 +193,20 @@ impl RawScenario {
             output_interval_s: non_negative(
                 "simulation.output_interval_s",
                 rs.output_interval_s.unwrap_or(1e-3),
+                1.0,
+                "s",
             )?,
             free_vibration_s: non_negative(
                 "simulation.free_vibration_s",
                 rs.free_vibration_s.unwrap_or(1.0),
+                1e4,
+                "s",
             )?,
             start_clearance_m: non_negative(
                 "simulation.start_clearance_m",
                 rs.start_clearance_m.unwrap_or(0.05),
+                1e4,
+                "m",
             )?,
             rigid_ground_multirate: rs.rigid_ground_multirate.unwrap_or(true),
         };

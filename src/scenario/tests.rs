@@ -107,7 +107,7 @@ fn negative_stiffness_is_refused_with_range() {
         "guideway.ei_n_m2",
     );
     assert!(
-        msg.contains("-31500000000") && msg.contains("> 0 N*m^2"),
+        msg.contains("-31500000000") && msg.contains("(0, 1e16] N*m^2"),
         "{msg}"
     );
     let msg = bad(
@@ -117,7 +117,7 @@ fn negative_stiffness_is_refused_with_range() {
         ),
         "vehicle.air_spring_stiffness_n_m",
     );
-    assert!(msg.contains("> 0 N/m"), "{msg}");
+    assert!(msg.contains("-1") && msg.contains("(0, 1e10] N/m"), "{msg}");
 }
 
 #[test]

@@ -378,7 +378,8 @@ fn check_entry(raw: RawEntry, family: &str, path: &Path) -> Result<CatalogueEntr
                     return Err(bad(
                         &format!("params.{name}"),
                         format!(
-                            "= {v}: must be > 0 (in '{unit}'); form '{}' needs a positive {name}",
+                            "= {}: must be > 0 (in '{unit}'); form '{}' needs a positive {name}",
+                            crate::error::tidy_f64(*v),
                             raw.form
                         ),
                     ));

@@ -208,6 +208,22 @@ impl FrequencyRequest {
     /// With `compare`, appends the scenario's model rows (bare, loaded, free vibration) and
     /// their relative differences (f − f_measured)/f_measured.
     pub fn run(&self) -> Result<FrequencyReport> {
+        self.identify_record().map_err(|e| match e {
+            // a method that finds nothing says on which record
+            Error::InvalidInput {
+                what,
+                value,
+                allowed,
+            } if what == "--method" => Error::InvalidInput {
+                what,
+                value,
+                allowed: format!("{allowed} (record {})", self.input.display()),
+            },
+            e => e.about_record(&self.input),
+        })
+    }
+
+    fn identify_record(&self) -> Result<FrequencyReport> {
         let scenario = self.compare.as_deref().map(Scenario::load).transpose()?;
         if let Some(out) = &self.out {
             check_output_path(out, self.force)?;

@@ -107,6 +107,17 @@ impl PsdReport {
 impl PsdRequest {
     /// Reads the record, estimates and writes the PSD.
     pub fn run(&self) -> Result<PsdReport> {
+        self.estimate().map_err(|e| {
+            e.named_as(&[
+                ("nperseg", "--nperseg"),
+                ("nfft", "--nfft"),
+                ("overlap", "--overlap"),
+            ])
+            .about_record(&self.input)
+        })
+    }
+
+    fn estimate(&self) -> Result<PsdReport> {
         check_output_path(&self.out, self.force)?;
         if !(self.confidence_level > 0.0 && self.confidence_level < 1.0) {
             return Err(Error::invalid(

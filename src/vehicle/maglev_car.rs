@@ -107,56 +107,73 @@ impl MaglevCarParams {
             .collect()
     }
 
-    /// Checks every field (errors name `vehicle.<field>` and the allowed range).
+    /// Checks every field (errors name `vehicle.<field>` and the allowed range); the inputs
+    /// before what is derived from them (ke from the masses, gap and current). Upper bounds are
+    /// far beyond any built vehicle; they keep the matrices finite.
     pub fn validate(&self) -> Result<()> {
-        let check = |name: &str, v: f64, unit: &str| {
-            if v.is_finite() && v > 0.0 {
+        if self.bogies == 0 || self.bogies > 100 {
+            return Err(Error::invalid(
+                "vehicle.bogies",
+                self.bogies,
+                "must be in 1..=100",
+            ));
+        }
+        let check = |name: &str, v: f64, unit: &str, max: f64| {
+            if v.is_finite() && v > 0.0 && v <= max {
                 Ok(())
             } else {
                 Err(Error::invalid(
                     format!("vehicle.{name}"),
                     v,
-                    format!("must be a finite number > 0 {unit}"),
+                    format!("must be a number in (0, {max:e}] {unit}"),
                 ))
             }
         };
-        check("carriage_mass_kg", self.carriage_mass_kg, "kg")?;
+        check("carriage_mass_kg", self.carriage_mass_kg, "kg", 1e6)?;
         check(
             "carriage_pitch_inertia_kg_m2",
             self.carriage_pitch_inertia_kg_m2,
             "kg*m^2",
+            1e9,
         )?;
-        check("bogie_mass_kg", self.bogie_mass_kg, "kg")?;
+        check("bogie_mass_kg", self.bogie_mass_kg, "kg", 1e6)?;
         check(
             "bogie_pitch_inertia_kg_m2",
             self.bogie_pitch_inertia_kg_m2,
             "kg*m^2",
+            1e9,
         )?;
-        check("bogie_spacing_m", self.bogie_spacing_m, "m")?;
-        check("air_spring_offset_m", self.air_spring_offset_m, "m")?;
+        check("bogie_spacing_m", self.bogie_spacing_m, "m", 100.0)?;
+        check("air_spring_offset_m", self.air_spring_offset_m, "m", 100.0)?;
         check(
             "air_spring_stiffness_n_m",
             self.air_spring_stiffness_n_m,
             "N/m",
+            1e10,
         )?;
         check(
             "air_spring_damping_n_s_m",
             self.air_spring_damping_n_s_m,
             "N*s/m",
+            1e10,
         )?;
-        check("magnet_lever_arm_m", self.magnet_lever_arm_m, "m")?;
-        check("gravity_m_s2", self.gravity_m_s2, "m/s^2")?;
+        check("magnet_lever_arm_m", self.magnet_lever_arm_m, "m", 100.0)?;
+        check("gravity_m_s2", self.gravity_m_s2, "m/s^2", 100.0)?;
         let m = &self.magnet;
-        check("equilibrium_current_a", m.equilibrium_current_a, "A")?;
-        check("nominal_gap_mm", m.nominal_gap_m, "(in m)")?;
-        check("ke_n_m2_a2", m.ke_n_m2_a2, "N*m^2/A^2")?;
-        check("kd_a_s_m", m.kd_a_s_m, "A*s/m")?;
+        check("equilibrium_current_a", m.equilibrium_current_a, "A", 1e5)?;
+        // the scenario gives the gap in mm
+        check("nominal_gap_mm", m.nominal_gap_m * 1e3, "mm", 500.0)?;
+        check("ke_n_m2_a2", m.ke_n_m2_a2, "N*m^2/A^2", 1e6)?;
+        check("kd_a_s_m", m.kd_a_s_m, "A*s/m", 1e9)?;
         let kp_min = m.equilibrium_current_a / m.nominal_gap_m;
-        if !(m.kp_a_m.is_finite() && m.kp_a_m > kp_min) {
+        if !(m.kp_a_m.is_finite() && m.kp_a_m > kp_min && m.kp_a_m <= 1e9) {
             return Err(Error::invalid(
                 "vehicle.kp_a_m",
                 m.kp_a_m,
-                format!("must exceed I0/h0 = {kp_min:.1} A/m (static levitation stability, §3.5)"),
+                format!(
+                    "must exceed I0/h0 = {kp_min:.1} A/m (static levitation stability, §3.5) and \
+                     be at most 1e9 A/m"
+                ),
             ));
         }
         if let Some(max) = m.max_current_a
@@ -166,13 +183,6 @@ impl MaglevCarParams {
                 "vehicle.max_current_a",
                 max,
                 "must exceed equilibrium_current_a",
-            ));
-        }
-        if self.bogies == 0 || self.bogies > 100 {
-            return Err(Error::invalid(
-                "vehicle.bogies",
-                self.bogies,
-                "must be in 1..=100",
             ));
         }
         Ok(())

@@ -265,6 +265,11 @@ for ch in channels:
     got = np.array([r["psd"] for r in rows])
     check(np.max(np.abs(got_f - f)) <= 1e-9 * f[-1], f"psd {ch}: frequency axis differs from scipy's")
     check(np.max(np.abs(got - ref)) <= 1e-9 * ref.max(), f"psd {ch}: {np.max(np.abs(got - ref)) / ref.max()} of peak off scipy")
+    # exceedance 'sigma': the time average of the ensemble variance of the same passages (ddof 1)
+    sigma_ref = np.sqrt(np.mean(x.var(axis=0, ddof=1)))
+    ex = [r for r in tables["exceedance"] if r["channel"] == ch]
+    check(all(abs(r["sigma"] - sigma_ref) <= 1e-9 * sigma_ref for r in ex),
+          f"exceedance {ch}: sigma {ex[0]['sigma']} vs time-averaged ensemble sigma {sigma_ref}")
 limit = [r for r in tables["exceedance"] if r["level_source"] == "limit"]
 check(len(limit) == 1 and limit[0]["barrier"] == "abs" and limit[0]["level_sigma"] is None, "limit row")
 for point in ("centre", "front", "rear"):

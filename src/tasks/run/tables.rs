@@ -84,10 +84,14 @@ impl ChannelStats {
             (ens.total_psd(), r * nu, "none")
         };
         let f = s.frequencies_hz();
-        let moments = SpectralMoments::from_estimate(&f, &psd, f[1], 0.8 * fs / 2.0);
+        let mut moments = SpectralMoments::from_estimate(&f, &psd, f[1], 0.8 * fs / 2.0);
         let m = ens.mean_series();
         let (nonstationary, sigma_series) = if ens.count() >= 2 {
             let (sigma, sigma_dot) = ens.sigma_series(1.0 / fs)?;
+            // the stationary-equivalent level: the time average of the ensemble variance σ²(t)
+            // over the window (the Welch taper misweights a transient; its shape is kept)
+            let variance = sigma.iter().map(|s| s * s).sum::<f64>() / sigma.len().max(1) as f64;
+            moments = moments.at_variance(variance);
             let g = NonStationaryGaussian::new(1.0 / fs, m.clone(), sigma.clone(), sigma_dot)?;
             (Some(g), sigma)
         } else {
