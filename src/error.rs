@@ -191,6 +191,20 @@ impl Error {
 /// A number as a user would write it: round-off of unit conversions removed (12 significant
 /// digits) and huge or tiny magnitudes in exponent form (`1e308`, not 309 digits); other text
 /// unchanged.
+/// `Ok` if 0 < v ≤ `max`, else the [`Error::InvalidInput`] of `key` naming the range in `unit`
+/// (the physical bound of a scenario key: far beyond any real value, keeping matrices finite).
+pub(crate) fn check_positive_at_most(key: String, v: f64, max: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 && v <= max {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            key,
+            v,
+            format!("must be a number in (0, {max:e}] {unit}"),
+        ))
+    }
+}
+
 /// A float as a user would write it: the shorter of the plain and the exponent form (1e9, 0.25,
 /// -4.032e-7).
 pub(crate) fn tidy_f64(v: f64) -> String {

@@ -72,15 +72,7 @@ impl GuidewayParams {
     /// Upper bounds are far beyond any built guideway; they keep the matrices finite.
     pub fn validate(&self) -> Result<()> {
         let bounded = |name: &str, v: f64, unit: &str, max: f64| {
-            if v.is_finite() && v > 0.0 && v <= max {
-                Ok(())
-            } else {
-                Err(Error::invalid(
-                    format!("guideway.{name}"),
-                    v,
-                    format!("must be a number in (0, {max:e}] {unit}"),
-                ))
-            }
+            crate::error::check_positive_at_most(format!("guideway.{name}"), v, max, unit)
         };
         if self.spans == 0 || self.spans > 1000 {
             return Err(Error::invalid(

@@ -119,15 +119,7 @@ impl MaglevCarParams {
             ));
         }
         let check = |name: &str, v: f64, unit: &str, max: f64| {
-            if v.is_finite() && v > 0.0 && v <= max {
-                Ok(())
-            } else {
-                Err(Error::invalid(
-                    format!("vehicle.{name}"),
-                    v,
-                    format!("must be a number in (0, {max:e}] {unit}"),
-                ))
-            }
+            crate::error::check_positive_at_most(format!("vehicle.{name}"), v, max, unit)
         };
         check("carriage_mass_kg", self.carriage_mass_kg, "kg", 1e6)?;
         check(
