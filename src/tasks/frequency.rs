@@ -200,6 +200,9 @@ fn read_channels(input: &Path, columns: &[String], sampling: &Sampling) -> Resul
     })
 }
 
+/// Smallest accepted `--nperseg`.
+const MIN_NPERSEG: usize = 16;
+
 /// Largest accepted `--bootstrap`.
 const MAX_BOOTSTRAP: usize = 1_000_000;
 
@@ -301,6 +304,17 @@ impl FrequencyRequest {
                 "--bootstrap",
                 0,
                 "need at least 1 resample (999 recommended; 0 is allowed for --method ssi|auto)",
+            ));
+        }
+        // checked for every method: auto/ssi use it for the FDD cross-check
+        if let Some(m) = self.nperseg.filter(|&m| m < MIN_NPERSEG) {
+            return Err(Error::invalid(
+                "--nperseg",
+                m,
+                format!(
+                    "at least {MIN_NPERSEG} samples per segment (the default band starts at \
+                     5·fs/nperseg, which lies below 0.4·fs only from 13 on)"
+                ),
             ));
         }
         if self.n_bootstrap > MAX_BOOTSTRAP {
