@@ -415,11 +415,7 @@ pub fn run(cli: Cli) -> Result<String> {
                         &name,
                         format!("unknown spectrum '{name}'; available: {available}"),
                     ),
-                    e => e.named_as(&[
-                        ("length_m", "--length-m"),
-                        ("dx_m", "--dx-m"),
-                        ("length_m / dx_m", "--length-m / --dx-m"),
-                    ]),
+                    e => e.named_as(&[("length_m", "--length-m"), ("dx_m", "--dx-m")]),
                 })?
                 .render())
         }

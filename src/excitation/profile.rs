@@ -77,9 +77,14 @@ impl ProfileGrid {
         let samples = (length_req_m / dx_m * (1.0 - 1e-12)).ceil().max(4.0);
         if samples > 2e9 {
             return Err(Error::invalid(
-                "length_m / dx_m",
-                samples,
-                "at most 2·10⁹ samples per profile; use a larger dx_m or a shorter length",
+                "length_m",
+                length_req_m,
+                format!(
+                    "with dx_m = {} that is {} samples; at most 2·10⁹ per profile (use a larger \
+                     dx_m or a shorter length)",
+                    crate::error::tidy_f64(dx_m),
+                    crate::error::tidy_f64(samples)
+                ),
             ));
         }
         Ok(Self {
