@@ -205,13 +205,8 @@ pub(super) fn write_all(
         let mu = &r.mean[c][k0..];
         let n = mu.len().max(1) as f64;
         let mbar = mu.iter().sum::<f64>() / n;
-        let sbar = (resp.variance[c][k0..]
-            .iter()
-            .zip(mu)
-            .map(|(v, m)| v + (m - mbar).powi(2))
-            .sum::<f64>()
-            / n)
-            .sqrt();
+        // the random part's window σ (as run's `sigma`: the time average of σ²(t))
+        let sbar = (resp.variance[c][k0..].iter().sum::<f64>() / n).sqrt();
         let variance = &resp.variance[c][k0..];
         let rate_variance = &resp.rate_variance[c][k0..];
         let sigma_t: Vec<f64> = variance.iter().map(|v| v.max(0.0).sqrt()).collect();
