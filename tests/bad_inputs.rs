@@ -986,13 +986,7 @@ fn valid_parquet() -> Vec<u8> {
 
 /// Cases still open in issue 12, by command line and first needle: each must still fail (so the
 /// list shrinks as they are fixed), every other case must pass.
-const KNOWN_OPEN: [&str; 7] = [
-    // the curved-track loader reports the grid size or the count, not the key and value the user
-    // wrote (issue 17: one scenario loader)
-    "stability c.toml --out st [v_max_km_h,1e9,c.toml]",
-    "curve-response c.toml --speed-km-h 100 --out cr [v_max_km_h,1e9,c.toml]",
-    "stability c.toml --out st [paths,0,c.toml]",
-    "curve-response c.toml --speed-km-h 100 --out cr [paths,0,c.toml]",
+const KNOWN_OPEN: [&str; 3] = [
     // page checksums are neither written nor verified yet (defect 11): a damaged page is read
     "psd p.parquet --column irregularity_m --x-column x_m --out o.parquet [p.parquet,corrupt]",
     "plot p.parquet --out p.png [p.parquet,corrupt]",

@@ -69,9 +69,13 @@ impl SpeedGrid {
         let n_cells = (v_max_m_s / dv_m_s - 1e-9).ceil().max(1.0);
         if n_cells > 1e7 {
             return Err(Error::invalid(
-                "scan.dv_km_h",
-                m_s_to_km_h(dv_m_s),
-                "at most 1e7 grid cells; use a larger step",
+                "scan.v_max_km_h / scan.dv_km_h",
+                format!(
+                    "{} / {}",
+                    crate::error::tidy_number(m_s_to_km_h(v_max_m_s).to_string()),
+                    crate::error::tidy_number(m_s_to_km_h(dv_m_s).to_string())
+                ),
+                "at most 1e7 grid cells; use a larger step or a lower maximum speed",
             ));
         }
         Ok(SpeedGrid {

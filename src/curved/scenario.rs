@@ -668,7 +668,10 @@ impl CurvedScenario {
             return Err(Error::bad_file(
                 path,
                 "simulation.paths",
-                "at least 2 paths (a standard error needs two)",
+                format!(
+                    "= {}: at least 2 paths (a standard error needs two)",
+                    sim.paths
+                ),
             ));
         }
         let analysis = raw.analysis.resolve(path, model.magnet.nominal_gap_m)?;
