@@ -188,9 +188,6 @@ impl Error {
     }
 }
 
-/// A number as a user would write it: round-off of unit conversions removed (12 significant
-/// digits) and huge or tiny magnitudes in exponent form (`1e308`, not 309 digits); other text
-/// unchanged.
 /// `Ok` if 0 < v ≤ `max`, else the [`Error::InvalidInput`] of `key` naming the range in `unit`
 /// (the physical bound of a scenario key: far beyond any real value, keeping matrices finite).
 pub(crate) fn check_positive_at_most(key: String, v: f64, max: f64, unit: &str) -> Result<()> {
@@ -216,6 +213,9 @@ pub(crate) fn tidy_f64(v: f64) -> String {
     }
 }
 
+/// A number as a user would write it: round-off of unit conversions removed (12 significant
+/// digits) and huge or tiny magnitudes in exponent form (`1e308`, not 309 digits); other text
+/// unchanged.
 pub(crate) fn tidy_number(text: String) -> String {
     // integers are shown as written (a realisation index, a count)
     let digits = text.trim_start_matches('-');
@@ -230,4 +230,29 @@ pub(crate) fn tidy_number(text: String) -> String {
     }
     let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
     tidy_f64(rounded)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values read as the user wrote them; integers and short text untouched.
+    #[test]
+    fn numbers_are_shown_as_written() {
+        assert_eq!(tidy_number("1000000000.0000001".into()), "1e9");
+        assert_eq!(tidy_number(format!("{}", 1e308)), "1e308");
+        assert_eq!(tidy_number("-0.0000004032".into()), "-4.032e-7");
+        assert_eq!(tidy_number("0.123456789012345".into()), "0.123456789012");
+        assert_eq!(
+            tidy_number("9223372036854775807".into()),
+            "9223372036854775807"
+        );
+        assert_eq!(tidy_number("0.25".into()), "0.25");
+        assert_eq!(
+            tidy_number("step 0.5 at index 3".into()),
+            "step 0.5 at index 3"
+        );
+        assert_eq!(tidy_f64(1e9), "1e9");
+        assert_eq!(tidy_f64(-2.5), "-2.5");
+    }
 }
