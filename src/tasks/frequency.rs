@@ -222,7 +222,7 @@ impl FrequencyRequest {
                 value,
                 allowed: format!("{allowed} (record {})", self.input.display()),
             },
-            e => e.about_record(&self.input),
+            e => e,
         })
     }
 
@@ -231,8 +231,12 @@ impl FrequencyRequest {
         if let Some(out) = &self.out {
             check_output_path(out, self.force)?;
         }
-        let rec = self.window(read_channels(&self.input, &self.columns, &self.sampling)?)?;
-        let (mut rows, mut md, warnings) = self.analyse(rec)?;
+        // what is wrong inside the record names the record (the scenario's errors name it)
+        let in_record = |e: Error| e.about_record(&self.input);
+        let rec = self
+            .window(read_channels(&self.input, &self.columns, &self.sampling).map_err(in_record)?)
+            .map_err(in_record)?;
+        let (mut rows, mut md, warnings) = self.analyse(rec).map_err(in_record)?;
         if let Some(scenario) = &scenario {
             let model = model_rows(scenario, &self.decay_settings())?;
             rows.extend(model.rows);
