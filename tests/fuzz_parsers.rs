@@ -4,6 +4,7 @@
 //! [`PER_INPUT`]. The case count bounds the time in CI; `PROPTEST_CASES` raises it for a longer run.
 
 use std::path::{Path, PathBuf};
+use std::sync::LazyLock;
 use std::time::{Duration, Instant};
 
 use maglev_stochastic::curved::scenario::CurvedScenario;
@@ -117,16 +118,23 @@ fn parse_all(kind: &str, path: &Path, bytes: &[u8]) {
     );
 }
 
-fn fuzz(kind: &'static str) -> impl Fn(usize, Vec<Mutation>) {
-    let corpus = files(kind);
-    move |pick: usize, muts: Vec<Mutation>| {
-        let (path, text) = &corpus[pick % corpus.len()];
-        let mut bytes = text.clone().into_bytes();
-        for m in &muts {
-            bytes = apply(&bytes, m);
-        }
-        parse_all(kind, path, &bytes);
+/// The bundled files of each kind, read once for all cases.
+static SCENARIOS: LazyLock<Vec<(PathBuf, String)>> = LazyLock::new(|| files("scenarios"));
+static SPECTRA: LazyLock<Vec<(PathBuf, String)>> = LazyLock::new(|| files("spectra"));
+
+/// Applies `muts` to the file `pick` of `kind` and parses the result.
+fn fuzz(kind: &'static str, pick: usize, muts: &[Mutation]) {
+    let corpus = if kind == "scenarios" {
+        &SCENARIOS
+    } else {
+        &SPECTRA
+    };
+    let (path, text) = &corpus[pick % corpus.len()];
+    let mut bytes = text.clone().into_bytes();
+    for m in muts {
+        bytes = apply(&bytes, m);
     }
+    parse_all(kind, path, &bytes);
 }
 
 proptest! {
@@ -134,11 +142,11 @@ proptest! {
 
     #[test]
     fn mutated_scenarios_parse_or_fail_cleanly(pick in any::<usize>(), muts in prop::collection::vec(mutation(), 1..6)) {
-        fuzz("scenarios")(pick, muts);
+        fuzz("scenarios", pick, &muts);
     }
 
     #[test]
     fn mutated_spectrum_files_parse_or_fail_cleanly(pick in any::<usize>(), muts in prop::collection::vec(mutation(), 1..6)) {
-        fuzz("spectra")(pick, muts);
+        fuzz("spectra", pick, &muts);
     }
 }

@@ -102,7 +102,7 @@ impl Style {
 }
 
 /// Ten colours that stay distinct (Tableau 10, with the grey replaced by black).
-const PALETTE: [RGBColor; 10] = [
+pub(super) const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),

@@ -43,14 +43,8 @@ pub struct Diagram {
     pub first_hz: Option<f64>,
 }
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
+/// Cluster colours: the first six of the plot palette (clusters cycle through them).
+const COLOURS: &[RGBColor] = super::draw::PALETTE.split_at(6).0;
 
 /// Draws `d` to `path` (`.svg`, else PNG), atomically.
 pub fn render(d: &Diagram, path: &Path) -> Result<()> {
