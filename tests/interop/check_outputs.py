@@ -286,6 +286,26 @@ for name in ("psd", "maxima", "exceedance", "comfort"):
     svg = (work / "mc" / f"{name}.svg").read_text()
     check("<svg" in svg and "</svg>" in svg and "<polyline" in svg, f"{name}.svg is an SVG with lines")
 
+# pem's exceedance table against its own sigma.parquet, read by pyarrow: window_sigma is the
+# random part's sqrt(mean sigma^2(t)) over the analysis window, and the sigma-levels lie k*sigma(t*)
+# beyond the barrier-side extreme mu(t*) of the mean (the barrier of `maglev run`)
+run("pem", "small.toml", "--speed-km-h", "80", "--lines", "6", "--out", "pem")
+sig_t = pq.read_table(work / "pem" / "sigma.parquet")
+t0 = float(sig_t.schema.metadata[b"analysis_t_start_s"])
+sig = sig_t.to_pylist()
+for r in [r for r in pq.read_table(work / "pem" / "exceedance.parquet").to_pylist() if r["level_sigma"] is not None]:
+    w = [x for x in sig if x["channel"] == r["channel"] and x["t_s"] >= t0]
+    s_ref = float(np.sqrt(np.mean([x["sigma"] ** 2 for x in w])))
+    check(abs(r["window_sigma"] - s_ref) <= 1e-9 * s_ref, f"pem {r['channel']}: window_sigma {r['window_sigma']} vs {s_ref}")
+    key = {"upper": lambda x: x["mean"], "lower": lambda x: -x["mean"], "abs": lambda x: abs(x["mean"])}[r["barrier"]]
+    star = max(w, key=key)
+    mu = abs(star["mean"]) if r["barrier"] == "abs" else star["mean"]
+    side = -1.0 if r["barrier"] == "lower" else 1.0
+    b_ref = mu + side * r["level_sigma"] * star["sigma"]
+    check(abs(r["threshold"] - b_ref) <= 1e-9 * abs(b_ref), f"pem {r['channel']} k={r['level_sigma']}: level {r['threshold']} vs {b_ref}")
+check(any(r["barrier"] == "lower" for r in pq.read_table(work / "pem" / "exceedance.parquet").to_pylist()),
+      "pem: the span deflection on its lower barrier")
+
 if failures:
     print("\n".join(failures))
     raise SystemExit(1)
