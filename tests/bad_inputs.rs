@@ -984,15 +984,6 @@ fn valid_parquet() -> Vec<u8> {
     std::fs::read(dir.path().join("p.parquet")).unwrap()
 }
 
-/// Cases still open in issue 12, by command line and first needle: each must still fail (so the
-/// list shrinks as they are fixed), every other case must pass.
-const KNOWN_OPEN: [&str; 3] = [
-    // page checksums are neither written nor verified yet (defect 11): a damaged page is read
-    "psd p.parquet --column irregularity_m --x-column x_m --out o.parquet [p.parquet,corrupt]",
-    "plot p.parquet --out p.png [p.parquet,corrupt]",
-    "frequency p.parquet --columns irregularity_m --fs 4 [p.parquet,corrupt]",
-];
-
 impl Case {
     /// The command line and the needles (several cases share a command line).
     fn label(&self) -> String {
@@ -1018,13 +1009,8 @@ fn every_malformed_input_exits_2_naming_it_and_leaves_nothing() {
         chunks.into_iter().flat_map(|h| h.join().unwrap()).collect()
     });
     let (mut hangs, mut aborts, mut left, mut wrong) = (0, 0, 0, Vec::new());
-    let mut fixed = Vec::new();
     for (c, r) in cases.iter().zip(&results) {
-        let known = KNOWN_OPEN.contains(&c.label().as_str());
         let Some(f) = r else {
-            if known {
-                fixed.push(c.label());
-            }
             continue;
         };
         let what = match f {
@@ -1043,15 +1029,9 @@ fn every_malformed_input_exits_2_naming_it_and_leaves_nothing() {
                 format!("left {p:?}")
             }
         };
-        let line = format!("maglev {}\n  -> {}", c.label(), what.trim_end());
-        if known {
-            eprintln!("known open: {line}");
-        } else {
-            wrong.push(line);
-        }
+        wrong.push(format!("maglev {}\n  -> {}", c.label(), what.trim_end()));
     }
-    let failing = wrong.len() + KNOWN_OPEN.len() - fixed.len();
-    let ok = cases.len() - failing;
+    let ok = cases.len() - wrong.len();
     eprintln!(
         "bad-input corpus: {} cases, {} exit 2 as required ({:.1} %), {hangs} hangs, {aborts} aborts, \
          {left} left files behind",
@@ -1065,9 +1045,4 @@ fn every_malformed_input_exits_2_naming_it_and_leaves_nothing() {
         wrong.len(),
         wrong.join("\n")
     );
-    assert!(fixed.is_empty(), "fixed, remove from KNOWN_OPEN: {fixed:?}");
-    let labels: BTreeSet<String> = cases.iter().map(Case::label).collect();
-    for k in KNOWN_OPEN {
-        assert!(labels.contains(k), "KNOWN_OPEN names no case: {k}");
-    }
 }

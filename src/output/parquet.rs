@@ -4,7 +4,7 @@
 //! A [`TableWriter`] writes to a temporary file beside the target and renames it on
 //! [`TableWriter::finish`]; dropped unfinished (an error midway), it removes the temporary file, so
 //! a failed run leaves no half file and never destroys an earlier result. Non-finite numbers are
-//! refused, never written.
+//! refused, never written. The footer carries a checksum of the data (see [`super::checksum`]).
 
 use std::collections::HashMap;
 use std::fs::File;
@@ -18,6 +18,7 @@ use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
+use super::checksum::{ChecksumWriter, DATA_CHECKSUM_KEY};
 use super::cleanup::{TempPath, remove_stale, temp_sibling};
 use super::metadata::{Metadata, validate_metadata};
 use crate::error::{Error, Result};
@@ -204,7 +205,7 @@ pub struct TableWriter {
     path: PathBuf,
     tmp: TempPath,
     schema: SchemaRef,
-    writer: Option<ArrowWriter<File>>,
+    writer: Option<ArrowWriter<ChecksumWriter<File>>>,
 }
 
 impl TableWriter {
@@ -234,11 +235,10 @@ impl TableWriter {
             .set_compression(Compression::ZSTD(ZstdLevel::default()))
             .set_key_value_metadata(Some(kv))
             .build();
-        let writer = ArrowWriter::try_new(file, schema.clone(), Some(props)).map_err(|e| {
-            Error::Parquet {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            }
+        let writer = ArrowWriter::try_new(ChecksumWriter::new(file), schema.clone(), Some(props))
+            .map_err(|e| Error::Parquet {
+            path: path.to_path_buf(),
+            message: e.to_string(),
         })?;
         Ok(Self {
             path: path.to_path_buf(),
@@ -296,7 +296,12 @@ impl TableWriter {
     /// when `self` drops).
     pub fn finish(mut self) -> Result<()> {
         validate_metadata(&self.schema)?;
-        let writer = self.writer.take().expect("open until finish");
+        let mut writer = self.writer.take().expect("open until finish");
+        // every row group reaches the file, then its bytes' checksum goes into the footer
+        writer.flush().map_err(|e| self.parquet_err(e))?;
+        writer.sync().map_err(|e| self.parquet_err(e))?;
+        let checksum = writer.inner().checksum_value();
+        writer.append_key_value_metadata(KeyValue::new(DATA_CHECKSUM_KEY.into(), checksum));
         writer.close().map_err(|e| self.parquet_err(e))?;
         std::fs::rename(self.tmp.path(), &self.path).map_err(|e| Error::io(&self.path, e))?;
         self.tmp.release();
@@ -392,5 +397,37 @@ mod tests {
             Some("quantity_unit")
         );
         assert!(TableWriter::create(&dir.path().join("a.parquet"), &[spec], &md(), false).is_err());
+    }
+
+    #[test]
+    fn a_damaged_data_page_is_refused_and_an_intact_file_reads() {
+        use crate::output::read::read_record;
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.parquet");
+        // incompressible values, so that the data pages span most of the file
+        let x: Vec<f64> = (0..4000)
+            .map(|i| ((i * 7919) % 4001) as f64 * 1.3e-3)
+            .collect();
+        write_table(
+            &p,
+            &[ColumnSpec::f64("x_m", "m")],
+            vec![ColumnData::F64(x.clone())],
+            &md(),
+            false,
+        )
+        .unwrap();
+        assert_eq!(read_record(&p, &["x_m"]).unwrap().columns[0], x);
+        let table = crate::output::table::Table::read(&p).unwrap();
+        assert!(!table.metadata().contains_key(super::DATA_CHECKSUM_KEY));
+        let mut bytes = std::fs::read(&p).unwrap();
+        bytes[100] ^= 0x01;
+        std::fs::write(&p, &bytes).unwrap();
+        let e = read_record(&p, &["x_m"]).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("t.parquet") && msg.contains("corrupted"),
+            "{msg}"
+        );
     }
 }

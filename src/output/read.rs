@@ -2,7 +2,6 @@
 //! line, and NumPy `.npy` 1-D/2-D arrays (columns `col0`, `col1`, … or `0`, `1`, …). Errors name
 //! the file and column, and list the available columns.
 
-use std::fs::File;
 use std::path::Path;
 
 use arrow_array::Array;
@@ -10,8 +9,8 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{Float32Type, Float64Type, Int32Type, Int64Type};
 use arrow_schema::DataType;
 use parquet::arrow::ProjectionMask;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
+use super::checksum::open_parquet;
 use crate::error::{Error, Result};
 
 /// Requested columns of a record, in request order.
@@ -37,10 +36,7 @@ fn missing(path: &Path, name: &str, available: &[String]) -> Error {
 pub fn column_names(path: &Path) -> Result<Vec<String>> {
     match path.extension().and_then(|e| e.to_str()) {
         Some("parquet") => {
-            let file = File::open(path).map_err(|e| Error::io(path, e))?;
-            let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| {
-                Error::bad_file(path, "-", format!("not a readable Parquet file: {e}"))
-            })?;
+            let builder = open_parquet(path)?;
             Ok(builder
                 .schema()
                 .fields()
@@ -85,9 +81,7 @@ fn read_parquet(path: &Path, names: &[&str]) -> Result<Record> {
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    let file = File::open(path).map_err(|e| Error::io(path, e))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file)
-        .map_err(|e| Error::bad_file(path, "-", format!("not a readable Parquet file: {e}")))?;
+    let builder = open_parquet(path)?;
     let schema = builder.schema().clone();
     let available: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
     let mut leaf_indices = Vec::new();

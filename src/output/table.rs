@@ -2,14 +2,13 @@
 //! Errors name the file and the column.
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{ArrowPrimitiveType, Float64Type, Int64Type};
 use arrow_array::{Array, RecordBatch};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
+use super::checksum::{file_metadata, open_parquet};
 use crate::error::{Error, Result};
 
 /// A whole table in memory: its schema metadata and its batches.
@@ -23,17 +22,11 @@ pub struct Table {
 impl Table {
     /// Reads `path`.
     pub fn read(path: &Path) -> Result<Self> {
-        let file = File::open(path).map_err(|e| Error::io(path, e))?;
         let bad = |e: &dyn std::fmt::Display| {
             Error::bad_file(path, "-", format!("not a readable Parquet file: {e}"))
         };
-        let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
-        let metadata = builder
-            .schema()
-            .metadata()
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
+        let builder = open_parquet(path)?;
+        let metadata = file_metadata(builder.schema());
         let batches = builder
             .build()
             .map_err(|e| bad(&e))?

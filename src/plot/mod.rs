@@ -18,18 +18,17 @@ pub mod stabilisation;
 mod sweep;
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int64Type};
 use arrow_array::{Array, RecordBatch};
 use arrow_schema::DataType;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 pub use draw::{Dash, Figure, Marker, Scale, Series, Style};
 
 use crate::error::{Error, Result};
+use crate::output::{file_metadata, open_parquet};
 
 /// A table read back for plotting: numeric and text columns, units, and file metadata.
 struct Table {
@@ -46,15 +45,9 @@ fn read_table(path: &Path) -> Result<Table> {
         path: path.into(),
         message: e.to_string(),
     };
-    let file = File::open(path).map_err(|e| Error::io(path, e))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file)
-        .map_err(|e| Error::bad_file(path, "-", format!("not a readable Parquet file: {e}")))?;
+    let builder = open_parquet(path)?;
     let schema = builder.schema().clone();
-    let metadata = schema
-        .metadata()
-        .iter()
-        .map(|(k, v)| (k.clone(), v.clone()))
-        .collect();
+    let metadata = file_metadata(&schema);
     let reader = builder.build().map_err(|e| perr(&e))?;
     let mut t = Table {
         metadata,

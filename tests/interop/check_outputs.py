@@ -6,6 +6,7 @@ Run by tests/interop.rs as: python3 check_outputs.py MAGLEV_BINARY WORK_DIR
 import json
 import subprocess
 import sys
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,16 @@ def read(path):
     t = pq.read_table(work / path)
     footer = {k.decode(): v.decode() for k, v in pq.read_metadata(work / path).metadata.items() if k != b"ARROW:schema"}
     schema_md = {k.decode(): v.decode() for k, v in (t.schema.metadata or {}).items() if k != b"ARROW:schema"}
+    # the data checksum is footer-only: the CRC-32 of the file's first n bytes, checked here
+    # independently of the crate's own reader
+    crc = footer.pop("data_crc32", None)
+    schema_md.pop("data_crc32", None)
+    check(crc is not None, f"{path}: footer lacks data_crc32")
+    if crc is not None:
+        want, n = crc.split(":")
+        data = (work / path).read_bytes()
+        check(int(n) < len(data) and zlib.crc32(data[: int(n)]) == int(want, 16),
+              f"{path}: data_crc32 {crc} does not match zlib.crc32 of its first {n} bytes")
     check(footer == schema_md, f"{path}: footer and schema metadata differ")
     for k in REQUIRED:
         check(k in footer, f"{path}: required key {k} missing")
