@@ -111,7 +111,7 @@ pub(super) fn failure_exceeds(channel: &str) -> bool {
 pub(super) fn write_exceedance(
     path: &Path,
     results: &[SpeedResult],
-    stats: &[Vec<ChannelStats>],
+    stats: &[Vec<Option<ChannelStats>>],
     ctx: &RunContext,
     force: bool,
 ) -> Result<()> {
@@ -205,7 +205,12 @@ pub(super) fn write_exceedance(
     let jobs: Vec<(&SpeedResult, &ChannelReduction, &ChannelStats)> = results
         .iter()
         .zip(stats)
-        .flat_map(|(s, st)| s.channels.iter().zip(st).map(move |(c, cs)| (s, c, cs)))
+        .flat_map(|(s, st)| {
+            s.channels
+                .iter()
+                .zip(st)
+                .filter_map(move |(c, cs)| cs.as_ref().map(|cs| (s, c, cs)))
+        })
         .collect();
     let tables: Vec<Vec<Vec<ColumnData>>> = jobs
         .par_iter()

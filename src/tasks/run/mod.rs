@@ -29,12 +29,13 @@ use crate::analysis::WelchPlan;
 use crate::analysis::filter::{VEHICLE_BODY_CUTOFF_HZ, deck_cutoff_hz};
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
+use crate::excitation::normals::NormalDraws;
 use crate::output::{Metadata, OutputDir, RunInfo};
 use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
-use crate::units::{m_s_to_km_h, speed_label_km_h};
+use crate::units::speed_label_km_h;
 
-pub use reduce::{ChannelReduction, PassageDigest, PassageEnd, PassageStatus, SpeedResult};
+pub use reduce::{ChannelReduction, PassageDigest, PassageEnd, PassageStatus, Pilot, SpeedResult};
 pub use tables::RunContext;
 
 /// The bundled default scenario, embedded so that `maglev run` works from any folder.
@@ -184,6 +185,52 @@ fn passage(
             .named_as(&[("speed", "simulation.speeds_km_h")])
             .in_file(&scenario.path)),
     }
+}
+
+/// The passages of a speed's pilot: the complete ones among the first [`PILOT_TRIES`]
+/// realisations (at most two, with their indices) and the nominal passage where fewer than two
+/// completed.
+struct PilotPassages {
+    complete: Vec<(u64, PassageResult)>,
+    nominal: Option<PassageResult>,
+}
+
+impl PilotPassages {
+    /// What anchors the level grid (see [`Pilot`]).
+    fn anchor(&self) -> Pilot<'_> {
+        match (&self.nominal, self.complete.as_slice()) {
+            (Some(m), rest) => Pilot::Nominal(m, rest.first().map(|r| &r.1)),
+            (None, [a, b]) => Pilot::Pair(&a.1, &b.1),
+            (None, _) => unreachable!("two complete pilot passages or the nominal one"),
+        }
+    }
+}
+
+/// The nominal passage at `speed_m_s`: every standard normal zero (no irregularity, no mass
+/// excitation) on the random passages' timeline. If even it ends early, no speed study can
+/// stand on the scenario: an error naming the speed.
+fn nominal_passage(
+    scenario: &Scenario,
+    catalogue: &Catalogue,
+    speed_m_s: f64,
+) -> Result<PassageResult> {
+    let channels = resolve_analysis(scenario)?.channels.expect("resolved");
+    let mut zeros = NormalDraws::zeros();
+    PreparedPassage::with_draws(scenario, catalogue, speed_m_s, Some(&mut zeros))?
+        .run_recording(&channels)
+        .map_err(|e| match e {
+            Error::Contact { .. } | Error::Diverged { .. } => Error::bad_file(
+                &scenario.path,
+                "simulation.speeds_km_h",
+                format!(
+                    "= {}: fewer than 2 of the first {PILOT_TRIES} passages complete, and the \
+                     nominal one without irregularity ends early too ({e}); the scenario cannot \
+                     carry the car at this speed",
+                    speed_label_km_h(speed_m_s)
+                ),
+            ),
+            other => other.in_file(&scenario.path),
+        })
 }
 
 /// Realisation ranges as `a..b` joined by commas, adjacent ranges fused.
@@ -350,14 +397,10 @@ impl RunRequest {
         write_outputs(&self.out_dir, results, &ctx, self.force)
     }
 
-    /// The two pilot passages: the first two complete realisations of the seed (see
-    /// [`reduce`]), with their indices.
-    fn pilot(
-        &self,
-        scenario: &Scenario,
-        catalogue: &Catalogue,
-        v: f64,
-    ) -> Result<Vec<(u64, PassageResult)>> {
+    /// The pilot of a speed (see [`Pilot`]): the first two complete realisations of the seed
+    /// among its first [`PILOT_TRIES`], with their indices, and the nominal passage where fewer
+    /// than two complete.
+    fn pilot(&self, scenario: &Scenario, catalogue: &Catalogue, v: f64) -> Result<PilotPassages> {
         // two at a time, in index order, until two have completed
         let mut ok: Vec<(u64, PassageResult)> = Vec::new();
         let mut next = 0;
@@ -374,14 +417,15 @@ impl RunRequest {
                     .filter_map(|(i, r)| r.ok().map(|r| (i, r))),
             );
         }
-        if ok.len() < 2 {
-            return Err(Error::Numerical(format!(
-                "fewer than 2 of the first {PILOT_TRIES} realisations complete a passage at \
-                 {:.1} km/h: the pilot that anchors the crossing levels cannot be formed",
-                m_s_to_km_h(v)
-            )));
-        }
-        Ok(ok)
+        let nominal = if ok.len() < 2 {
+            Some(nominal_passage(scenario, catalogue, v)?)
+        } else {
+            None
+        };
+        Ok(PilotPassages {
+            complete: ok,
+            nominal,
+        })
     }
 
     fn run_speed(
@@ -392,24 +436,21 @@ impl RunRequest {
         v: f64,
         progress: &dyn Progress,
     ) -> Result<SpeedResult> {
-        let pilot: BTreeMap<u64, PassageResult> =
-            self.pilot(scenario, catalogue, v)?.into_iter().collect();
+        let pilot = self.pilot(scenario, catalogue, v)?;
         let taper = scenario
             .irregularity
             .as_ref()
             .map_or(0.0, |c| 2.0 * c.lambda_max_m);
-        let mut s = {
-            let p: Vec<&PassageResult> = pilot.values().collect();
-            SpeedResult::new(
-                v,
-                analysis.channels.as_deref().expect("resolved"),
-                &analysis.limits,
-                taper / v,
-                analysis.psd_resolution_hz,
-                &analysis.lowpass_hz,
-                [p[0], p[1]],
-            )?
-        };
+        let mut s = SpeedResult::new(
+            v,
+            analysis.channels.as_deref().expect("resolved"),
+            &analysis.limits,
+            taper / v,
+            analysis.psd_resolution_hz,
+            &analysis.lowpass_hz,
+            pilot.anchor(),
+        )?;
+        let pilot: BTreeMap<u64, PassageResult> = pilot.complete.into_iter().collect();
         // workers digest with the empty reduction's settings while `s` takes the digests
         let shape = s.clone();
         let cfg = s.welch.0;
@@ -439,12 +480,6 @@ impl RunRequest {
                 Err(status) => s.add_failed(i, status),
             },
         )?;
-        if s.channels.first().is_some_and(|c| c.ensemble.count() == 0) {
-            return Err(Error::Numerical(format!(
-                "no passage completed at {:.1} km/h",
-                m_s_to_km_h(v)
-            )));
-        }
         Ok(s)
     }
 }
@@ -581,23 +616,44 @@ impl RunReport {
             let (wz, aw) = r.comfort.map_or((String::new(), String::new()), |(w, a)| {
                 (format!("{w:.3}"), format!("{a:.4}"))
             });
+            let sci = |v: Option<f64>, digits: usize| {
+                v.map_or_else(|| "-".to_string(), |v| format!("{v:.digits$e}"))
+            };
             out += &format!(
-                "{:>6} {:<22} {:>4} {:>6} {:>7} {:<6} {:>12.4e} {:>11.3e} {:>12.4e} {:<7} {:>6} {:>9}\n",
+                "{:>6} {:<22} {:>4} {:>6} {:>7} {:<6} {:>12} {:>11} {:>12} {:<7} {:>6} {:>9}\n",
                 speed_label_km_h(r.speed_m_s),
                 r.channel,
                 r.n_ok,
                 r.n_failed,
                 r.clamping.0,
                 r.barrier.as_str(),
-                r.mean_extreme,
-                r.std_extreme,
-                r.design_value,
+                sci(r.mean_extreme, 4),
+                sci(r.std_extreme, 3),
+                sci(r.design_value, 4),
                 r.unit,
                 wz,
                 aw
             );
         }
         for s in &self.speeds {
+            let failed = s.n_failed();
+            if failed > 0 {
+                let complete = s.status.len() - failed;
+                out += &format!(
+                    "note: at {} km/h {failed} of {} passages ended early (contact or divergence; \
+                     p_failed in summary.parquet, each in maxima.parquet): {}\n",
+                    speed_label_km_h(s.speed_m_s),
+                    s.status.len(),
+                    if complete == 0 {
+                        "none completed, so the speed has no extremes, PSD or exceedance rows"
+                            .to_string()
+                    } else {
+                        format!(
+                            "extremes, PSDs and exceedance are over the {complete} complete ones"
+                        )
+                    }
+                );
+            }
             let clamped = s.clamps.iter().filter(|c| c.1.events > 0).count();
             if clamped > 0 {
                 out += &format!(

@@ -5,8 +5,10 @@
 //! statistics), counted crossings of a fine level grid (for the σ-levels, whose σ is known only
 //! at the end) and of the scenario's limits (exactly). The grid is anchored on a *pilot*, the
 //! first two complete realisations of the seed: μ₀ = time mean of (x₀ + x₁)/2, σ₀ = RMS(x₀ − x₁)/√2
-//! (the difference removes the deterministic response). It depends on the scenario and seed only,
-//! so runs over different ranges share it and merge.
+//! (the difference removes the deterministic response). Where fewer than two of the first
+//! realisations complete (a guideway so rough that most passages fail), the nominal passage (all
+//! standard normals zero, the same timeline) stands in: see [`Pilot`]. The pilot depends on the
+//! scenario and seed only, so runs over different ranges share it and merge.
 
 use crate::analysis::crossings::LevelCrossings;
 use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
@@ -254,9 +256,57 @@ fn window<'a>(r: &'a PassageResult, name: &str, k0: usize) -> Result<&'a [f64]> 
         .ok_or_else(|| Error::Numerical(format!("channel {name} missing from a passage")))
 }
 
+/// The passages that anchor a speed's level grid (module doc).
+#[derive(Debug, Clone, Copy)]
+pub enum Pilot<'a> {
+    /// The first two complete realisations: μ₀ = time mean of (x₀ + x₁)/2,
+    /// σ₀² = time mean of (x₀ − x₁)²/2.
+    Pair(&'a PassageResult, &'a PassageResult),
+    /// Fewer than two of the first realisations completed: the nominal passage x̄ (u = 0, the
+    /// deterministic response) with the one that completed, if any: μ₀ = time mean of x̄,
+    /// σ₀² = time mean of (x − x̄)², or of (x̄ − μ₀)² without one.
+    Nominal(&'a PassageResult, Option<&'a PassageResult>),
+}
+
+impl Pilot<'_> {
+    /// The passage whose timeline and units shape the reduction.
+    fn reference(&self) -> &PassageResult {
+        match *self {
+            Pilot::Pair(a, _) | Pilot::Nominal(a, _) => a,
+        }
+    }
+
+    /// μ₀ and σ₀² of `name` over the window from sample `k0` (see the variants).
+    fn level_scale(&self, name: &str, k0: usize) -> Result<(f64, f64)> {
+        let mean = |x: &mut dyn Iterator<Item = f64>, n: usize| x.sum::<f64>() / n as f64;
+        Ok(match *self {
+            Pilot::Pair(a, b) => {
+                let (a, b) = (window(a, name, k0)?, window(b, name, k0)?);
+                let n = a.len();
+                (
+                    mean(&mut a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)), n),
+                    mean(&mut a.iter().zip(b).map(|(x, y)| (x - y).powi(2)), 2 * n),
+                )
+            }
+            Pilot::Nominal(nominal, other) => {
+                let m = window(nominal, name, k0)?;
+                let n = m.len();
+                let mu0 = mean(&mut m.iter().copied(), n);
+                let var0 = match other {
+                    Some(r) => {
+                        let x = window(r, name, k0)?;
+                        mean(&mut x.iter().zip(m).map(|(x, y)| (x - y).powi(2)), n)
+                    }
+                    None => mean(&mut m.iter().map(|y| (y - mu0).powi(2)), n),
+                };
+                (mu0, var0)
+            }
+        })
+    }
+}
+
 impl SpeedResult {
-    /// An empty reduction of `channels` at `speed_m_s`, shaped by the pilot passages (two
-    /// complete passages of the seed's first realisations, see the module doc).
+    /// An empty reduction of `channels` at `speed_m_s`, shaped by the pilot (see the module doc).
     pub fn new(
         speed_m_s: f64,
         channels: &[String],
@@ -264,24 +314,23 @@ impl SpeedResult {
         window_start_s: f64,
         psd_resolution_hz: f64,
         lowpass_hz: &std::collections::BTreeMap<String, f64>,
-        pilot: [&PassageResult; 2],
+        pilot: Pilot<'_>,
     ) -> Result<Self> {
-        let k0 = pilot[0].t_s.partition_point(|&t| t < window_start_s);
-        let n = pilot[0].t_s.len() - k0;
+        let reference = pilot.reference();
+        let k0 = reference.t_s.partition_point(|&t| t < window_start_s);
+        let n = reference.t_s.len() - k0;
         // the true sampling rate of the record, not the nominal output interval
-        let fs = 1.0 / pilot[0].sample_interval_s();
+        let fs = 1.0 / reference.sample_interval_s();
         let cfg = run_welch_config(n, fs, psd_resolution_hz)?;
         let mut reductions = Vec::with_capacity(channels.len());
         for name in channels {
-            let unit = pilot[0]
+            let unit = reference
                 .channels
                 .iter()
                 .find(|c| &c.name == name)
                 .map(|c| c.unit.to_string())
                 .ok_or_else(|| Error::Numerical(format!("channel {name} missing")))?;
-            let (a, b) = (window(pilot[0], name, k0)?, window(pilot[1], name, k0)?);
-            let mu0 = a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).sum::<f64>() / n as f64;
-            let var0 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / (2 * n) as f64;
+            let (mu0, var0) = pilot.level_scale(name, k0)?;
             // a channel the irregularity does not move gets a grid on its own scale
             let sigma0 = if var0 > 0.0 {
                 var0.sqrt()
@@ -522,7 +571,7 @@ mod tests {
                 0.0,
                 0.5,
                 &Default::default(),
-                [&passages[0], &passages[1]],
+                Pilot::Pair(&passages[0], &passages[1]),
             )
             .unwrap();
             let mut plan = WelchPlan::new(s.welch.0);

@@ -68,10 +68,14 @@ pub(super) struct ChannelStats {
 
 impl ChannelStats {
     /// Random-part PSD with ν = (R − 1)·ν_Welch, moments over [first bin, 0.8·fs/2]
-    /// (analysis.md §6 default for a white-noise-like upper limit).
-    fn of(s: &SpeedResult, c: &ChannelReduction) -> Result<Self> {
+    /// (analysis.md §6 default for a white-noise-like upper limit); `None` where no passage
+    /// completed (the speed then has summary and maxima rows only).
+    fn of(s: &SpeedResult, c: &ChannelReduction) -> Result<Option<Self>> {
         let (cfg, fs) = s.welch;
         let ens = &c.ensemble;
+        if ens.count() == 0 {
+            return Ok(None);
+        }
         let nu = edof(&cfg, cfg.n_segments(ens.n_samples()));
         let r = ens.count() as f64;
         let (psd, edof, mean_handling) = if ens.count() >= 2 {
@@ -97,7 +101,7 @@ impl ChannelStats {
         } else {
             (None, Vec::new())
         };
-        Ok(Self {
+        Ok(Some(Self {
             psd,
             edof,
             mean_handling,
@@ -106,7 +110,7 @@ impl ChannelStats {
             nonstationary,
             mean_series: m,
             sigma_series,
-        })
+        }))
     }
 }
 
@@ -117,7 +121,7 @@ pub fn write_all(
     ctx: &RunContext,
     force: bool,
 ) -> Result<()> {
-    let stats: Vec<Vec<ChannelStats>> = results
+    let stats: Vec<Vec<Option<ChannelStats>>> = results
         .iter()
         .map(|s| s.channels.iter().map(|c| ChannelStats::of(s, c)).collect())
         .collect::<Result<_>>()?;
@@ -146,7 +150,7 @@ fn write_rows(
 fn write_psd(
     path: &Path,
     results: &[SpeedResult],
-    stats: &[Vec<ChannelStats>],
+    stats: &[Vec<Option<ChannelStats>>],
     ctx: &RunContext,
     force: bool,
 ) -> Result<()> {
@@ -215,6 +219,7 @@ fn write_psd(
     for (s, st) in results.iter().zip(stats) {
         let (cfg, fs) = s.welch;
         for (c, cs) in s.channels.iter().zip(st) {
+            let Some(cs) = cs else { continue };
             let n = cs.psd.len();
             let n_samples = c.ensemble.n_samples();
             let est = PsdEstimate {
@@ -365,14 +370,16 @@ pub struct SummaryRow {
     /// The channel's design barrier (`[analysis.barriers]` or its physics).
     pub barrier: Barrier,
     /// Mean of the passage extremes on that barrier, signed: the maxima (upper), the minima
-    /// (lower, e.g. a downward deflection is negative), the absolute maxima (abs).
-    pub mean_extreme: f64,
-    /// Sample standard deviation of those extremes.
-    pub std_extreme: f64,
+    /// (lower, e.g. a downward deflection is negative), the absolute maxima (abs); `None` without
+    /// a complete passage.
+    pub mean_extreme: Option<f64>,
+    /// Sample standard deviation of those extremes (`None` with fewer than two).
+    pub std_extreme: Option<f64>,
     /// Design value on the barrier, signed like the extremes: the level exceeded with probability
-    /// `design_p_exceed` per passage (the GEV return level, or the empirical quantile).
-    pub design_value: f64,
-    /// `gev_return_level` or `empirical_quantile`.
+    /// `design_p_exceed` per passage (the GEV return level, or the empirical quantile); `None`
+    /// without a complete passage.
+    pub design_value: Option<f64>,
+    /// `gev_return_level`, `empirical_quantile` or `none` (no complete passage).
     pub design_method: &'static str,
     /// Passages with current clamping, and the mean clamped magnet-steps per passage.
     pub clamping: (u64, f64),
@@ -405,20 +412,24 @@ pub fn summary_rows(results: &[SpeedResult], a: &AnalysisConfig) -> Vec<SummaryR
                 })
                 .collect();
             let r = oriented.len() as f64;
-            let mean = oriented.iter().sum::<f64>() / r;
-            let sd = (oriented.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
-                / (r - 1.0).max(1.0))
-            .sqrt();
+            let mean = (!oriented.is_empty()).then(|| oriented.iter().sum::<f64>() / r);
+            let sd = mean.filter(|_| oriented.len() >= 2).map(|mean| {
+                (oriented.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0)).sqrt()
+            });
             let (design, design_method) = match (oriented.len() >= MIN_FIT_SAMPLES)
                 .then(|| ExtremeFit::fit(&oriented).ok())
                 .flatten()
             {
-                Some(f) => (f.gev.return_level(a.design_p_exceed), "gev_return_level"),
+                Some(f) => (
+                    Some(f.gev.return_level(a.design_p_exceed)),
+                    "gev_return_level",
+                ),
+                None if oriented.is_empty() => (None, "none"),
                 None => {
                     oriented.sort_by(f64::total_cmp);
                     let q = ((1.0 - a.design_p_exceed) * r).ceil() as usize;
                     (
-                        oriented[q.clamp(1, oriented.len()) - 1],
+                        Some(oriented[q.clamp(1, oriented.len()) - 1]),
                         "empirical_quantile",
                     )
                 }
@@ -431,9 +442,9 @@ pub fn summary_rows(results: &[SpeedResult], a: &AnalysisConfig) -> Vec<SummaryR
                 n_failed: failed,
                 p_failed: (failed as f64 / total as f64, fl, fh),
                 barrier,
-                mean_extreme: sign * mean,
+                mean_extreme: mean.map(|m| sign * m),
                 std_extreme: sd,
-                design_value: sign * design,
+                design_value: design.map(|d| sign * d),
                 design_method,
                 clamping: (clamped, clamp_mean),
                 // comfort at the floor points: ensemble means of the per-passage indices
@@ -478,9 +489,9 @@ fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool
         ColumnSpec::f64("p_failed_low", unit::ONE),
         ColumnSpec::f64("p_failed_high", unit::ONE),
         ColumnSpec::utf8("barrier"),
-        ColumnSpec::f64("mean_extreme", PER_ROW).unit_in("quantity_unit"),
-        ColumnSpec::f64("std_extreme", PER_ROW).unit_in("quantity_unit"),
-        ColumnSpec::f64("design_value", PER_ROW).unit_in("quantity_unit"),
+        ColumnSpec::f64_nullable("mean_extreme", PER_ROW).unit_in("quantity_unit"),
+        ColumnSpec::f64_nullable("std_extreme", PER_ROW).unit_in("quantity_unit"),
+        ColumnSpec::f64_nullable("design_value", PER_ROW).unit_in("quantity_unit"),
         ColumnSpec::utf8("design_method"),
         ColumnSpec::f64("design_p_exceed", unit::ONE),
         ColumnSpec::i64("n_clamped_passages"),
@@ -489,6 +500,7 @@ fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool
         ColumnSpec::f64_nullable("iso_aw_m_s2", unit::M_PER_S2),
     ];
     let f = |g: fn(&SummaryRow) -> f64| ColumnData::F64(rows.iter().map(g).collect());
+    let opt = |g: fn(&SummaryRow) -> Option<f64>| ColumnData::F64Opt(rows.iter().map(g).collect());
     let data = vec![
         f(|r| speed_label_km_h(r.speed_m_s)),
         f(|r| r.speed_m_s),
@@ -504,9 +516,9 @@ fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool
                 .map(|r| r.barrier.as_str().to_string())
                 .collect(),
         ),
-        f(|r| r.mean_extreme),
-        f(|r| r.std_extreme),
-        f(|r| r.design_value),
+        opt(|r| r.mean_extreme),
+        opt(|r| r.std_extreme),
+        opt(|r| r.design_value),
         ColumnData::Utf8(rows.iter().map(|r| r.design_method.to_string()).collect()),
         ColumnData::F64(vec![p_design; rows.len()]),
         ColumnData::I64(rows.iter().map(|r| r.clamping.0 as i64).collect()),
