@@ -1,5 +1,7 @@
 //! End-to-end tests of the `maglev` binary: outputs, reproducibility and bad input.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -389,14 +391,7 @@ fn small_run(dir: &Path, threads: &str, first: u64, count: u64, out: &str) -> St
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
-const RUN_TABLES: [&str; 6] = [
-    "psd.parquet",
-    "maxima.parquet",
-    "exceedance.parquet",
-    "summary.parquet",
-    "comfort.parquet",
-    "state.parquet",
-];
+use common::RUN_TABLES;
 
 /// A small Monte Carlo run (coarse mesh, one speed, 3 passages): every output exists and is
 /// byte-identical with 1 and 2 threads.

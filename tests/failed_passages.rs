@@ -10,14 +10,9 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int64Type};
 use arrow_array::{Array, RecordBatch};
 
-const TABLES: [&str; 6] = [
-    "psd.parquet",
-    "maxima.parquet",
-    "exceedance.parquet",
-    "summary.parquet",
-    "comfort.parquet",
-    "state.parquet",
-];
+mod common;
+
+use common::RUN_TABLES;
 
 fn maglev(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_maglev"))
@@ -196,7 +191,7 @@ fn a_speed_where_every_passage_fails_gives_p_failed_1_and_merges_exactly() {
         "b",
     ]);
     run(&["merge", "a", "b", "--out", "m"]);
-    for f in TABLES {
+    for f in RUN_TABLES {
         let x = std::fs::read(dir.join("whole").join(f)).unwrap();
         let y = std::fs::read(dir.join("m").join(f)).unwrap();
         assert!(x == y, "{f}: the merged parts differ from the single run");

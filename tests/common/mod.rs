@@ -6,6 +6,16 @@
 
 pub mod python;
 
+/// The tables of a `maglev run` folder (besides its plots).
+pub const RUN_TABLES: [&str; 6] = [
+    "psd.parquet",
+    "maxima.parquet",
+    "exceedance.parquet",
+    "summary.parquet",
+    "comfort.parquet",
+    "state.parquet",
+];
+
 use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_distr::StandardNormal;
