@@ -1,6 +1,8 @@
 //! The `maglev` command line: clap definitions that parse flags into the library's task requests.
 //! No capability lives here; every command calls one `tasks::…::run`.
 
+pub mod cluster;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -138,9 +140,12 @@ pub enum Command {
     /// Merge runs of one scenario and seed over disjoint realisation ranges into the run over
     /// their union (bit-identical to running the union at once).
     Merge {
-        /// Output folders of `maglev run` (two or more).
-        #[arg(required = true, num_args = 2..)]
+        /// Output folders of `maglev run` (two or more), or a folder of parts (e.g. DIR/parts).
+        #[arg(required = true, num_args = 1..)]
         runs: Vec<PathBuf>,
+        /// Realisations the parts must tile exactly, A..B (default: their own hull).
+        #[arg(long, value_parser = parse_range)]
+        realization_range: Option<std::ops::Range<u64>>,
         /// Output folder of the merged run.
         #[arg(long)]
         out: PathBuf,
@@ -150,6 +155,8 @@ pub enum Command {
     },
     /// Plot any output of the tool (PNG or SVG), by its kind.
     Plot(PlotArgs),
+    /// Run on a Slurm cluster: submit a job array over realisation ranges, status, resume.
+    Cluster(cluster::ClusterArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     Stability {
         /// Scenario file (TOML, see `curved::scenario`).
@@ -329,6 +336,15 @@ pub enum Command {
     },
 }
 
+fn parse_range(s: &str) -> std::result::Result<std::ops::Range<u64>, String> {
+    match tasks::run::parts::parse_ranges(s).as_deref() {
+        Some([r]) => Ok(r.clone()),
+        _ => Err(format!(
+            "'{s}' is not A..B with A < B (realisation indices)"
+        )),
+    }
+}
+
 fn parse_band(s: &str) -> std::result::Result<(f64, f64), String> {
     let (lo, hi) = s
         .split_once(',')
@@ -484,14 +500,21 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run(&catalogue()?, &Bar::new("passages"))?.render())
         }
-        Command::Merge { runs, out, force } => {
+        Command::Merge {
+            runs,
+            realization_range,
+            out,
+            force,
+        } => {
             let request = tasks::run::MergeRequest {
                 inputs: runs,
+                realization_range,
                 out_dir: out,
                 force,
             };
             Ok(request.run()?.render())
         }
+        Command::Cluster(args) => args.run(cli.spectra_dir.clone()),
         Command::Plot(PlotArgs { file, out }) => {
             let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
             crate::plot::plot_file(&file, &out)?;

@@ -46,6 +46,19 @@ impl Table {
         })
     }
 
+    /// The schema metadata of `path`, from the file's footer only (no data page is read).
+    pub fn read_metadata(path: &Path) -> Result<BTreeMap<String, String>> {
+        let file = File::open(path).map_err(|e| Error::io(path, e))?;
+        let builder = ParquetRecordBatchReaderBuilder::try_new(file)
+            .map_err(|e| Error::bad_file(path, "-", format!("not a readable Parquet file: {e}")))?;
+        Ok(builder
+            .schema()
+            .metadata()
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect())
+    }
+
     /// Schema metadata.
     pub fn metadata(&self) -> &BTreeMap<String, String> {
         &self.metadata

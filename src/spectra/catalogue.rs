@@ -485,13 +485,19 @@ impl Catalogue {
     /// The catalogue a command uses: bundled, plus `dir`, else `$MAGLEV_SPECTRA_DIR`, else
     /// `./spectra` if it exists.
     pub fn discover(dir: Option<&Path>) -> Result<Self> {
-        let env_dir = std::env::var_os(SPECTRA_DIR_ENV).map(PathBuf::from);
-        let local = Path::new("spectra");
-        match dir.map(Path::to_path_buf).or(env_dir) {
+        match Self::discovered_dir(dir) {
             Some(d) => Self::with_dir(&d),
-            None if local.is_dir() => Self::with_dir(local),
             None => Self::bundled(),
         }
+    }
+
+    /// The folder [`Catalogue::discover`] adds to the bundled files, if any.
+    pub fn discovered_dir(dir: Option<&Path>) -> Option<PathBuf> {
+        let env_dir = std::env::var_os(SPECTRA_DIR_ENV).map(PathBuf::from);
+        let local = Path::new("spectra");
+        dir.map(Path::to_path_buf)
+            .or(env_dir)
+            .or_else(|| local.is_dir().then(|| local.to_path_buf()))
     }
 
     fn from_files(files: impl IntoIterator<Item = (PathBuf, String)>) -> Result<Self> {

@@ -1,6 +1,7 @@
 //! The library side of each command: a request struct with the resolved inputs and a `run`
 //! that produces files and a printable report. The CLI only parses flags into these requests.
 
+pub mod cluster;
 pub mod compare;
 pub mod frequency;
 pub mod irregularity;

@@ -13,6 +13,7 @@
 mod comfort;
 mod exceedance;
 mod ordered;
+pub mod parts;
 mod reduce;
 mod state;
 mod tables;
@@ -397,11 +398,14 @@ impl RunRequest {
     }
 }
 
-/// A `maglev merge` request: runs of one scenario and seed over disjoint realisation ranges.
+/// A `maglev merge` request: runs of one scenario and seed over disjoint realisation ranges,
+/// or folders of such runs (parts, see [`parts`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MergeRequest {
-    /// Output folders of the runs (at least two).
+    /// Output folders of the runs (at least two), or folders of parts.
     pub inputs: Vec<PathBuf>,
+    /// The range the parts must tile exactly; without it a folder of parts must tile its hull.
+    pub realization_range: Option<std::ops::Range<u64>>,
     /// Output folder of the merged run.
     pub out_dir: PathBuf,
     /// Overwrite existing outputs.
@@ -417,56 +421,59 @@ const MUST_AGREE: [&str; 5] = [
     "spectrum_note",
 ];
 
-impl MergeRequest {
-    /// Reads the runs, checks that they belong together, and writes the run over the union.
-    pub fn run(&self) -> Result<RunReport> {
-        if self.inputs.len() < 2 {
-            return Err(Error::invalid(
-                "maglev merge",
-                self.inputs.len(),
-                "give at least two run folders",
+/// Refuses the run of `dir` (metadata `md`) unless it agrees with the first run's `md0`.
+fn check_same_job(
+    dir: &Path,
+    md: &BTreeMap<String, String>,
+    dir0: &Path,
+    md0: &BTreeMap<String, String>,
+) -> Result<()> {
+    for key in MUST_AGREE {
+        if md.get(key) != md0.get(key) {
+            return Err(Error::bad_file(
+                dir.join("state.parquet"),
+                key,
+                format!(
+                    "= {:?}, but {} has {:?}: only runs of the same scenario, seed, \
+                     analysis and crate version merge",
+                    md.get(key).map_or("(missing)", String::as_str),
+                    dir0.display(),
+                    md0.get(key).map_or("(missing)", String::as_str)
+                ),
             ));
         }
-        let mut merged: Option<(Vec<SpeedResult>, BTreeMap<String, String>)> = None;
-        for dir in &self.inputs {
-            let (results, md) = state::read_run(dir)?;
-            let Some((acc, md0)) = merged.as_mut() else {
-                merged = Some((results, md));
-                continue;
-            };
-            for key in MUST_AGREE {
-                if md.get(key) != md0.get(key) {
-                    return Err(Error::bad_file(
-                        dir.join("state.parquet"),
-                        key,
-                        format!(
-                            "= {:?}, but {} has {:?}: only runs of the same scenario, seed, \
-                             analysis and crate version merge",
-                            md.get(key).map_or("(missing)", String::as_str),
-                            self.inputs[0].display(),
-                            md0.get(key).map_or("(missing)", String::as_str)
-                        ),
-                    ));
-                }
-            }
-            if acc.len() != results.len() {
-                return Err(Error::bad_file(
-                    dir.join("state.parquet"),
-                    "speed_m_s",
-                    "the runs cover different speeds",
-                ));
-            }
-            for (a, b) in acc.iter_mut().zip(&results) {
-                a.merge(b)
-                    .map_err(|e| e.in_file(&dir.join("state.parquet")))?;
-            }
+    }
+    Ok(())
+}
+
+impl MergeRequest {
+    /// Checks that the runs are complete and belong together, that their ranges are disjoint
+    /// (and tile the range for a folder of parts), then writes the run over the union.
+    pub fn run(&self) -> Result<RunReport> {
+        let (dirs, folder) = parts::expand_inputs(&self.inputs)?;
+        if dirs.len() < 2 && !folder {
+            return Err(Error::invalid(
+                "maglev merge",
+                dirs.len(),
+                "give at least two run folders, or a folder of parts",
+            ));
         }
-        let (results, md) = merged.expect("at least two inputs");
+        let mut runs = Vec::with_capacity(dirs.len());
+        let mut md0: Option<BTreeMap<String, String>> = None;
+        for dir in &dirs {
+            let (part, md) = parts::completed_run(dir)?;
+            match &md0 {
+                Some(first) => check_same_job(dir, &md, &dirs[0], first)?,
+                None => md0 = Some(md),
+            }
+            runs.push(part);
+        }
+        parts::check_tiling(&runs, self.realization_range.clone(), folder)?;
+        let results = parts::tree_merge(&runs)?;
+        let md = md0.expect("at least one run");
         let get = |k: &str| md.get(k).cloned().unwrap_or_default();
-        let analysis: AnalysisConfig =
-            serde_json::from_str(&get("analysis_json")).map_err(|e| {
-                Error::bad_file(&self.inputs[0], "analysis_json", format!("unreadable: {e}"))
-            })?;
+        let analysis: AnalysisConfig = serde_json::from_str(&get("analysis_json"))
+            .map_err(|e| Error::bad_file(&dirs[0], "analysis_json", format!("unreadable: {e}")))?;
         let indices: Vec<u64> = results[0].status.iter().map(|s| s.0).collect();
         let info = RunInfo {
             scenario_name: get("scenario_name"),
