@@ -301,10 +301,10 @@ pub fn tree_merge(parts: &[RunPart]) -> Result<Vec<SpeedResult>> {
 mod tests {
     use super::*;
 
-    fn part(name: &str, ranges: &[Range<u64>]) -> RunPart {
+    fn part(name: &str, ranges: &[(u64, u64)]) -> RunPart {
         RunPart {
             dir: PathBuf::from(name),
-            ranges: ranges.to_vec(),
+            ranges: ranges.iter().map(|&(a, b)| a..b).collect(),
         }
     }
 
@@ -324,7 +324,11 @@ mod tests {
 
     #[test]
     fn parts_that_tile_the_range_pass_in_any_order() {
-        let parts = [part("b", &[3..6]), part("a", &[0..3]), part("c", &[6..12])];
+        let parts = [
+            part("b", &[(3, 6)]),
+            part("a", &[(0, 3)]),
+            part("c", &[(6, 12)]),
+        ];
         check_tiling(&parts, Some(0..12), true).unwrap();
         check_tiling(&parts, None, true).unwrap();
     }
@@ -332,9 +336,9 @@ mod tests {
     #[test]
     fn a_gap_is_named_with_the_parts_around_it() {
         let parts = [
-            part("p0", &[0..3]),
-            part("p2", &[6..9]),
-            part("p3", &[9..12]),
+            part("p0", &[(0, 3)]),
+            part("p2", &[(6, 9)]),
+            part("p3", &[(9, 12)]),
         ];
         let m = message(check_tiling(&parts, Some(0..12), true));
         assert!(m.contains("3..6 in no part (between p0 and p2)"), "{m}");
@@ -351,13 +355,13 @@ mod tests {
 
     #[test]
     fn an_overlap_or_a_range_outside_is_named() {
-        let parts = [part("p0", &[0..4]), part("p1", &[3..6])];
+        let parts = [part("p0", &[(0, 4)]), part("p1", &[(3, 6)])];
         let m = message(check_tiling(&parts, None, false));
         assert!(
             m.contains("3..4 in both p0 and p1") && m.contains("disjoint"),
             "{m}"
         );
-        let m = message(check_tiling(&[part("p0", &[0..7])], Some(0..6), true));
+        let m = message(check_tiling(&[part("p0", &[(0, 7)])], Some(0..6), true));
         assert!(
             m.contains("0..7 in p0") && m.contains("outside 0..6"),
             "{m}"
