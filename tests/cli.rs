@@ -350,24 +350,6 @@ fn plots_are_valid_png_and_svg() {
     assert!(stderr(&o).contains("missing.parquet"));
 }
 
-/// The bundled scenario made small (2 spans, 2 m elements, one speed, short wavelengths) plus
-/// `extra` TOML, written to `dir/small.toml`.
-fn small_scenario(dir: &Path, extra: &str) {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/lowspeed-tongji-5span.toml"
-    ))
-    .unwrap();
-    let small = text
-        .replace("spans = 5", "spans = 2")
-        .replace("element_length_m = 1.0", "element_length_m = 2.0")
-        .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
-        .replace("lambda_min_m = 3.0", "lambda_min_m = 4.0")
-        .replace("lambda_max_m = 80.0", "lambda_max_m = 20.0");
-    assert_ne!(small, text);
-    std::fs::write(dir.join("small.toml"), small + extra).unwrap();
-}
-
 /// `maglev run small.toml` over `count` realisations from `first`, into `out`.
 fn small_run(dir: &Path, threads: &str, first: u64, count: u64, out: &str) -> String {
     let o = maglev(
@@ -391,7 +373,7 @@ fn small_run(dir: &Path, threads: &str, first: u64, count: u64, out: &str) -> St
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
-use common::RUN_TABLES;
+use common::{RUN_TABLES, small_scenario};
 
 /// A small Monte Carlo run (coarse mesh, one speed, 3 passages): every output exists and is
 /// byte-identical with 1 and 2 threads.

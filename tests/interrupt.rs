@@ -2,6 +2,9 @@
 //! existing result leaves that result byte for byte as it was and no staging folder or temporary
 //! file behind; SIGINT during `maglev irregularity` leaves no temporary file and no output.
 
+mod common;
+
+use common::small_scenario;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -31,24 +34,6 @@ fn leftovers(dir: &Path) -> Vec<String> {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with('.'))
         .collect()
-}
-
-fn small_scenario(dir: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/lowspeed-tongji-5span.toml"
-    ))
-    .unwrap();
-    let small = text
-        .replace("spans = 5", "spans = 2")
-        .replace("element_length_m = 1.0", "element_length_m = 2.0")
-        .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
-        .replace("lambda_min_m = 3.0", "lambda_min_m = 4.0")
-        .replace("lambda_max_m = 80.0", "lambda_max_m = 20.0");
-    assert_ne!(small, text, "the bundled scenario changed");
-    let p = dir.join("small.toml");
-    std::fs::write(&p, small).unwrap();
-    p
 }
 
 /// Sends `signal` to `child` once `ready` holds (failing if it does not within 20 s), then
@@ -90,7 +75,7 @@ fn interrupted_run_leaves_the_previous_result_intact() {
     for signal in ["-INT", "-TERM"] {
         let d = tempfile::tempdir().unwrap();
         let dir = d.path();
-        let scen = small_scenario(dir);
+        let scen = small_scenario(dir, "");
         let out = dir.join("r");
         let first = Command::new(MAGLEV)
             .args(["run", scen.to_str().unwrap(), "--realizations", "2"])

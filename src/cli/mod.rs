@@ -1,6 +1,7 @@
 //! The `maglev` command line: clap definitions that parse flags into the library's task requests.
 //! No capability lives here; every command calls one `tasks::…::run`.
 
+pub mod cluster;
 mod sweep;
 
 use std::collections::BTreeMap;
@@ -146,9 +147,12 @@ pub enum Command {
     /// Merge runs of one scenario and seed over disjoint realisation ranges into the run over
     /// their union (bit-identical to running the union at once).
     Merge {
-        /// Output folders of `maglev run` (two or more).
-        #[arg(required = true, num_args = 2..)]
+        /// Output folders of `maglev run` (two or more), or a folder of parts (e.g. DIR/parts).
+        #[arg(required = true, num_args = 1..)]
         runs: Vec<PathBuf>,
+        /// Realisations the parts must tile exactly, A..B (default: their own hull).
+        #[arg(long, value_parser = parse_range)]
+        realization_range: Option<std::ops::Range<u64>>,
         /// Output folder of the merged run.
         #[arg(long)]
         out: PathBuf,
@@ -165,6 +169,8 @@ pub enum Command {
     Rare(rare::RareArgs),
     /// σ(t) of a passage by the pseudo-excitation method, with no sampling error.
     Pem(pem::PemArgs),
+    /// Run on a Slurm cluster: submit a job array over realisation ranges, status, resume.
+    Cluster(cluster::ClusterArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     #[command(allow_negative_numbers = true)]
     Stability {
@@ -287,6 +293,15 @@ pub enum Command {
     },
     /// First vertical mode frequency of a measured record, with its uncertainty.
     Frequency(Box<frequency::FrequencyArgs>),
+}
+
+fn parse_range(s: &str) -> std::result::Result<std::ops::Range<u64>, String> {
+    match tasks::run::parts::parse_ranges(s).as_deref() {
+        Some([r]) => Ok(r.clone()),
+        _ => Err(format!(
+            "'{s}' is not A..B with A < B (realisation indices)"
+        )),
+    }
 }
 
 /// Plot arguments.
@@ -437,14 +452,21 @@ pub fn run(cli: Cli) -> Result<String> {
             };
             Ok(request.run(&catalogue()?, &Bar::new("passages"))?.render())
         }
-        Command::Merge { runs, out, force } => {
+        Command::Merge {
+            runs,
+            realization_range,
+            out,
+            force,
+        } => {
             let request = tasks::run::MergeRequest {
                 inputs: runs,
+                realization_range,
                 out_dir: out,
                 force,
             };
             Ok(request.run()?.render())
         }
+        Command::Cluster(args) => args.run(cli.spectra_dir.clone()),
         Command::Pem(args) => Ok(args
             .into_request()?
             .run(&catalogue()?, &Bar::new("lines"))?

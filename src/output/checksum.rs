@@ -67,14 +67,20 @@ fn parse_checksum(value: &str) -> Option<(u32, u64)> {
     Some((u32::from_str_radix(crc, 16).ok()?, bytes.parse().ok()?))
 }
 
+/// Opens a Parquet file and decodes its footer only, without verifying the data checksum (for
+/// what needs the schema and metadata alone, e.g. checking thousands of parts before a merge).
+pub fn open_footer(path: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>> {
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| Error::bad_file(path, "-", format!("not a readable Parquet file: {e}")))
+}
+
 /// Opens a Parquet file for reading, after verifying its data checksum where it has one.
 ///
 /// A file that is not Parquet, or whose data no longer matches its checksum, is an error naming
 /// the file (exit 2: it is the user's input).
 pub fn open_parquet(path: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>> {
-    let file = File::open(path).map_err(|e| Error::io(path, e))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file)
-        .map_err(|e| Error::bad_file(path, "-", format!("not a readable Parquet file: {e}")))?;
+    let builder = open_footer(path)?;
     let recorded = builder
         .metadata()
         .file_metadata()

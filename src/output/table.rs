@@ -8,7 +8,7 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{ArrowPrimitiveType, Float64Type, Int64Type};
 use arrow_array::{Array, RecordBatch};
 
-use super::checksum::{file_metadata, open_parquet};
+use super::checksum::{file_metadata, open_footer, open_parquet};
 use crate::error::{Error, Result};
 
 /// A whole table in memory: its schema metadata and its batches.
@@ -37,6 +37,11 @@ impl Table {
             metadata,
             batches,
         })
+    }
+
+    /// The schema metadata of `path`, from the file's footer only (no data page is read).
+    pub fn read_metadata(path: &Path) -> Result<BTreeMap<String, String>> {
+        Ok(file_metadata(open_footer(path)?.schema()))
     }
 
     /// Schema metadata.

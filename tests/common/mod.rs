@@ -16,6 +16,29 @@ pub const RUN_TABLES: [&str; 6] = [
     "state.parquet",
 ];
 
+/// The bundled scenario made small (2 spans, 2 m elements, one speed, 4–20 m waves) plus `extra`
+/// TOML, written to `dir/small.toml` (returned).
+pub fn small_scenario(dir: &std::path::Path, extra: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/lowspeed-tongji-5span.toml"
+    ))
+    .unwrap();
+    let small = text
+        .replace("spans = 5", "spans = 2")
+        .replace("element_length_m = 1.0", "element_length_m = 2.0")
+        .replace("speeds_km_h = [60.0, 80.0, 100.0]", "speeds_km_h = [80.0]")
+        .replace("lambda_min_m = 3.0", "lambda_min_m = 4.0")
+        .replace("lambda_max_m = 80.0", "lambda_max_m = 20.0");
+    assert!(
+        small.contains("lambda_min_m = 4.0") && small.contains("speeds_km_h = [80.0]"),
+        "the bundled scenario changed: update small_scenario"
+    );
+    let p = dir.join("small.toml");
+    std::fs::write(&p, small + extra).unwrap();
+    p
+}
+
 use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_distr::StandardNormal;
