@@ -68,10 +68,11 @@ fn stability_and_curve_response_write_their_tables() {
     for f in ["eigenvalues.parquet", "critical_speeds.parquet"] {
         assert!(dir.path().join("o").join(f).exists());
     }
-    let out = maglev(
-        &[
+    let sag = scenario("curved_vertical_sag_quasi_static.toml");
+    let response = |extra: &[&str]| {
+        let args = [
             "curve-response",
-            &scenario("curved_vertical_sag_quasi_static.toml"),
+            sag.as_str(),
             "--speed-km-h",
             "200",
             "--paths",
@@ -80,6 +81,50 @@ fn stability_and_curve_response_write_their_tables() {
             "9",
             "--out",
             "o2",
+        ];
+        maglev(&[&args[..], extra].concat(), dir.path())
+    };
+    let out = response(&[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // an output folder holds one command's set (a folder is replaced as a whole)
+    let set = [
+        "covariance.parquet",
+        "psd.parquet",
+        "target_psd.parquet",
+        "exceedance.parquet",
+    ];
+    let first: Vec<Vec<u8>> = set
+        .iter()
+        .map(|f| std::fs::read(dir.path().join("o2").join(f)).unwrap())
+        .collect();
+    // the same command again: refused without --force, and with it the same set replaces the
+    // folder (it once refused its own exceedance.parquet as a foreign file)
+    // the same command again: refused without --force; with it the same set replaces the folder
+    // (it once refused its own exceedance.parquet as a foreign file)
+    assert_eq!(response(&[]).status.code(), Some(2));
+    let out = response(&["--force"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (f, bytes) in set.iter().zip(&first) {
+        assert!(
+            &std::fs::read(dir.path().join("o2").join(f)).unwrap() == bytes,
+            "{f} differs after --force"
+        );
+    }
+    let out = maglev(
+        &[
+            "stability",
+            &scenario("curved_vertical_crest_coil.toml"),
+            "--out",
+            "o",
+            "--force",
         ],
         dir.path(),
     );
@@ -88,10 +133,6 @@ fn stability_and_curve_response_write_their_tables() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    // an output folder holds one command's set (a folder is replaced as a whole)
-    for f in ["covariance.parquet", "psd.parquet", "target_psd.parquet"] {
-        assert!(dir.path().join("o2").join(f).exists());
-    }
     // A speed where the vertical crest loses its equilibrium is reported, not a crash.
     let out = maglev(
         &[

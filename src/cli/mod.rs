@@ -2,6 +2,7 @@
 //! No capability lives here; every command calls one `tasks::…::run`.
 
 pub mod cluster;
+mod curved;
 mod sweep;
 
 use std::collections::BTreeMap;
@@ -173,37 +174,10 @@ pub enum Command {
     Cluster(cluster::ClusterArgs),
     /// Curved-track model (paper 003): eigenvalue scan and critical speeds of a scenario.
     #[command(allow_negative_numbers = true)]
-    Stability {
-        /// Scenario file (TOML, see `curved::scenario`).
-        scenario: PathBuf,
-        /// Output folder for eigenvalues.parquet and critical_speeds.parquet.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Overwrite existing outputs.
-        #[arg(long)]
-        force: bool,
-    },
+    Stability(curved::StabilityArgs),
     /// Curved-track model: Lyapunov vs Monte Carlo covariance and response PSDs at one speed.
     #[command(allow_negative_numbers = true)]
-    CurveResponse {
-        /// Scenario file (TOML).
-        scenario: PathBuf,
-        /// Vehicle speed, km/h.
-        #[arg(long)]
-        speed_km_h: f64,
-        /// Monte Carlo paths (default: the scenario's simulation.paths).
-        #[arg(long)]
-        paths: Option<u64>,
-        /// Base seed (default: the scenario's simulation.seed).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Output folder for covariance.parquet, psd.parquet and target_psd.parquet.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Overwrite existing outputs.
-        #[arg(long)]
-        force: bool,
-    },
+    CurveResponse(curved::CurveResponseArgs),
     /// Natural frequencies of the bare spans and of the car–guideway system frozen at a position.
     #[command(allow_negative_numbers = true)]
     Modes {
@@ -490,26 +464,8 @@ pub fn run(cli: Cli) -> Result<String> {
             crate::plot::plot_file_with(&file, &out, &crate::plot::PlotOptions { channels })?;
             Ok(format!("wrote {}\n", out.display()))
         }
-        Command::Stability {
-            scenario,
-            out,
-            force,
-        } => crate::curved::commands::run_stability(&scenario, out.as_deref(), force),
-        Command::CurveResponse {
-            scenario,
-            speed_km_h,
-            paths,
-            seed,
-            out,
-            force,
-        } => crate::curved::commands::run_curve_response(
-            &scenario,
-            speed_km_h,
-            paths,
-            seed,
-            out.as_deref(),
-            force,
-        ),
+        Command::Stability(args) => Ok(args.into_request().run()?.render()),
+        Command::CurveResponse(args) => Ok(args.into_request().run()?.render()),
         Command::Modes {
             scenario,
             car_position_m,

@@ -13,7 +13,7 @@
 use super::loads::LoadQuadratic;
 use super::magnet::{hopf_threshold_n, static_threshold_n};
 use super::params::{Axis, CurvedModel, LateralMagnets, Mode};
-use super::state_matrix::{AxisBlock, AxisEquilibrium, Spectrum, existence_margin_n};
+use super::state_matrix::{AxisBlock, AxisEquilibrium, Eigenvalues, existence_margin_n};
 use crate::error::{Error, Result};
 use crate::numerics::optimize::brent_root;
 use crate::units::m_s_to_km_h;
@@ -142,7 +142,7 @@ impl StatusAtV0 {
 
 /// Kind of a critical state (§6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EventKind {
+pub enum CriticalKind {
     /// Real eigenvalue through 0 (P = K).
     Static,
     /// Complex pair through the imaginary axis (P = K_H, coil mode).
@@ -151,20 +151,20 @@ pub enum EventKind {
     Equilibrium,
 }
 
-impl EventKind {
+impl CriticalKind {
     /// Table name: `static` | `hopf` | `equilibrium`.
     pub fn name(self) -> &'static str {
         match self {
-            EventKind::Static => "static",
-            EventKind::Hopf => "hopf",
-            EventKind::Equilibrium => "equilibrium",
+            CriticalKind::Static => "static",
+            CriticalKind::Hopf => "hopf",
+            CriticalKind::Equilibrium => "equilibrium",
         }
     }
 }
 
-/// Direction of an event as the speed rises.
+/// How the stability changes at an event as the speed rises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Direction {
+pub enum Crossing {
     /// Stable below, unstable above.
     StableToUnstable,
     /// Unstable below, stable above.
@@ -177,15 +177,15 @@ pub enum Direction {
     Touches,
 }
 
-impl Direction {
+impl Crossing {
     /// Table name.
     pub fn name(self) -> &'static str {
         match self {
-            Direction::StableToUnstable => "stable_to_unstable",
-            Direction::UnstableToStable => "unstable_to_stable",
-            Direction::Lost => "lost",
-            Direction::Appears => "appears",
-            Direction::Touches => "touches",
+            Crossing::StableToUnstable => "stable_to_unstable",
+            Crossing::UnstableToStable => "unstable_to_stable",
+            Crossing::Lost => "lost",
+            Crossing::Appears => "appears",
+            Crossing::Touches => "touches",
         }
     }
 }
@@ -194,9 +194,9 @@ impl Direction {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CriticalEvent {
     /// Static, Hopf or equilibrium.
-    pub kind: EventKind,
+    pub kind: CriticalKind,
     /// As the speed rises.
-    pub direction: Direction,
+    pub direction: Crossing,
     /// Refined speed \[m/s\].
     pub speed_m_s: f64,
     /// Hopf frequency |Im λ| at the crossing \[rad/s\]; `None` otherwise.
@@ -226,7 +226,7 @@ impl AxisReport {
     pub fn first_critical_speed_m_s(&self) -> Option<f64> {
         self.events
             .iter()
-            .find(|e| e.direction == Direction::StableToUnstable)
+            .find(|e| e.direction == Crossing::StableToUnstable)
             .map(|e| e.speed_m_s)
     }
 }
@@ -237,8 +237,8 @@ fn brent(f: impl Fn(f64) -> f64, a: f64, b: f64) -> Option<f64> {
     brent_root(f, a, b, SPEED_XTOL_M_S, 200)
 }
 
-/// Spectrum of `axis` at `speed_m_s`, or `None` without equilibrium.
-fn spectrum(model: &CurvedModel, axis: Axis, speed_m_s: f64) -> Option<Spectrum> {
+/// Eigenvalues of `axis` at `speed_m_s`, or `None` without equilibrium.
+fn spectrum(model: &CurvedModel, axis: Axis, speed_m_s: f64) -> Option<Eigenvalues> {
     AxisBlock::at(model, axis, speed_m_s).map(|b| b.eigenvalues())
 }
 
@@ -266,14 +266,14 @@ fn crossing_event(
     let hopf = critical.im.abs() > HOPF_IM_THRESHOLD_RAD_S;
     Some(CriticalEvent {
         kind: if hopf {
-            EventKind::Hopf
+            CriticalKind::Hopf
         } else {
-            EventKind::Static
+            CriticalKind::Static
         },
         direction: if unstable(g_lo) {
-            Direction::UnstableToStable
+            Crossing::UnstableToStable
         } else {
-            Direction::StableToUnstable
+            Crossing::StableToUnstable
         },
         speed_m_s: root,
         omega_rad_s: hopf.then_some(critical.im.abs()),
@@ -285,8 +285,8 @@ fn crossing_event(
 fn scan_cell(
     model: &CurvedModel,
     axis: Axis,
-    (lo, s_lo): (f64, Option<Spectrum>),
-    (hi, s_hi): (f64, Option<Spectrum>),
+    (lo, s_lo): (f64, Option<Eigenvalues>),
+    (hi, s_hi): (f64, Option<Eigenvalues>),
     events: &mut Vec<CriticalEvent>,
 ) {
     match (s_lo, s_hi) {
@@ -302,11 +302,11 @@ fn scan_cell(
             };
             let lost = exists_lo.is_some();
             events.push(CriticalEvent {
-                kind: EventKind::Equilibrium,
+                kind: CriticalKind::Equilibrium,
                 direction: if lost {
-                    Direction::Lost
+                    Crossing::Lost
                 } else {
-                    Direction::Appears
+                    Crossing::Appears
                 },
                 speed_m_s: boundary,
                 omega_rad_s: None,
@@ -359,7 +359,7 @@ fn scan_range(model: &CurvedModel, axis: Axis, lo: f64, hi: f64, n: usize) -> Ve
 /// A closed-form root with the kind of event it predicts.
 #[derive(Debug, Clone, Copy)]
 struct ExpectedRoot {
-    kind: EventKind,
+    kind: CriticalKind,
     speed_m_s: f64,
     double: bool,
 }
@@ -368,18 +368,21 @@ struct ExpectedRoot {
 fn expected_roots(model: &CurvedModel, axis: Axis, v_max: f64) -> Vec<ExpectedRoot> {
     let load = LoadQuadratic::of(model, axis);
     let gains = model.gains(axis);
-    let mut levels: Vec<(EventKind, f64)> = Vec::new();
+    let mut levels: Vec<(CriticalKind, f64)> = Vec::new();
     match (axis, model.lateral_magnets) {
         (Axis::Lateral, LateralMagnets::OpposedPair { bias_force_n }) => {
-            levels.push((EventKind::Equilibrium, 2.0 * bias_force_n));
-            levels.push((EventKind::Equilibrium, -2.0 * bias_force_n));
+            levels.push((CriticalKind::Equilibrium, 2.0 * bias_force_n));
+            levels.push((CriticalKind::Equilibrium, -2.0 * bias_force_n));
         }
         _ => {
-            levels.push((EventKind::Equilibrium, 0.0));
-            levels.push((EventKind::Static, static_threshold_n(&model.magnet, gains)));
+            levels.push((CriticalKind::Equilibrium, 0.0));
+            levels.push((
+                CriticalKind::Static,
+                static_threshold_n(&model.magnet, gains),
+            ));
             let k_h = hopf_threshold_n(&model.magnet, gains);
             if model.mode == Mode::Coil && k_h > 0.0 {
-                levels.push((EventKind::Hopf, k_h));
+                levels.push((CriticalKind::Hopf, k_h));
             }
         }
     }
@@ -472,7 +475,7 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
         if r.double {
             events.push(CriticalEvent {
                 kind: r.kind,
-                direction: Direction::Touches,
+                direction: Crossing::Touches,
                 speed_m_s: r.speed_m_s,
                 omega_rad_s: None,
                 closed_form_speed_m_s: Some(r.speed_m_s),
@@ -504,14 +507,14 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
         && matches!(model.lateral_magnets, LateralMagnets::OpposedPair { .. });
     for e in events
         .iter_mut()
-        .filter(|e| e.direction != Direction::Touches)
+        .filter(|e| e.direction != Crossing::Touches)
     {
         let hw = grid.dv_m_s();
-        e.closed_form_speed_m_s = if pair && e.kind == EventKind::Static {
+        e.closed_form_speed_m_s = if pair && e.kind == CriticalKind::Static {
             indicator_root(e.speed_m_s, hw, |s| {
                 AxisEquilibrium::at(model, axis, s).map(|q| q.stiffness_n_m())
             })
-        } else if pair && e.kind == EventKind::Hopf {
+        } else if pair && e.kind == CriticalKind::Hopf {
             indicator_root(e.speed_m_s, hw, |s| {
                 AxisBlock::at(model, axis, s).and_then(|b| hurwitz_hopf_indicator(&b))
             })
@@ -552,8 +555,8 @@ pub fn critical_speeds(model: &CurvedModel, axis: Axis, grid: &SpeedGrid) -> Axi
 mod tests {
     use super::*;
     use crate::units::{deg_to_rad, km_h_to_m_s};
-    use Direction::*;
-    use EventKind::*;
+    use CriticalKind::*;
+    use Crossing::*;
     use approx::assert_relative_eq;
 
     fn grid() -> SpeedGrid {
@@ -580,7 +583,7 @@ mod tests {
         axis: Axis,
         grid: &SpeedGrid,
         status: StatusAtV0,
-        want: &[(EventKind, Direction)],
+        want: &[(CriticalKind, Crossing)],
     ) -> Vec<CriticalEvent> {
         let report = critical_speeds(model, axis, grid);
         assert!(report.notes.is_empty(), "{:?}", report.notes);

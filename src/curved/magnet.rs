@@ -1,6 +1,6 @@
 //! Equilibrium current and linearised magnet stiffness/damping (model-curved.md §4, §5.3).
 
-use super::params::{Gains, MagnetParams};
+use super::params::{Electromagnet, Gains};
 
 /// One magnet linearised at its equilibrium (δ₀, i₀) under load P > 0 (§4.2, §4.4).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,7 +18,7 @@ pub struct MagnetPoint {
 impl MagnetPoint {
     /// Linearises one magnet carrying `load_n`; `None` when no equilibrium exists (P ≤ 0 or P not
     /// finite: an attracting magnet cannot push, §4.2).
-    pub fn new(magnet: &MagnetParams, gains: Gains, load_n: f64) -> Option<Self> {
+    pub fn new(magnet: &Electromagnet, gains: Gains, load_n: f64) -> Option<Self> {
         if !(load_n.is_finite() && load_n > 0.0) {
             return None;
         }
@@ -37,13 +37,13 @@ impl MagnetPoint {
 }
 
 /// Static threshold K(k_p) = k_m k_p²/R² \[N\]: k_ep = 0 when P = K (§6).
-pub fn static_threshold_n(magnet: &MagnetParams, gains: Gains) -> f64 {
+pub fn static_threshold_n(magnet: &Electromagnet, gains: Gains) -> f64 {
     let r = magnet.resistance_ohm;
     magnet.force_constant_n_m2_a2() * gains.kp_v_m * gains.kp_v_m / (r * r)
 }
 
 /// Hopf threshold K_H = k_m·max(0, k_p − k_d/τ)²/R² \[N\]: k_ep = k_ed/τ when P = K_H (§5.3).
-pub fn hopf_threshold_n(magnet: &MagnetParams, gains: Gains) -> f64 {
+pub fn hopf_threshold_n(magnet: &Electromagnet, gains: Gains) -> f64 {
     let r = magnet.resistance_ohm;
     let excess = (gains.kp_v_m - gains.kd_v_s_m / magnet.time_constant_s()).max(0.0);
     magnet.force_constant_n_m2_a2() * excess * excess / (r * r)
@@ -65,7 +65,7 @@ mod tests {
     /// recomputed here to 1e-10 and the printed digits to their rounding.
     #[test]
     fn linearisation_matches_section_10() {
-        let magnet = MagnetParams::paper_table1();
+        let magnet = Electromagnet::paper_table1();
         let k_m = 4.0e-7 * std::f64::consts::PI * 320.0 * 320.0 * 2.0 / 4.0;
         let mg = 2.1e4 * 9.81;
         let i0 = 0.01 * (mg / k_m).sqrt();
@@ -86,7 +86,7 @@ mod tests {
     /// §10 threshold table.
     #[test]
     fn thresholds_match_section_10() {
-        let magnet = MagnetParams::paper_table1();
+        let magnet = Electromagnet::paper_table1();
         for (kp, k, k_h) in [
             (2_000.0, 2_573.59, 1_670.73),
             (5_000.0, 16_084.95, 13_682.09),
@@ -120,7 +120,7 @@ mod tests {
 
     #[test]
     fn no_equilibrium_for_non_positive_load() {
-        let magnet = MagnetParams::paper_table1();
+        let magnet = Electromagnet::paper_table1();
         assert!(MagnetPoint::new(&magnet, gains(20_000.0), 0.0).is_none());
         assert!(MagnetPoint::new(&magnet, gains(20_000.0), -5.0).is_none());
         assert!(MagnetPoint::new(&magnet, gains(20_000.0), f64::NAN).is_none());

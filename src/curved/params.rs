@@ -53,7 +53,7 @@ impl Mode {
 
 /// Electromagnet data (model-curved.md §2, paper Table 1).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct MagnetParams {
+pub struct Electromagnet {
     /// Number of turns N.
     pub turns: f64,
     /// Coil resistance R \[Ω\].
@@ -64,10 +64,10 @@ pub struct MagnetParams {
     pub nominal_gap_m: f64,
 }
 
-impl MagnetParams {
+impl Electromagnet {
     /// Paper Table 1: N = 320, R = 10 Ω, A_m = 2 m², δ₀ = 0.01 m.
     pub fn paper_table1() -> Self {
-        MagnetParams {
+        Electromagnet {
             turns: 320.0,
             resistance_ohm: 10.0,
             pole_area_m2: 2.0,
@@ -167,7 +167,7 @@ pub enum LateralMagnets {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CurvedModel {
     /// Electromagnet data (same for every magnet).
-    pub magnet: MagnetParams,
+    pub magnet: Electromagnet,
     /// Vehicle and air data.
     pub vehicle: VehicleParams,
     /// Track geometry.
@@ -198,7 +198,7 @@ impl CurvedModel {
             kd_v_s_m: 500.0,
         };
         CurvedModel {
-            magnet: MagnetParams::paper_table1(),
+            magnet: Electromagnet::paper_table1(),
             vehicle: VehicleParams::paper_table1(),
             track: Track::default(),
             aero: AeroCoefficients::default(),
@@ -332,7 +332,7 @@ mod tests {
     /// model-curved.md §10: k_m, L₀, τ (printed to 10 digits; recomputed closed form to 1e-15).
     #[test]
     fn derived_constants_match_section_10() {
-        let m = MagnetParams::paper_table1();
+        let m = Electromagnet::paper_table1();
         let k_m = MU0_N_A2 * 320.0_f64.powi(2) * 2.0 / 4.0;
         assert_relative_eq!(m.force_constant_n_m2_a2(), k_m, max_relative = 1e-15);
         assert_relative_eq!(

@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 
 use super::critical::SpeedGrid;
 use super::params::{
-    AeroCoefficients, Axis, CurvedModel, Gains, LateralMagnets, MagnetParams, Mode, Track,
+    AeroCoefficients, Axis, CurvedModel, Electromagnet, Gains, LateralMagnets, Mode, Track,
     VehicleParams,
 };
 use super::stochastic::{AxisNoise, Scheme};
@@ -210,7 +210,7 @@ struct RawMagnet {
 
 impl Default for RawMagnet {
     fn default() -> Self {
-        let m = MagnetParams::paper_table1();
+        let m = Electromagnet::paper_table1();
         RawMagnet {
             turns: m.turns,
             resistance_ohm: m.resistance_ohm,
@@ -566,14 +566,14 @@ impl CurvedScenario {
             }
         };
         let model = CurvedModel {
-            magnet: MagnetParams {
+            magnet: Electromagnet {
                 turns: raw.magnet.turns,
                 resistance_ohm: raw.magnet.resistance_ohm,
                 pole_area_m2: raw.magnet.pole_area_m2,
                 nominal_gap_m: raw
                     .magnet
                     .nominal_gap_mm
-                    .map_or(MagnetParams::paper_table1().nominal_gap_m, mm_to_m),
+                    .map_or(Electromagnet::paper_table1().nominal_gap_m, mm_to_m),
             },
             vehicle: VehicleParams {
                 mass_kg: raw.vehicle.mass_kg,
@@ -729,6 +729,17 @@ fn scenario_key(field: &str) -> String {
         "track.vertical_curvature_1_m" => "track.vertical_radius_m".into(),
         other => other.into(),
     }
+}
+
+/// A bundled curved scenario by file name (tests).
+#[cfg(test)]
+pub(crate) fn bundled(name: &str) -> CurvedScenario {
+    CurvedScenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name),
+    )
+    .unwrap()
 }
 
 #[cfg(test)]

@@ -93,17 +93,17 @@ pub enum AxisBlock {
 
 /// Eigenvalues of a block, sorted by descending Re λ, then descending Im λ.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Spectrum {
+pub struct Eigenvalues {
     values: [Complex<f64>; 4],
     len: usize,
 }
 
-impl Spectrum {
+impl Eigenvalues {
     fn sorted(values: &[Complex<f64>]) -> Self {
         let mut out = [Complex::new(0.0, 0.0); 4];
         out[..values.len()].copy_from_slice(values);
         out[..values.len()].sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
-        Spectrum {
+        Eigenvalues {
             values: out,
             len: values.len(),
         }
@@ -221,11 +221,11 @@ impl AxisBlock {
         }
     }
 
-    /// Eigenvalues, sorted as [`Spectrum`] documents: the block is balanced (Parlett–Reinsch,
+    /// Eigenvalues, sorted as [`Eigenvalues`] documents: the block is balanced (Parlett–Reinsch,
     /// [`balance`]) and then reduced to real Schur form (nalgebra). Balancing matters for the coil
     /// blocks, whose entries span four decades (back-EMF gain ≈ 1.8e3 s⁻¹ against O(1) terms);
     /// without it the eigenvalues lose about 6 digits.
-    pub fn eigenvalues(&self) -> Spectrum {
+    pub fn eigenvalues(&self) -> Eigenvalues {
         let mut a = self.to_dmatrix();
         balance(&mut a);
         // Bounded: a stall of every attempt gives NaN eigenvalues, which every caller refuses
@@ -233,7 +233,7 @@ impl AxisBlock {
         let n = a.nrows();
         let values = crate::numerics::eigen::complex_eigenvalues(&a, "state matrix")
             .unwrap_or_else(|_| vec![Complex::new(f64::NAN, f64::NAN); n]);
-        Spectrum::sorted(&values)
+        Eigenvalues::sorted(&values)
     }
 }
 
@@ -325,7 +325,7 @@ mod tests {
         ]
     }
 
-    fn assert_same_spectrum(got: &Spectrum, want: &[Complex<f64>]) {
+    fn assert_same_spectrum(got: &Eigenvalues, want: &[Complex<f64>]) {
         assert_eq!(got.as_slice().len(), want.len());
         for w in want {
             let nearest = got

@@ -84,6 +84,20 @@ impl OutputDir {
         })
     }
 
+    /// Writes a command's whole set of `outputs` through a staging folder ([`OutputDir::begin`])
+    /// and swaps it in as `target` once `write` has written them all into the folder it is given.
+    pub fn write_with(
+        flag: &str,
+        target: &Path,
+        force: bool,
+        outputs: &[String],
+        write: impl FnOnce(&Path) -> Result<()>,
+    ) -> Result<PathBuf> {
+        let out = Self::begin(flag, target, force, outputs)?;
+        write(out.staging())?;
+        out.commit()
+    }
+
     /// The staging folder, where the set is written now.
     pub fn staging(&self) -> &Path {
         self.staging.path()

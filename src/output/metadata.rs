@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 
 use arrow_schema::{DataType, Schema};
 
+use crate::analysis::WelchConfig;
 use crate::error::{Error, Result};
 
 /// The keys every file carries (conventions.md §8.2).
@@ -149,6 +150,47 @@ impl Metadata {
     /// Sets an integer, or `"none"`.
     pub fn set_usize(&mut self, key: &str, value: Option<usize>) -> &mut Self {
         self.set(key, value.map_or(NONE.to_string(), |v| v.to_string()))
+    }
+
+    /// Sets the Welch keys of conventions.md §8.3 that every Welch estimate shares: the segment
+    /// settings of `cfg`, the record length `n_samples` and its `n_segments`, the resolution
+    /// fs/nperseg and the equivalent degrees of freedom ν (`edof_method` = `none` without).
+    pub fn set_welch(
+        &mut self,
+        cfg: &WelchConfig,
+        n_samples: usize,
+        n_segments: usize,
+        resolution_hz: f64,
+        edof: Option<f64>,
+    ) -> &mut Self {
+        self.set_usize("n_samples", Some(n_samples))
+            .set("window", cfg.window.as_str())
+            .set_usize("nperseg", Some(cfg.nperseg))
+            .set_usize("noverlap", Some(cfg.noverlap))
+            .set_usize("nfft", Some(cfg.nfft))
+            .set("detrend", cfg.detrend.as_str())
+            .set("average", cfg.average.as_str())
+            .set_usize("n_segments", Some(n_segments))
+            .set_f64("frequency_resolution", Some(resolution_hz))
+            .set_f64("edof", edof)
+            .set(
+                "edof_method",
+                if edof.is_some() {
+                    "welch1967_overlap_corrected"
+                } else {
+                    NONE
+                },
+            )
+    }
+
+    /// Sets `overlap_fraction` = noverlap/nperseg and `bin_spacing` = fs/nfft of a Welch estimate
+    /// at sampling rate `fs` (per second or per metre).
+    pub fn set_welch_spacing(&mut self, cfg: &WelchConfig, fs: f64) -> &mut Self {
+        self.set_f64(
+            "overlap_fraction",
+            Some(cfg.noverlap as f64 / cfg.nperseg as f64),
+        )
+        .set_f64("bin_spacing", Some(fs / cfg.nfft as f64))
     }
 
     /// Fills every PSD key not yet set with `"none"` (they are required in PSD-bearing files).

@@ -515,17 +515,7 @@ impl FrequencyRequest {
         few_cycles(est.frequency_hz, rec, warnings);
         row.reference_f_hz = self.reference_hz;
         let mut md = self.metadata(rec, Some(self.seed));
-        md.set_usize("n_samples", Some(n))
-            .set("window", cfg.window.as_str())
-            .set_usize("nperseg", Some(cfg.nperseg))
-            .set_usize("noverlap", Some(cfg.noverlap))
-            .set_usize("nfft", Some(cfg.nfft))
-            .set("detrend", cfg.detrend.as_str())
-            .set("average", cfg.average.as_str())
-            .set_usize("n_segments", Some(est.n_segments))
-            .set_f64("frequency_resolution", Some(est.resolution_hz))
-            .set_f64("edof", Some(est.edof))
-            .set("edof_method", "welch1967_overlap_corrected")
+        md.set_welch(&cfg, n, est.n_segments, est.resolution_hz, Some(est.edof))
             .set_f64("band_f_min_hz", Some(band.f_min_hz))
             .set_f64("band_f_max_hz", Some(band.f_max_hz))
             .set_f64("prominence_user_db", Some(self.prominence_db))

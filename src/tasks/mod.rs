@@ -3,6 +3,7 @@
 
 pub mod cluster;
 pub mod compare;
+pub mod curve_response;
 pub mod frequency;
 pub mod frequency_ssi;
 pub mod irregularity;
@@ -14,6 +15,7 @@ pub mod rare;
 pub mod run;
 pub mod simulate;
 pub mod spectra_list;
+pub mod stability;
 pub mod sweep;
 
 /// Receives progress of long tasks (the CLI shows a progress bar; tests pass [`NoProgress`]).

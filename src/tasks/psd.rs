@@ -260,30 +260,9 @@ impl PsdRequest {
             .set("psd_unit", punit.clone())
             .set("estimator", "welch")
             .set("scaling", "density")
-            .set_usize("n_samples", Some(x.len()))
-            .set("window", cfg.window.as_str())
-            .set_usize("nperseg", Some(cfg.nperseg))
-            .set_usize("noverlap", Some(cfg.noverlap))
-            .set_f64(
-                "overlap_fraction",
-                Some(cfg.noverlap as f64 / cfg.nperseg as f64),
-            )
-            .set_usize("nfft", Some(cfg.nfft))
-            .set("detrend", cfg.detrend.as_str())
-            .set("average", cfg.average.as_str())
-            .set_usize("n_segments", Some(est.n_segments))
-            .set_f64("frequency_resolution", Some(est.resolution()))
-            .set_f64("bin_spacing", Some(est.bin_spacing()))
+            .set_welch(&cfg, x.len(), est.n_segments, est.resolution(), est.edof)
+            .set_welch_spacing(&cfg, est.fs)
             .set_f64("enbw", Some(est.enbw()))
-            .set_f64("edof", est.edof)
-            .set(
-                "edof_method",
-                if est.edof.is_some() {
-                    "welch1967_overlap_corrected"
-                } else {
-                    "none"
-                },
-            )
             .set_f64("confidence_level", est.edof.map(|_| self.confidence_level))
             .set("mean_handling", "none")
             .set("n_realizations_averaged", r.to_string());
