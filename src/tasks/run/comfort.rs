@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use super::context::RunContext;
 use super::reduce::{ChannelReduction, SPERLING_BAND_HZ, SpeedResult, comfort_point};
-use super::tables::RunContext;
 use crate::error::Result;
 use crate::output::TableWriter;
 use crate::output::parquet::{ColumnData, ColumnSpec};

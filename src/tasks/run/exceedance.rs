@@ -6,8 +6,8 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
+use super::context::{ChannelStats, PER_ROW, RunContext};
 use super::reduce::{ChannelReduction, SpeedResult};
-use super::tables::{ChannelStats, PER_ROW, RunContext};
 use crate::analysis::ensemble::WindowStats;
 use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
 use crate::analysis::first_passage::vanmarcke_single;

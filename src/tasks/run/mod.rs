@@ -11,6 +11,8 @@
 //! its status and counted, never dropped; PSDs use complete passages only.
 
 mod comfort;
+mod context;
+mod estimates;
 mod exceedance;
 pub(crate) mod ordered;
 pub mod parts;
@@ -36,8 +38,9 @@ use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
 use crate::units::speed_label_km_h;
 
+pub use context::RunContext;
 pub use reduce::{ChannelReduction, PassageDigest, PassageEnd, PassageStatus, Pilot, SpeedResult};
-pub use tables::RunContext;
+pub use tables::RunFiles;
 
 /// The bundled default scenario, embedded so that `maglev run` works from any folder.
 pub const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/lowspeed-tongji-5span.toml");
@@ -274,8 +277,7 @@ fn write_outputs(
     force: bool,
 ) -> Result<RunReport> {
     let out = OutputDir::begin("--out", out_dir, force, &output_names())?;
-    let files: [PathBuf; 5] = TABLES.map(|f| out.staged(&format!("{f}.parquet")));
-    tables::write_all(&files, &results, ctx, false)?;
+    tables::write_all(&RunFiles::named(|n| out.staged(n)), &results, ctx, false)?;
     let mut md = Metadata::for_run("run_state", &ctx.info);
     for (k, v) in &ctx.extra {
         md.set(k, v.clone());
@@ -622,7 +624,7 @@ impl RunReport {
             "W_z",
             "a_w m/s2"
         );
-        for r in tables::summary_rows(&self.speeds, &self.analysis) {
+        for r in estimates::summary_rows(&self.speeds, &self.analysis) {
             let (wz, aw) = r.comfort.map_or((String::new(), String::new()), |(w, a)| {
                 (format!("{w:.3}"), format!("{a:.4}"))
             });

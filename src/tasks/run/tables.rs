@@ -1,122 +1,53 @@
 //! The output tables of `maglev run` and `maglev merge` (analysis.md §16), derived from the
 //! per-speed reductions only — so a merged run writes exactly what the single run would: psd,
-//! maxima and summary here, exceedance and comfort in their modules.
+//! maxima and summary here (the summary's rows from [`super::estimates`]), exceedance and comfort
+//! in their modules, all from the shared [`super::context`].
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use super::reduce::{ChannelReduction, ClampCount, PassageStatus, SpeedResult};
+use super::context::{ChannelStats, PER_ROW, RunContext};
+use super::estimates::{SummaryRow, summary_rows};
+use super::reduce::{ClampCount, PassageStatus, SpeedResult};
+use crate::analysis::PsdEstimate;
 use crate::analysis::ensemble::WindowStats;
-use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
-use crate::analysis::first_passage::NonStationaryGaussian;
-use crate::analysis::intervals::clopper_pearson;
-use crate::analysis::moments::SpectralMoments;
-use crate::analysis::welch::edof;
-use crate::analysis::{PsdEstimate, WelchPlan};
 use crate::error::Result;
 use crate::output::parquet::{ColumnData, ColumnSpec};
-use crate::output::{Metadata, RunInfo, TableWriter};
-use crate::scenario::{AnalysisConfig, Barrier};
+use crate::output::{Metadata, TableWriter};
 use crate::units::{psd_unit, speed_label_km_h, unit};
 
-pub(super) const PER_ROW: &str = "per_row";
-
-/// What every output file of a run says about the run.
+/// Where the tables of a run go.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunContext {
-    /// Scenario identity, seed and realisation count.
-    pub info: RunInfo,
-    /// Resolved analysis settings (channels listed).
-    pub analysis: AnalysisConfig,
-    /// Further metadata (realisation ranges, spectrum note), the same in every file.
-    pub extra: Vec<(String, String)>,
+pub struct RunFiles {
+    /// `psd.parquet`.
+    pub psd: PathBuf,
+    /// `maxima.parquet`.
+    pub maxima: PathBuf,
+    /// `exceedance.parquet`.
+    pub exceedance: PathBuf,
+    /// `summary.parquet`.
+    pub summary: PathBuf,
+    /// `comfort.parquet`.
+    pub comfort: PathBuf,
 }
 
-impl RunContext {
-    pub(super) fn metadata(&self, file_kind: &str) -> Metadata {
-        let mut md = Metadata::for_run(file_kind, &self.info);
-        for (k, v) in &self.extra {
-            md.set(k, v.clone());
-        }
-        // analysis.md §1.1: the acceleration channels' zero-phase low-pass
-        md.set(
-            "lowpass_hz",
-            serde_json::to_string(&self.analysis.lowpass_hz).expect("serialisable"),
-        )
-        .set("lowpass_order", "4");
-        md
-    }
-}
-
-/// Ensemble statistics of one channel, computed once for every table.
-pub(super) struct ChannelStats {
-    /// Welch PSD of the random part (or the total if one passage completed).
-    pub(super) psd: Vec<f64>,
-    /// Degrees of freedom of that average.
-    pub(super) edof: f64,
-    pub(super) mean_handling: &'static str,
-    pub(super) moments: SpectralMoments,
-    /// Time mean of the ensemble mean record (the stationary estimates' mean).
-    pub(super) mean: f64,
-    /// Ensemble μ(t), σ(t), σ_ẋ(t) of the window (analysis.md §9.5); `None` with fewer than two
-    /// complete passages.
-    pub(super) nonstationary: Option<NonStationaryGaussian>,
-    /// Ensemble mean record μ(t).
-    pub(super) mean_series: Vec<f64>,
-    /// Ensemble standard deviation σ(t) of the random part (empty with fewer than 2 passages).
-    pub(super) sigma_series: Vec<f64>,
-}
-
-impl ChannelStats {
-    /// Random-part PSD with ν = (R − 1)·ν_Welch, moments over [first bin, 0.8·fs/2]
-    /// (analysis.md §6 default for a white-noise-like upper limit); `None` where no passage
-    /// completed (the speed then has summary and maxima rows only).
-    fn of(s: &SpeedResult, c: &ChannelReduction) -> Result<Option<Self>> {
-        let (cfg, fs) = s.welch;
-        let ens = &c.ensemble;
-        if ens.count() == 0 {
-            return Ok(None);
-        }
-        let nu = edof(&cfg, cfg.n_segments(ens.n_samples()));
-        let r = ens.count() as f64;
-        let (psd, edof, mean_handling) = if ens.count() >= 2 {
-            (
-                ens.random_part_psd(&mut WelchPlan::new(cfg), fs)?,
-                (r - 1.0) * nu,
-                "ensemble_mean_subtracted",
-            )
-        } else {
-            (ens.total_psd(), r * nu, "none")
-        };
-        let f = s.frequencies_hz();
-        let mut moments = SpectralMoments::from_estimate(&f, &psd, f[1], 0.8 * fs / 2.0);
-        let m = ens.mean_series();
-        let (nonstationary, sigma_series) = if ens.count() >= 2 {
-            let (sigma, sigma_dot) = ens.sigma_series(1.0 / fs)?;
-            // the stationary-equivalent level: the time average of the ensemble variance σ²(t)
-            // over the window (the Welch taper misweights a transient; its shape is kept)
-            let variance = sigma.iter().map(|s| s * s).sum::<f64>() / sigma.len().max(1) as f64;
-            moments = moments.at_variance(variance);
-            let g = NonStationaryGaussian::new(1.0 / fs, m.clone(), sigma.clone(), sigma_dot)?;
-            (Some(g), sigma)
-        } else {
-            (None, Vec::new())
-        };
-        Ok(Some(Self {
+impl RunFiles {
+    /// The tables' paths given by `path_of(name)` for each table name of [`super::TABLES`].
+    pub fn named(path_of: impl Fn(&str) -> PathBuf) -> Self {
+        let [psd, maxima, exceedance, summary, comfort] =
+            super::TABLES.map(|t| path_of(&format!("{t}.parquet")));
+        Self {
             psd,
-            edof,
-            mean_handling,
-            moments,
-            mean: m.iter().sum::<f64>() / m.len() as f64,
-            nonstationary,
-            mean_series: m,
-            sigma_series,
-        }))
+            maxima,
+            exceedance,
+            summary,
+            comfort,
+        }
     }
 }
 
-/// Writes psd, maxima, exceedance, summary and comfort tables into `files` (in that order).
+/// Writes the psd, maxima, exceedance, summary and comfort tables of `results`.
 pub fn write_all(
-    files: &[std::path::PathBuf; 5],
+    files: &RunFiles,
     results: &[SpeedResult],
     ctx: &RunContext,
     force: bool,
@@ -125,11 +56,16 @@ pub fn write_all(
         .iter()
         .map(|s| s.channels.iter().map(|c| ChannelStats::of(s, c)).collect())
         .collect::<Result<_>>()?;
-    write_psd(&files[0], results, &stats, ctx, force)?;
-    write_maxima(&files[1], results, ctx, force)?;
-    super::exceedance::write_exceedance(&files[2], results, &stats, ctx, force)?;
-    write_summary(&files[3], &summary_rows(results, &ctx.analysis), ctx, force)?;
-    super::comfort::write_comfort(&files[4], results, ctx, force)
+    write_psd(&files.psd, results, &stats, ctx, force)?;
+    write_maxima(&files.maxima, results, ctx, force)?;
+    super::exceedance::write_exceedance(&files.exceedance, results, &stats, ctx, force)?;
+    write_summary(
+        &files.summary,
+        &summary_rows(results, &ctx.analysis),
+        ctx,
+        force,
+    )?;
+    super::comfort::write_comfort(&files.comfort, results, ctx, force)
 }
 
 /// Writes row blocks (each a full set of columns) as one table.
@@ -349,111 +285,6 @@ fn write_maxima(path: &Path, results: &[SpeedResult], ctx: &RunContext, force: b
         }
     }
     write_rows(path, &cols, blocks, &md, force)
-}
-
-/// One row of the summary: per speed and channel (analysis.md §16 `summary`), about the
-/// channel's design barrier.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SummaryRow {
-    /// Speed, m/s.
-    pub speed_m_s: f64,
-    /// Channel and its unit.
-    pub channel: String,
-    /// Unit of the channel.
-    pub unit: String,
-    /// Complete and failed passages.
-    pub n_ok: u64,
-    /// Passages that ended early.
-    pub n_failed: u64,
-    /// Failure probability with its Clopper–Pearson interval.
-    pub p_failed: (f64, f64, f64),
-    /// The channel's design barrier (`[analysis.barriers]` or its physics).
-    pub barrier: Barrier,
-    /// Mean of the passage extremes on that barrier, signed: the maxima (upper), the minima
-    /// (lower, e.g. a downward deflection is negative), the absolute maxima (abs); `None` without
-    /// a complete passage.
-    pub mean_extreme: Option<f64>,
-    /// Sample standard deviation of those extremes (`None` with fewer than two).
-    pub std_extreme: Option<f64>,
-    /// Design value on the barrier, signed like the extremes: the level exceeded with probability
-    /// `design_p_exceed` per passage (the GEV return level, or the empirical quantile); `None`
-    /// without a complete passage.
-    pub design_value: Option<f64>,
-    /// `gev_return_level`, `empirical_quantile` or `none` (no complete passage).
-    pub design_method: &'static str,
-    /// Passages with current clamping, and the mean clamped magnet-steps per passage.
-    pub clamping: (u64, f64),
-    /// Ensemble Sperling W_z and ISO a_w at a comfort point.
-    pub comfort: Option<(f64, f64)>,
-}
-
-/// The summary rows of `results`.
-pub fn summary_rows(results: &[SpeedResult], a: &AnalysisConfig) -> Vec<SummaryRow> {
-    let mut rows = Vec::new();
-    for s in results {
-        let failed = s.n_failed() as u64;
-        let total = s.status.len() as u64;
-        let (fl, fh) = clopper_pearson(failed, total, a.confidence_level);
-        let clamped = s.clamps.iter().filter(|c| c.1.events > 0).count() as u64;
-        let clamp_mean = s.clamps.iter().map(|c| c.1.events as f64).sum::<f64>()
-            / (s.clamps.len().max(1)) as f64;
-        for c in &s.channels {
-            let barrier = a.barrier(&c.name);
-            // the extreme on the barrier, oriented so that larger is worse
-            let sign = if barrier == Barrier::Lower { -1.0 } else { 1.0 };
-            let mut oriented: Vec<f64> = c
-                .ensemble
-                .passages()
-                .iter()
-                .map(|p| match barrier {
-                    Barrier::Upper => p.1.max,
-                    Barrier::Lower => -p.1.min,
-                    Barrier::Abs => p.1.absmax(),
-                })
-                .collect();
-            let r = oriented.len() as f64;
-            let mean = (!oriented.is_empty()).then(|| oriented.iter().sum::<f64>() / r);
-            let sd = mean.filter(|_| oriented.len() >= 2).map(|mean| {
-                (oriented.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0)).sqrt()
-            });
-            let (design, design_method) = match (oriented.len() >= MIN_FIT_SAMPLES)
-                .then(|| ExtremeFit::fit(&oriented).ok())
-                .flatten()
-            {
-                Some(f) => (
-                    Some(f.gev.return_level(a.design_p_exceed)),
-                    "gev_return_level",
-                ),
-                None if oriented.is_empty() => (None, "none"),
-                None => {
-                    oriented.sort_by(f64::total_cmp);
-                    let q = ((1.0 - a.design_p_exceed) * r).ceil() as usize;
-                    (
-                        Some(oriented[q.clamp(1, oriented.len()) - 1]),
-                        "empirical_quantile",
-                    )
-                }
-            };
-            rows.push(SummaryRow {
-                speed_m_s: s.speed_m_s,
-                channel: c.name.clone(),
-                unit: c.unit.clone(),
-                n_ok: c.ensemble.count() as u64,
-                n_failed: failed,
-                p_failed: (failed as f64 / total as f64, fl, fh),
-                barrier,
-                mean_extreme: mean.map(|m| sign * m),
-                std_extreme: sd,
-                design_value: design.map(|d| sign * d),
-                design_method,
-                clamping: (clamped, clamp_mean),
-                // comfort at the floor points: ensemble means of the per-passage indices
-                comfort: super::comfort::comfort_summary(c, a.confidence_level)
-                    .map(|m| (m[0].0, m[1].0)),
-            });
-        }
-    }
-    rows
 }
 
 fn write_summary(path: &Path, rows: &[SummaryRow], ctx: &RunContext, force: bool) -> Result<()> {
