@@ -46,6 +46,51 @@ fn bad_scenarios_exit_with_code_2_and_name_the_key() {
     }
 }
 
+/// A scenario of the other kind is named as such, with the commands that take it.
+#[test]
+fn a_scenario_of_the_other_kind_is_named_with_its_commands() {
+    let dir = tempfile::tempdir().unwrap();
+    let curved = scenario("curved_vertical_crest_coil.toml");
+    let vfife = format!(
+        "{}/scenarios/tongji-3span-coarse.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    for (args, is, give) in [
+        (
+            vec!["run", curved.as_str(), "--realizations", "2", "--out", "o"],
+            "is a curved-track scenario",
+            "`maglev stability` or `maglev curve-response`",
+        ),
+        (
+            vec![
+                "simulate",
+                curved.as_str(),
+                "--speed-km-h",
+                "60",
+                "--smooth",
+            ],
+            "is a curved-track scenario",
+            "`maglev stability` or `maglev curve-response`",
+        ),
+        (
+            vec!["stability", vfife.as_str()],
+            "is a VFIFE guideway scenario",
+            "`maglev modes`",
+        ),
+        (
+            vec!["curve-response", vfife.as_str(), "--speed-km-h", "60"],
+            "is a VFIFE guideway scenario",
+            "`maglev modes`",
+        ),
+    ] {
+        let out = maglev(&args, dir.path());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(is) && err.contains(give), "{args:?}: {err}");
+        assert!(!dir.path().join("o").exists());
+    }
+}
+
 #[test]
 fn stability_and_curve_response_write_their_tables() {
     let dir = tempfile::tempdir().unwrap();

@@ -34,6 +34,8 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::scenario::kind::ScenarioKind;
+
 use serde::{Deserialize, Serialize};
 
 use super::critical::SpeedGrid;
@@ -543,8 +545,13 @@ impl CurvedScenario {
 
     /// Resolves scenario text (`path` is used in messages).
     pub fn parse(path: &Path, text: &str) -> Result<Self> {
-        let raw: RawScenario = toml::from_str(text)
-            .map_err(|e| Error::bad_file(path, "-", e.to_string().trim_end().to_string()))?;
+        let raw: RawScenario = toml::from_str(text).map_err(|e| {
+            ScenarioKind::CurvedTrack.or_other_kind(
+                path,
+                text,
+                Error::bad_file(path, "-", e.to_string().trim_end().to_string()),
+            )
+        })?;
         let lateral_magnets = match (raw.lateral.magnets, raw.lateral.bias_force_n) {
             (LateralKind::Single, None) => LateralMagnets::Single,
             (LateralKind::OpposedPair, Some(bias_force_n)) => {

@@ -7,6 +7,7 @@
 
 mod analysis;
 pub mod docs;
+pub mod kind;
 mod raw;
 mod toml_error;
 
@@ -148,8 +149,13 @@ impl Scenario {
 
     /// Parses and validates scenario text `src` (errors name `path`).
     pub fn parse(src: &str, path: &Path) -> Result<Self> {
-        let raw: raw::RawScenario =
-            toml::from_str(src).map_err(|e| toml_error::bad_toml(path, src, &e))?;
+        let raw: raw::RawScenario = toml::from_str(src).map_err(|e| {
+            kind::ScenarioKind::Guideway.or_other_kind(
+                path,
+                src,
+                toml_error::bad_toml(path, src, &e),
+            )
+        })?;
         let s = raw.into_scenario(path).map_err(|e| in_file(path, e))?;
         s.guideway.validate().map_err(|e| in_file(path, e))?;
         s.build_vehicle().map_err(|e| in_file(path, e))?;
