@@ -7,7 +7,6 @@ use clap::ValueEnum;
 use crate::analysis::modal::ssi::StabilityCriteria;
 use crate::error::{Error, Result};
 use crate::tasks::frequency::{FrequencyMethod, FrequencyRequest, SsiOptions};
-use crate::tasks::psd::Sampling;
 
 /// `--method` of `maglev frequency`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -34,12 +33,8 @@ pub struct FrequencyArgs {
     /// Channels, comma-separated (for .npy: col0, col1, … or 0, 1, …).
     #[arg(long, value_delimiter = ',', required = true)]
     columns: Vec<String>,
-    /// Sampling rate, Hz.
-    #[arg(long, group = "sampling")]
-    fs: Option<f64>,
-    /// Uniform time column, s.
-    #[arg(long, group = "sampling")]
-    time_column: Option<String>,
+    #[command(flatten)]
+    time: super::excitation::TimeSampling,
     /// Search band LO,HI in Hz (default: peak/fdd max(5·fs/nperseg, 0.05 Hz) to 0.8·fs/2;
     /// ssi/auto from the FDD first peak f: max(0.05 Hz, 20/T, f/4) to min(0.8·fs/2, 8f)).
     #[arg(long, value_parser = parse_band)]
@@ -145,17 +140,13 @@ fn parse_band(s: &str) -> std::result::Result<(f64, f64), String> {
 impl FrequencyArgs {
     /// The library request.
     pub fn into_request(self) -> Result<FrequencyRequest> {
-        let sampling = match (self.fs, self.time_column) {
-            (Some(f), None) => Sampling::RateHz(f),
-            (None, Some(t)) => Sampling::TimeColumn(t),
-            _ => {
-                return Err(Error::invalid(
-                    "sampling",
-                    "none given",
-                    "give --fs HZ or --time-column NAME",
-                ));
-            }
-        };
+        let sampling = self.time.given().ok_or_else(|| {
+            Error::invalid(
+                "sampling",
+                "none given",
+                "give --fs HZ or --time-column NAME",
+            )
+        })?;
         Ok(FrequencyRequest {
             input: self.file,
             columns: self.columns,
