@@ -2,8 +2,9 @@
 # Behaviour-preserving refactors (issue 17): runs every command on the bundled scenarios with two
 # builds of maglev and compares what they wrote. Parquet files must hold the same schema (names,
 # types, field metadata), the same values bit for bit and the same file metadata apart from
-# git_commit and data_crc32 (which covers the bytes that record the commit); pictures and printed
-# reports must be byte-identical. Prints one line per file and exits 1 on any difference.
+# git_commit and data_crc32 (which covers the bytes that record the commit); pictures must be
+# byte-identical, printed reports identical apart from wall-clock times. Prints one line per file
+# and exits 1 on any difference.
 # Needs python3 with pyarrow (PYTHON=...; default target/bench-venv).
 # Usage: bash benches/outputs_identical.sh OLD_MAGLEV NEW_MAGLEV
 #   e.g. git worktree add /tmp/old HEAD~1 && (cd /tmp/old && cargo build --release) &&
@@ -49,7 +50,7 @@ for side in old new; do
 done
 
 "$PYTHON" - "$work/old" "$work/new" <<'PY'
-import sys, pathlib
+import re, sys, pathlib
 import pyarrow.parquet as pq
 old, new = map(pathlib.Path, sys.argv[1:3])
 ignored = {b"git_commit", b"data_crc32"}
@@ -69,6 +70,10 @@ for f in files:
         # ARROW:schema embeds the schema metadata, git_commit included: compare it decoded
         ma.pop(b"ARROW:schema", None); mb.pop(b"ARROW:schema", None)
         ok = sa.equals(sb) and same_fields and ma == mb and ta.equals(tb)
+    elif f.suffix == ".txt":
+        # printed reports: the same text apart from wall-clock times ("82 passages in 0.1 s")
+        wall = lambda t: re.sub(r"in [0-9.]+ s\b", "in _ s", t)
+        ok = wall(a.read_text()) == wall(b.read_text())
     else:
         ok = a.read_bytes() == b.read_bytes()
     print(("same    " if ok else "DIFFERS ") + str(f))

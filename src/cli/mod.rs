@@ -91,6 +91,18 @@ pub struct PlotArgs {
     pub force: bool,
 }
 
+impl PlotArgs {
+    /// The request these flags describe.
+    pub fn into_request(self) -> tasks::plot::PlotRequest {
+        tasks::plot::PlotRequest {
+            file: self.file,
+            out: self.out,
+            channels: self.channels,
+            force: self.force,
+        }
+    }
+}
+
 /// A progress bar on stderr (hidden when stderr is not a terminal).
 struct Bar(indicatif::ProgressBar);
 
@@ -167,17 +179,7 @@ pub fn run(cli: Cli) -> Result<String> {
             .into_request()?
             .run(&catalogue()?, &Bar::new("passages"))?
             .render()),
-        Command::Plot(PlotArgs {
-            file,
-            out,
-            channels,
-            force,
-        }) => {
-            let out = out.unwrap_or_else(|| crate::plot::default_output(&file));
-            crate::plot::check_output(&out, force)?;
-            crate::plot::plot_file_with(&file, &out, &crate::plot::PlotOptions { channels })?;
-            Ok(format!("wrote {}\n", out.display()))
-        }
+        Command::Plot(args) => Ok(args.into_request().run()?.render()),
         Command::Stability(args) => Ok(args.into_request().run()?.render()),
         Command::CurveResponse(args) => Ok(args.into_request().run()?.render()),
         Command::Modes(args) => Ok(args.into_request().run()?.render()),

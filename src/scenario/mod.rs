@@ -8,6 +8,7 @@
 mod analysis;
 pub mod docs;
 pub mod kind;
+pub mod passage;
 mod raw;
 mod toml_error;
 

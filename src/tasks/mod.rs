@@ -10,6 +10,7 @@ pub mod irregularity;
 pub mod modes;
 pub(crate) mod passage_levels;
 pub mod pem;
+pub mod plot;
 pub mod psd;
 pub mod rare;
 pub mod run;

@@ -17,7 +17,6 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::Progress;
-use super::simulate::PreparedPassage;
 use crate::analysis::filter::ZeroPhase;
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
@@ -25,6 +24,7 @@ use crate::excitation::NormalDraws;
 use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
 use crate::output::{Metadata, RunInfo};
 use crate::reliability::{SubsetConfig, SubsetResult, subset_simulation};
+use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{Barrier, IrregularityConfig, Limit, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
 use crate::tasks::run::acceleration_cutoff_hz;

@@ -14,7 +14,6 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::Progress;
-use super::simulate::PreparedPassage;
 use crate::analysis::modal::peak::parabolic_offset;
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
@@ -22,6 +21,7 @@ use crate::guideway::GuidewayParams;
 use crate::guideway::moving_load_series::{SpanResponse, static_response};
 use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
 use crate::output::{Metadata, RunInfo};
+use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{Barrier, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
 use crate::units::{km_h_to_m_s, m_s_to_km_h, unit};

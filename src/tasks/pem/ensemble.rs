@@ -7,8 +7,8 @@ use std::ops::Range;
 use crate::error::{Error, Result};
 use crate::pem::central_rate;
 use crate::scenario::Scenario;
+use crate::scenario::passage::PreparedPassage;
 use crate::spectra::Catalogue;
-use crate::tasks::simulate::PreparedPassage;
 use crate::vehicle::{ChannelSpec, EventKind};
 
 /// Ensemble statistics per time sample.

@@ -4,9 +4,9 @@ use crate::coupled::{PassageResult, Smooth, run_passage};
 use crate::error::{Error, Result};
 use crate::pem::critical::{car_critical, guideway_critical, sprung_mass_critical};
 use crate::pem::{CriticalFrequency, Line, PemSystem, lines_for_count};
+use crate::scenario::passage::profile_synthesizer;
 use crate::scenario::{Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
-use crate::tasks::simulate::profile_synthesizer;
 use crate::vehicle::{MaglevCar, SprungMass};
 
 /// The linear system of a scenario at one speed, with the synthesiser's cell weights.

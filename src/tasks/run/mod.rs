@@ -27,13 +27,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::Progress;
-use super::simulate::PreparedPassage;
 use crate::analysis::WelchPlan;
 use crate::analysis::filter::{VEHICLE_BODY_CUTOFF_HZ, deck_cutoff_hz};
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
 use crate::excitation::normals::NormalDraws;
 use crate::output::{Metadata, OutputDir, RunInfo};
+use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
 use crate::units::speed_label_km_h;
