@@ -36,6 +36,8 @@ fn bad_scenarios_exit_with_code_2_and_name_the_key() {
             "[scan]\nv_max_km_h = 100.0\ndv_km_h = 200.0\n",
             "scan.dv_km_h",
         ),
+        // an unknown key is named with its section, as in guideway scenarios
+        ("[track]\nbank_degrees = 3.0\n", "track.bank_degrees"),
     ] {
         let path = dir.path().join("bad.toml");
         std::fs::write(&path, format!("{BASE}{extra}")).unwrap();

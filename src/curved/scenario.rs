@@ -35,6 +35,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::scenario::kind::ScenarioKind;
+use crate::scenario::toml_error::bad_toml_with;
 
 use serde::{Deserialize, Serialize};
 
@@ -546,10 +547,11 @@ impl CurvedScenario {
     /// Resolves scenario text (`path` is used in messages).
     pub fn parse(path: &Path, text: &str) -> Result<Self> {
         let raw: RawScenario = toml::from_str(text).map_err(|e| {
+            // the key named (curved keys are documented in src/curved/README.md, not in a table)
             ScenarioKind::CurvedTrack.or_other_kind(
                 path,
                 text,
-                Error::bad_file(path, "-", e.to_string().trim_end().to_string()),
+                bad_toml_with(path, text, &e, |_| None),
             )
         })?;
         let lateral_magnets = match (raw.lateral.magnets, raw.lateral.bias_force_n) {

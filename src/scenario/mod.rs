@@ -10,7 +10,7 @@ pub mod docs;
 pub mod kind;
 pub mod passage;
 mod raw;
-mod toml_error;
+pub(crate) mod toml_error;
 
 use std::path::{Path, PathBuf};
 

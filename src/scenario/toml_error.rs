@@ -28,10 +28,20 @@ fn backticked(message: &str) -> Option<&str> {
     Some(&message[start..start + len])
 }
 
+/// [`bad_toml_with`] the guideway scenario's key documentation ([`super::docs::describe`]).
+pub fn bad_toml(path: &Path, src: &str, err: &toml::de::Error) -> Error {
+    bad_toml_with(path, src, err, super::docs::describe)
+}
+
 /// Maps a parse error to `BadFile { path, key, message }`, with key = `section.field` when the
 /// message names a field (missing or unknown field), else the key on the offending line
-/// (`section.type` for an unknown variant without one).
-pub fn bad_toml(path: &Path, src: &str, err: &toml::de::Error) -> Error {
+/// (`section.type` for an unknown variant without one), and what `describe` says the key holds.
+pub fn bad_toml_with(
+    path: &Path,
+    src: &str,
+    err: &toml::de::Error,
+    describe: impl Fn(&str) -> Option<String>,
+) -> Error {
     let msg = err.message().trim().to_string();
     let pos = err.span().map_or(0, |s| s.start);
     let section = section_at(src, pos);
@@ -59,7 +69,7 @@ pub fn bad_toml(path: &Path, src: &str, err: &toml::de::Error) -> Error {
     } else {
         "-".to_string()
     };
-    let hint = super::docs::describe(&key)
+    let hint = describe(&key)
         .map(|d| format!(" (expected: {d})"))
         .unwrap_or_default();
     Error::bad_file(path, key, format!("{msg}{hint}"))
