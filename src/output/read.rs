@@ -10,7 +10,7 @@ use arrow_array::types::{Float32Type, Float64Type, Int32Type, Int64Type};
 use arrow_schema::DataType;
 use parquet::arrow::ProjectionMask;
 
-use super::checksum::open_parquet;
+use super::checksum::{open_footer, open_parquet};
 use crate::error::{Error, Result};
 
 /// Requested columns of a record, in request order.
@@ -32,11 +32,12 @@ fn missing(path: &Path, name: &str, available: &[String]) -> Error {
     }
 }
 
-/// The column names of a `.parquet` or `.csv` file.
+/// The column names of a `.parquet` or `.csv` file (of Parquet, from the footer alone: the data
+/// checksum is verified where the data is read).
 pub fn column_names(path: &Path) -> Result<Vec<String>> {
     match path.extension().and_then(|e| e.to_str()) {
         Some("parquet") => {
-            let builder = open_parquet(path)?;
+            let builder = open_footer(path)?;
             Ok(builder
                 .schema()
                 .fields()
