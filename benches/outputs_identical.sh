@@ -36,6 +36,10 @@ every_command() { # $1 = binary, run in the current folder
     "$m" run --realizations 3 --out run > run.txt
     "$m" run "$scen/rare-sprung-mass-1span.toml" --realizations 4 --out run-sprung > run-sprung.txt
     "$m" pem "$scen/rare-sprung-mass-1span.toml" --speed-km-h 60 --lines 40 --out pem > pem.txt
+    "$m" pem "$scen/rare-sprung-mass-1span.toml" --speed-km-h 60 --lines 20 --monte-carlo 8 \
+        --out pem-mc > pem-mc.txt
+    "$m" rare "$scen/rare-sprung-mass-1span.toml" --speed-km-h 100 --samples-per-level 40 \
+        --seed 3 --out rare > rare.txt
     "$m" irregularity --spectrum german_low_vertical --length-m 200 --dx-m 0.25 \
         --wavelength-min-m 2 --wavelength-max-m 50 --realizations 2 --out irr.parquet > irr.txt
     "$m" psd irr.parquet --column irregularity_m --x-column x_m --out psd.parquet > psd.txt

@@ -321,3 +321,29 @@ fn curved_tables_plot_by_kind_and_unsupported_formats_are_refused() {
         assert!(!dir.path().join(&target).exists());
     }
 }
+
+/// `maglev scenario keys` lists every key of each kind with its unit and default, from the
+/// tables the loaders use for their error hints; a bad kind exits 2.
+#[test]
+fn scenario_keys_lists_both_kinds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = maglev(&["scenario", "keys", "curved-track"], dir.path());
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.starts_with("# Keys of a curved-track scenario"),
+        "{text}"
+    );
+    assert!(
+        text.contains("track.bank_deg") && text.contains("[deg] default 0"),
+        "{text}"
+    );
+    assert!(text.contains("control.<axis>.kp_v_m") && !text.contains("guideway.ei_n_m2"));
+    let both = maglev(&["scenario", "keys"], dir.path());
+    let both = String::from_utf8(both.stdout).unwrap();
+    assert!(both.contains("guideway.ei_n_m2") && both.contains("track.bank_deg"));
+    assert_eq!(both.matches("# Keys of").count(), 2);
+    let bad = maglev(&["scenario", "keys", "straight"], dir.path());
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("guideway, curved-track"));
+}

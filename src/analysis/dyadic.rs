@@ -291,4 +291,180 @@ mod tests {
         assert_eq!(s.total(), vec![0.0; 5]);
         assert_eq!(s.n_contributed(), 0);
     }
+
+    use proptest::prelude::*;
+
+    /// Vector width of the property tests.
+    const W: usize = 3;
+
+    /// The sum's blocks to the bit: start, level, contributions and the bits of every value.
+    type Bits = Vec<(u64, u32, u64, Option<Vec<u64>>)>;
+
+    fn bits(s: &DyadicSum) -> Bits {
+        s.blocks()
+            .map(|b| {
+                let sum = b
+                    .sum
+                    .as_ref()
+                    .map(|v| v.iter().map(|x| x.to_bits()).collect());
+                (b.start, b.level, b.n_contributed, sum)
+            })
+            .collect()
+    }
+
+    /// Realisations `start..start + n`, each a vector of mixed magnitudes (so that the order of
+    /// addition shows in the last bits) or, about one in eight, nothing (a failed passage).
+    fn realisations() -> impl Strategy<Value = (u64, Vec<Option<Vec<f64>>>)> {
+        let leaf = prop::collection::vec(
+            (-1.0f64..1.0, -8i32..8).prop_map(|(m, e)| m * 10f64.powi(e)),
+            W,
+        );
+        let leaves = prop::collection::vec(prop::option::weighted(0.875, leaf), 1..200);
+        // small indices, and indices just below the 2⁶³ limit
+        let start = prop_oneof![0u64..1000, ((1u64 << 63) - 100_000)..((1u64 << 63) - 200)];
+        (start, leaves)
+    }
+
+    /// One accumulator over `items` (index, vector), added in the given order.
+    fn accumulate(items: &[(u64, Option<Vec<f64>>)]) -> DyadicSum {
+        let mut s = DyadicSum::new(W);
+        for (i, v) in items {
+            s.add(*i, v.as_deref()).unwrap();
+        }
+        s
+    }
+
+    proptest! {
+        /// The module's promise: the realisations dealt out to any number of runs in any way
+        /// (not only contiguous ranges), each run fed in any order, and the runs merged in any
+        /// order, give the blocks of the one run in index order, to the last bit.
+        #[test]
+        fn any_split_and_order_of_runs_and_merges_is_bit_identical(
+            (start, leaves) in realisations(),
+            runs in 1usize..6,
+            deal in prop::collection::vec(any::<prop::sample::Index>(), 200),
+            shuffle in any::<u64>(),
+        ) {
+            let items: Vec<(u64, Option<Vec<f64>>)> = leaves
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (start + k as u64, v.clone()))
+                .collect();
+            let whole = accumulate(&items);
+            let mut parts: Vec<Vec<(u64, Option<Vec<f64>>)>> = vec![Vec::new(); runs];
+            for (k, item) in items.iter().enumerate() {
+                parts[deal[k].index(runs)].push(item.clone());
+            }
+            // a fixed pseudo-random permutation of each part and of the merge order
+            let mut rng = realization_rng(shuffle, 0).unwrap();
+            for p in &mut parts {
+                for i in (1..p.len()).rev() {
+                    p.swap(i, rng.random_range(0..=i));
+                }
+            }
+            for i in (1..parts.len()).rev() {
+                parts.swap(i, rng.random_range(0..=i));
+            }
+            let mut merged = DyadicSum::new(W);
+            for p in &parts {
+                merged.merge(&accumulate(p)).unwrap();
+            }
+            prop_assert_eq!(bits(&merged), bits(&whole));
+            let total_bits =
+                |s: &DyadicSum| s.total().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(total_bits(&merged), total_bits(&whole));
+            prop_assert_eq!(merged.covered(), leaves.len() as u64);
+            prop_assert_eq!(
+                merged.n_contributed(),
+                leaves.iter().filter(|v| v.is_some()).count() as u64
+            );
+        }
+
+        /// The blocks tile the realisations: aligned, disjoint, in ascending order, covering
+        /// exactly `start..start + n`, and maximal (no two siblings of one level both present).
+        #[test]
+        fn blocks_are_the_maximal_aligned_tiling((start, leaves) in realisations()) {
+            let items: Vec<(u64, Option<Vec<f64>>)> = leaves
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (start + k as u64, v.clone()))
+                .collect();
+            let s = accumulate(&items);
+            let mut next = start;
+            for b in s.blocks() {
+                prop_assert_eq!(b.start, next, "contiguous, ascending");
+                prop_assert!(b.start.is_multiple_of(b.len()), "aligned");
+                let sibling = b.start ^ b.len();
+                prop_assert!(
+                    !s.blocks().any(|o| o.start == sibling && o.level == b.level),
+                    "block at {} level {} has its sibling",
+                    b.start,
+                    b.level
+                );
+                next = b.start + b.len();
+            }
+            prop_assert_eq!(next, start + leaves.len() as u64);
+        }
+
+        /// The total is the exact sum to the rounding of a summation tree: every value passes
+        /// through at most d = (deepest level) + (number of blocks) additions, so
+        /// |total − Σx| ≤ γ_d Σ|x|, γ_d = dε/(1 − dε) (Higham, Accuracy and Stability, §4.2). The
+        /// reference Σx is Neumaier's compensated sum, whose own error, 2ε|Σx| + O(nε²)Σ|x|, is
+        /// covered by a further 4ε Σ|x|.
+        #[test]
+        fn total_is_the_sum_within_the_pairwise_rounding_bound((start, leaves) in realisations()) {
+            let items: Vec<(u64, Option<Vec<f64>>)> = leaves
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (start + k as u64, v.clone()))
+                .collect();
+            let s = accumulate(&items);
+            let deepest = s.blocks().map(|b| b.level).max().unwrap_or(0);
+            let d = f64::from(deepest) + s.blocks().count() as f64;
+            let eps = f64::EPSILON / 2.0;
+            let gamma = d * eps / (1.0 - d * eps);
+            let total = s.total();
+            for k in 0..W {
+                let x: Vec<f64> = leaves.iter().flatten().map(|v| v[k]).collect();
+                let (mut sum, mut c) = (0.0f64, 0.0f64);
+                for &xi in &x {
+                    let t = sum + xi;
+                    c += if sum.abs() >= xi.abs() { (sum - t) + xi } else { (xi - t) + sum };
+                    sum = t;
+                }
+                let exact = sum + c;
+                let abs_sum: f64 = x.iter().map(|v| v.abs()).sum();
+                let bound = (gamma + 4.0 * eps) * abs_sum;
+                prop_assert!(
+                    (total[k] - exact).abs() <= bound,
+                    "component {}: {} vs {} (bound {:e})",
+                    k,
+                    total[k],
+                    exact,
+                    bound
+                );
+            }
+        }
+
+        /// Runs over realisation sets that share an index are refused, whatever else they hold.
+        #[test]
+        fn merging_overlapping_runs_is_refused(
+            (start, leaves) in realisations(),
+            a in prop::collection::vec(any::<bool>(), 200),
+            b in prop::collection::vec(any::<bool>(), 200),
+            shared in any::<prop::sample::Index>(),
+        ) {
+            let shared = shared.index(leaves.len());
+            let pick = |mask: &[bool]| -> Vec<(u64, Option<Vec<f64>>)> {
+                leaves
+                    .iter()
+                    .enumerate()
+                    .filter(|&(k, _)| mask[k] || k == shared)
+                    .map(|(k, v)| (start + k as u64, v.clone()))
+                    .collect()
+            };
+            let mut x = accumulate(&pick(&a));
+            prop_assert!(x.merge(&accumulate(&pick(&b))).is_err());
+        }
+    }
 }

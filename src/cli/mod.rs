@@ -15,6 +15,7 @@ use clap::{Parser, Subcommand};
 mod pem;
 
 use crate::error::{Error, Result};
+use crate::scenario::kind::ScenarioKind;
 use crate::spectra::Catalogue;
 use crate::tasks::{self, Progress};
 
@@ -73,6 +74,37 @@ pub enum Command {
     Psd(excitation::PsdArgs),
     /// First vertical mode frequency of a measured record, with its uncertainty.
     Frequency(Box<frequency::FrequencyArgs>),
+    /// About scenario files: `maglev scenario keys [KIND]` lists every key with unit and default.
+    #[command(subcommand)]
+    Scenario(ScenarioCommand),
+}
+
+/// `maglev scenario …` commands.
+#[derive(Debug, Subcommand)]
+pub enum ScenarioCommand {
+    /// Every key of a scenario file (both kinds without KIND): meaning, unit, default.
+    Keys {
+        /// The kind of scenario.
+        kind: Option<KindArg>,
+    },
+}
+
+/// A kind of scenario file on the command line.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum KindArg {
+    /// VFIFE guideway scenarios (modes, simulate, run, sweep, pem, rare).
+    Guideway,
+    /// Curved-track scenarios (stability, curve-response).
+    CurvedTrack,
+}
+
+impl From<KindArg> for ScenarioKind {
+    fn from(k: KindArg) -> Self {
+        match k {
+            KindArg::Guideway => ScenarioKind::Guideway,
+            KindArg::CurvedTrack => ScenarioKind::CurvedTrack,
+        }
+    }
 }
 
 /// Plot arguments.
@@ -186,5 +218,9 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Simulate(args) => Ok(args.into_request().run(&catalogue()?)?.render()),
         Command::Psd(args) => Ok(args.into_request()?.run()?.render()),
         Command::Frequency(args) => Ok(args.into_request()?.run()?.render()),
+        Command::Scenario(ScenarioCommand::Keys { kind }) => Ok(match kind {
+            Some(k) => ScenarioKind::from(k).render_keys(),
+            None => ScenarioKind::ALL.map(ScenarioKind::render_keys).join("\n"),
+        }),
     }
 }

@@ -1,4 +1,5 @@
-//! Closed-form validation of the coupled runner (model-vfife.md §4.3, §5).
+//! Closed-form validation of the coupled runner (model-vfife.md §4.3, §5). The halving study of
+//! the element length and the time step is in `tests/convergence.rs`.
 
 use super::*;
 use crate::guideway::moving_load_series::MovingLoadSeries;
@@ -109,33 +110,6 @@ fn resonance_and_residual_cancellation() {
         "residual at α = 1/3: {r3:e} m = {} v₀",
         r3 / v0
     );
-}
-
-fn car_on_one_span(le: f64, dt_factor: f64, speed_m_s: f64) -> f64 {
-    let p = one_span(le, 0.035);
-    let dt = choose_time_step_s(&p, None, 0.8 * dt_factor).unwrap();
-    let mut g = Guideway::new(p, dt).unwrap();
-    let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
-    let cfg = PassageConfig {
-        free_vibration_s: 0.2,
-        ..PassageConfig::standard(speed_m_s, 0.0)
-    };
-    let res = run_passage(&mut g, &mut car, &Smooth, &cfg).unwrap();
-    min_of(res.channel("span1_mid_disp_m").unwrap())
-}
-
-/// Done-means: halving the element length, and separately the time step, changes the maximum
-/// mid-span deflection of the car passage (100 km/h, one span) by < 0.1 %.
-#[test]
-fn mesh_and_time_step_convergence() {
-    let v = 100.0 / 3.6;
-    let base = car_on_one_span(1.0, 1.0, v);
-    let fine_mesh = car_on_one_span(0.5, 1.0, v);
-    let fine_dt = car_on_one_span(1.0, 0.5, v);
-    let dm = (fine_mesh - base).abs() / base.abs();
-    let dt = (fine_dt - base).abs() / base.abs();
-    eprintln!("max mid-span u_y {base:.6e} m; Δ mesh {dm:.2e}, Δ dt {dt:.2e}");
-    assert!(dm < 1e-3 && dt < 1e-3, "mesh {dm:e}, dt {dt:e}");
 }
 
 /// Spec §5: static mid-span u_y of span 3 with the car centred (20 loads P_y = −F_s) is

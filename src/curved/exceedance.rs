@@ -24,7 +24,6 @@ use crate::analysis::intervals::{clopper_pearson, wilson};
 use crate::curved::params::Axis;
 use crate::error::{Error, Result};
 use crate::numerics::quadrature::adaptive_gauss_kronrod;
-use crate::output::parquet::{ColumnData, ColumnSpec};
 use crate::scenario::Barrier;
 
 use nalgebra::DMatrix;
@@ -329,130 +328,6 @@ pub struct AxisExceedance<'a> {
     pub gap: &'a StationaryGap,
     /// Rows (levels in order).
     pub rows: Vec<ExceedanceRow>,
-}
-
-/// A speed as the label the user wrote: km/h rounded to 1e-9 (60/3.6·3.6 is 60, not
-/// 60.00000000000001).
-pub fn speed_label_km_h(speed_m_s: f64) -> f64 {
-    (crate::units::m_s_to_km_h(speed_m_s) * 1e9).round() / 1e9
-}
-
-/// Columns and data of `exceedance.parquet` (the columns of `maglev run`'s table).
-pub fn exceedance_columns(
-    speed_m_s: f64,
-    duration_s: f64,
-    axes: &[AxisExceedance],
-) -> (Vec<ColumnSpec>, Vec<ColumnData>) {
-    use crate::units::unit;
-    let m = unit::M;
-    let cols = vec![
-        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("barrier"),
-        ColumnSpec::utf8("level_source"),
-        ColumnSpec::f64("threshold", m),
-        ColumnSpec::f64_nullable("level_sigma", unit::ONE),
-        ColumnSpec::f64("duration_s", unit::S),
-        ColumnSpec::i64("n_runs"),
-        ColumnSpec::i64("n_failed"),
-        ColumnSpec::i64("k_exceed"),
-        ColumnSpec::f64("p_mc", unit::ONE),
-        ColumnSpec::f64("wilson_low", unit::ONE),
-        ColumnSpec::f64("wilson_high", unit::ONE),
-        ColumnSpec::f64("cp_low", unit::ONE),
-        ColumnSpec::f64("cp_high", unit::ONE),
-        ColumnSpec::f64_nullable("upcrossing_rate_counted_hz", unit::HZ),
-        ColumnSpec::f64("upcrossing_rate_rice_stationary_hz", unit::HZ),
-        ColumnSpec::f64("p_poisson_stationary", unit::ONE),
-        ColumnSpec::f64("p_vanmarcke_stationary", unit::ONE),
-        ColumnSpec::f64("p_poisson_nonstationary", unit::ONE),
-        ColumnSpec::f64("p_vanmarcke_nonstationary", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev_low", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev_high", unit::ONE),
-        ColumnSpec::utf8("gev_note").nullable(),
-        ColumnSpec::f64("mean", m),
-        ColumnSpec::f64("sigma", m),
-        ColumnSpec::f64("nu0_plus_hz", unit::HZ),
-        ColumnSpec::f64("q_vanmarcke", unit::ONE),
-        ColumnSpec::f64("moment_f_low_hz", unit::HZ),
-        ColumnSpec::f64("moment_f_high_hz", unit::HZ),
-    ];
-    let rows: Vec<(&AxisExceedance, &ExceedanceRow)> = axes
-        .iter()
-        .flat_map(|a| a.rows.iter().map(move |r| (a, r)))
-        .collect();
-    let n = rows.len();
-    let f = |g: &dyn Fn(&AxisExceedance, &ExceedanceRow) -> f64| {
-        ColumnData::F64(rows.iter().map(|(a, r)| g(a, r)).collect())
-    };
-    let gev = |i: usize| {
-        ColumnData::F64Opt(
-            rows.iter()
-                .map(|(_, r)| r.gev.as_ref().ok().map(|g| [g.0, g.1, g.2][i]))
-                .collect(),
-        )
-    };
-    let int = |g: &dyn Fn(&ExceedanceRow) -> u64| {
-        ColumnData::I64(rows.iter().map(|(_, r)| g(r) as i64).collect())
-    };
-    let data = vec![
-        ColumnData::F64(vec![speed_label_km_h(speed_m_s); n]),
-        ColumnData::F64(vec![speed_m_s; n]),
-        ColumnData::Utf8(rows.iter().map(|(a, _)| gap_channel(a.axis)).collect()),
-        ColumnData::Utf8(vec![m.to_string(); n]),
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|(_, r)| r.level.barrier.as_str().into())
-                .collect(),
-        ),
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|(_, r)| {
-                    if r.level.level_sigma.is_some() {
-                        "sigma_grid"
-                    } else {
-                        "limit"
-                    }
-                    .into()
-                })
-                .collect(),
-        ),
-        f(&|_, r| r.level.threshold),
-        ColumnData::F64Opt(rows.iter().map(|(_, r)| r.level.level_sigma).collect()),
-        ColumnData::F64(vec![duration_s; n]),
-        int(&|r| r.n_runs),
-        int(&|_| 0),
-        int(&|r| r.k_exceed),
-        f(&|_, r| r.k_exceed as f64 / r.n_runs as f64),
-        f(&|_, r| r.wilson.0),
-        f(&|_, r| r.wilson.1),
-        f(&|_, r| r.clopper_pearson.0),
-        f(&|_, r| r.clopper_pearson.1),
-        ColumnData::F64Opt(rows.iter().map(|(_, r)| Some(r.counted_rate_hz)).collect()),
-        f(&|_, r| r.rice_rate_hz),
-        f(&|_, r| r.p_poisson),
-        f(&|_, r| r.p_vanmarcke),
-        f(&|_, r| r.p_poisson),
-        f(&|_, r| r.p_vanmarcke),
-        gev(0),
-        gev(1),
-        gev(2),
-        ColumnData::Utf8Opt(
-            rows.iter()
-                .map(|(_, r)| r.gev.as_ref().err().cloned())
-                .collect(),
-        ),
-        f(&|_, _| 0.0),
-        f(&|a, _| a.gap.sigma),
-        f(&|a, _| a.gap.nu0_plus_hz()),
-        f(&|a, _| a.gap.q_vanmarcke()),
-        f(&|_, _| 0.0),
-        f(&|a, _| a.gap.f_high_hz),
-    ];
-    (cols, data)
 }
 
 /// Notes of the exceedance table (metadata `notes` and friends).

@@ -1,41 +1,12 @@
 //! TOML scenarios of the curved-track model. Boundary units (`*_km_h`, `*_mm`, `*_deg`) are
 //! converted once here (conventions.md §1.2); unknown keys are rejected.
 //!
-//! Every key (defaults in brackets; "Table 1" = paper 003 Table 1):
-//!
-//! ```text
-//! name = "…"                         scenario name (required)
-//! mode = "quasi_static" | "coil"     model mode (required), model-curved.md §5.4
-//! [vehicle]  mass_kg [21000], air_density_kg_m3 [1.225], aero_area_m2 [10],
-//!            wind_speed_m_s [10.7] (head wind U), gravity_m_s2 [9.81]
-//! [magnet]   turns [320], resistance_ohm [10], pole_area_m2 [2], nominal_gap_mm [10]
-//! [control.lateral], [control.vertical]   kp_v_m (required), kd_v_s_m [500]
-//! [lateral]  magnets = "single" | "opposed_pair" ["single"], bias_force_n (pair only, > 0)
-//! [track]    horizontal_radius_m [straight] (> 0), vertical_radius_m [straight]
-//!            (> 0 crest, < 0 sag), bank_deg [0] (outside high > 0), slope_deg [0]
-//! [aero]     c_y [0] (> 0 outward/centrifugal, < 0 centripetal), c_z [0] (> 0 lift, < 0 downforce)
-//! [scan]     v_max_km_h [1500], dv_km_h [1]
-//! [sweep]    parameter = one of SWEEP_PARAMETERS, values = [..] (in that key's unit)
-//! [noise.lateral], [noise.vertical]   the force noise k_δ ξ and stiffness noise k_mc ξ, each as
-//!            exactly one of s0_two_sided / d_intensity, a unit-tagged value:
-//!            additive   = { s0_two_sided = { value = …, unit = "N^2/(rad/s)" } }
-//!                       | { d_intensity  = { value = …, unit = "N^2*s" } }
-//!            parametric = { s0_two_sided = { value = …, unit = "(N/m)^2/(rad/s)" } }
-//!                       | { d_intensity  = { value = …, unit = "(N/m)^2*s" } }
-//!            (q = 2πS0 or 2D, conventions.md §4.3), parametric_absolute_gap [false] (§8.2)
-//! [simulation] dt_s [1e-3], record_s [10] (window after the burn-in of 10 slowest time
-//!            constants), paths [1000], seed [0],
-//!            scheme = "auto" | "van_loan" | "euler_maruyama" ["auto": Van Loan unless parametric]
-//! [analysis] levels_sigma [1.0, 1.5, …, 5.0] (|x| > kσ of the stationary gap deviation),
-//!            confidence_level [0.95],
-//!            limits = [{ channel = "vertical.gap_dev_m", barrier = "abs" | "upper" | "lower",
-//!            threshold = … (m) }, …] [the nominal gap δ₀, abs, on both axes' gap deviations]
-//! ```
+//! Every key, its unit and default is documented in
+//! [`crate::scenario::curved_keys::CURVED_KEYS`] (printed by `maglev scenario keys curved-track`).
 
 use std::path::{Path, PathBuf};
 
 use crate::scenario::kind::ScenarioKind;
-use crate::scenario::toml_error::bad_toml_with;
 
 use serde::{Deserialize, Serialize};
 
@@ -546,14 +517,7 @@ impl CurvedScenario {
 
     /// Resolves scenario text (`path` is used in messages).
     pub fn parse(path: &Path, text: &str) -> Result<Self> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| {
-            // the key named (curved keys are documented in src/curved/README.md, not in a table)
-            ScenarioKind::CurvedTrack.or_other_kind(
-                path,
-                text,
-                bad_toml_with(path, text, &e, |_| None),
-            )
-        })?;
+        let raw: RawScenario = ScenarioKind::CurvedTrack.parse_toml(path, text)?;
         let lateral_magnets = match (raw.lateral.magnets, raw.lateral.bias_force_n) {
             (LateralKind::Single, None) => LateralMagnets::Single,
             (LateralKind::OpposedPair, Some(bias_force_n)) => {
@@ -825,6 +789,12 @@ dv_km_h = 1.0
     #[test]
     fn unknown_keys_and_bad_noise_are_rejected() {
         assert_user_error("[track]\nbank = 5.0\n", "unknown field");
+        // a key of the wrong type is named with what it holds, from the key table
+        let msg = assert_user_error("[track]\nbank_deg = \"steep\"\n", "track.bank_deg");
+        assert!(
+            msg.contains("expected: bank (cant) angle") && msg.contains("[deg]"),
+            "{msg}"
+        );
         assert_user_error(
             "[track]\nvertical_radius_m = 0.0\n",
             "track.vertical_radius_m",

@@ -6,6 +6,7 @@ use arrow_schema::{DataType, Schema};
 
 use crate::analysis::WelchConfig;
 use crate::error::{Error, Result};
+use crate::units::unit;
 
 /// The keys every file carries (conventions.md §8.2).
 pub const REQUIRED_KEYS: &[&str] = &[
@@ -104,6 +105,33 @@ impl RunInfo {
     }
 }
 
+/// The frequency axis of a PSD table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PsdAxis {
+    /// Temporal frequency of a time record, `frequency_hz` [Hz].
+    PerHz,
+    /// Spatial frequency of a profile, `n_cyc_m` [cycle/m].
+    PerCycleM,
+}
+
+impl PsdAxis {
+    /// The frequency unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            PsdAxis::PerHz => unit::HZ,
+            PsdAxis::PerCycleM => unit::CYCLE_PER_M,
+        }
+    }
+
+    /// The frequency column's name.
+    pub fn column(self) -> &'static str {
+        match self {
+            PsdAxis::PerHz => "frequency_hz",
+            PsdAxis::PerCycleM => "n_cyc_m",
+        }
+    }
+}
+
 /// Key/value metadata of one file; values are strings formatted as §8.1 says.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Metadata(BTreeMap<String, String>);
@@ -152,6 +180,27 @@ impl Metadata {
         self.set(key, value.map_or(NONE.to_string(), |v| v.to_string()))
     }
 
+    /// Sets the convention keys of a one-sided density PSD (conventions.md §4, §8.3): its
+    /// frequency axis (unit and column) and the estimator that produced it.
+    pub fn set_psd_convention(&mut self, axis: PsdAxis, estimator: &str) -> &mut Self {
+        let convention = match axis {
+            PsdAxis::PerHz => "one-sided, per Hz",
+            PsdAxis::PerCycleM => "one-sided, per cycle/m",
+        };
+        self.set("psd_convention", convention)
+            .set("frequency_unit", axis.unit())
+            .set("frequency_column", axis.column())
+            .set("estimator", estimator)
+            .set("scaling", "density")
+    }
+
+    /// Sets the segment shape of a Welch estimate: window, detrending and averaging of `cfg`.
+    pub fn set_welch_shape(&mut self, cfg: &WelchConfig) -> &mut Self {
+        self.set("window", cfg.window.as_str())
+            .set("detrend", cfg.detrend.as_str())
+            .set("average", cfg.average.as_str())
+    }
+
     /// Sets the Welch keys of conventions.md §8.3 that every Welch estimate shares: the segment
     /// settings of `cfg`, the record length `n_samples` and its `n_segments`, the resolution
     /// fs/nperseg and the equivalent degrees of freedom ν (`edof_method` = `none` without).
@@ -164,12 +213,10 @@ impl Metadata {
         edof: Option<f64>,
     ) -> &mut Self {
         self.set_usize("n_samples", Some(n_samples))
-            .set("window", cfg.window.as_str())
+            .set_welch_shape(cfg)
             .set_usize("nperseg", Some(cfg.nperseg))
             .set_usize("noverlap", Some(cfg.noverlap))
             .set_usize("nfft", Some(cfg.nfft))
-            .set("detrend", cfg.detrend.as_str())
-            .set("average", cfg.average.as_str())
             .set_usize("n_segments", Some(n_segments))
             .set_f64("frequency_resolution", Some(resolution_hz))
             .set_f64("edof", edof)

@@ -1,4 +1,5 @@
-//! Documentation of every scenario key: meaning, unit, default ("required" if none).
+//! Documentation of every key of a guideway scenario: meaning, unit, default ("required" if
+//! none); the curved-track keys are in [`super::curved_keys`].
 //! Printed by the CLI and used to complete error messages.
 
 /// One documented key.
@@ -383,9 +384,47 @@ pub const KEYS: &[KeyDoc] = &[
     ),
 ];
 
-/// "meaning [unit], default …" for a dotted key.
-pub fn describe(key: &str) -> Option<String> {
-    KEYS.iter()
-        .find(|d| d.key == key)
+impl KeyDoc {
+    /// Whether this entry documents the dotted `key` (a `<axis>` segment stands for `lateral` or
+    /// `vertical`).
+    pub fn documents(&self, key: &str) -> bool {
+        let (mut doc, mut given) = (self.key.split('.'), key.split('.'));
+        loop {
+            match (doc.next(), given.next()) {
+                (None, None) => return true,
+                (Some("<axis>"), Some("lateral" | "vertical")) => {}
+                (Some(d), Some(g)) if d == g => {}
+                _ => return false,
+            }
+        }
+    }
+}
+
+/// "meaning [unit], default …" for a dotted key of the table `keys`.
+pub fn describe_in(keys: &[KeyDoc], key: &str) -> Option<String> {
+    keys.iter()
+        .find(|d| d.documents(key))
         .map(|d| format!("{} [{}], default {}", d.meaning, d.unit, d.default))
+}
+
+/// "meaning [unit], default …" for a dotted key of a guideway scenario.
+pub fn describe(key: &str) -> Option<String> {
+    describe_in(KEYS, key)
+}
+
+/// The key table as aligned text: key, unit, default, meaning (`maglev scenario keys`).
+pub fn render(keys: &[KeyDoc]) -> String {
+    let width = keys
+        .iter()
+        .map(|d| d.key.chars().count())
+        .max()
+        .unwrap_or(0);
+    let mut out = String::new();
+    for d in keys {
+        out.push_str(&format!(
+            "{:width$}  [{}] default {}\n{:width$}  {}\n",
+            d.key, d.unit, d.default, "", d.meaning
+        ));
+    }
+    out
 }

@@ -4,7 +4,12 @@
 
 use std::path::Path;
 
-use crate::error::Error;
+use serde::de::DeserializeOwned;
+
+use super::curved_keys::CURVED_KEYS;
+use super::docs::{KEYS, KeyDoc, describe_in};
+use super::toml_error::bad_toml_with;
+use crate::error::{Error, Result};
 
 /// A kind of scenario file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -21,6 +26,48 @@ const CURVED_ONLY: [&str; 7] = [
 ];
 
 impl ScenarioKind {
+    /// Both kinds.
+    pub const ALL: [ScenarioKind; 2] = [ScenarioKind::Guideway, ScenarioKind::CurvedTrack];
+
+    /// The name of the kind on the command line (`maglev scenario keys KIND`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Guideway => "guideway",
+            Self::CurvedTrack => "curved-track",
+        }
+    }
+
+    /// Every key of this kind's scenarios as text, under a heading (`maglev scenario keys`).
+    pub fn render_keys(self) -> String {
+        format!(
+            "# Keys of {}\n{}",
+            self.describe(),
+            super::docs::render(self.keys())
+        )
+    }
+
+    /// Every key a scenario of this kind may hold, documented.
+    pub fn keys(self) -> &'static [KeyDoc] {
+        match self {
+            Self::Guideway => KEYS,
+            Self::CurvedTrack => CURVED_KEYS,
+        }
+    }
+
+    /// Parses scenario `text` (read from `path`) as TOML of this kind's shape `T`. An error names
+    /// the file and the key with what the key holds (`expected: …`), or, for a file of the other
+    /// kind, says so and which commands take it.
+    pub fn parse_toml<T: DeserializeOwned>(self, path: &Path, text: &str) -> Result<T> {
+        toml::from_str(text).map_err(|e| {
+            let keys = self.keys();
+            self.or_other_kind(
+                path,
+                text,
+                bad_toml_with(path, text, &e, |k| describe_in(keys, k)),
+            )
+        })
+    }
+
     /// The kind `text` is written as, if it is TOML of either kind.
     pub fn of(text: &str) -> Option<Self> {
         let table: toml::Table = text.parse().ok()?;
@@ -93,5 +140,51 @@ mod tests {
         assert!(n >= 13);
         assert_eq!(ScenarioKind::of("name = \"x\""), None);
         assert_eq!(ScenarioKind::of("not toml ["), None);
+    }
+
+    /// Every key a bundled scenario holds is documented in its kind's table; a `<axis>` entry
+    /// documents both axes and nothing else.
+    #[test]
+    fn every_bundled_key_is_documented_for_its_kind() {
+        fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
+            for (k, v) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                match v {
+                    toml::Value::Table(sub) => walk(&key, sub, out),
+                    _ => out.push(key),
+                }
+            }
+        }
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let mut checked = [0, 0];
+        for e in std::fs::read_dir(dir).unwrap() {
+            let path = e.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let kind = ScenarioKind::of(&text).unwrap();
+            let mut keys = Vec::new();
+            walk("", &text.parse().unwrap(), &mut keys);
+            for k in keys {
+                assert!(
+                    describe_in(kind.keys(), &k).is_some(),
+                    "{}: key {k} is not documented for {}",
+                    path.display(),
+                    kind.name()
+                );
+                checked[kind as usize] += 1;
+            }
+        }
+        assert!(checked[0] > 100 && checked[1] > 50, "{checked:?}");
+        let axis = CURVED_KEYS
+            .iter()
+            .find(|d| d.key == "control.<axis>.kp_v_m")
+            .unwrap();
+        assert!(
+            axis.documents("control.lateral.kp_v_m") && axis.documents("control.vertical.kp_v_m")
+        );
+        assert!(!axis.documents("control.roll.kp_v_m") && !axis.documents("control.lateral"));
     }
 }

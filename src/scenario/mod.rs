@@ -6,6 +6,7 @@
 //! file, the dotted key and the allowed range (exit code 2).
 
 mod analysis;
+pub mod curved_keys;
 pub mod docs;
 pub mod kind;
 pub mod passage;
@@ -86,6 +87,20 @@ pub struct IrregularityConfig {
     pub placeholder_for: Option<String>,
 }
 
+impl IrregularityConfig {
+    /// Length of the profile's lead-in taper, 2λ_max [m] (spectra.md): the profile rises from 0
+    /// over it ahead of the guideway.
+    pub fn taper_length_m(&self) -> f64 {
+        2.0 * self.lambda_max_m
+    }
+
+    /// Start of the analysis window at `speed_m_s` [s]: 2λ_max/v, when the rearmost point has left
+    /// the lead-in taper (analysis.md §1.1).
+    pub fn window_start_s(&self, speed_m_s: f64) -> f64 {
+        self.taper_length_m() / speed_m_s
+    }
+}
+
 /// White-noise body forces (model-vfife.md §3.8); intensities as q_w = 2πS0 [N²·s].
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MassExcitationConfig {
@@ -150,13 +165,7 @@ impl Scenario {
 
     /// Parses and validates scenario text `src` (errors name `path`).
     pub fn parse(src: &str, path: &Path) -> Result<Self> {
-        let raw: raw::RawScenario = toml::from_str(src).map_err(|e| {
-            kind::ScenarioKind::Guideway.or_other_kind(
-                path,
-                src,
-                toml_error::bad_toml(path, src, &e),
-            )
-        })?;
+        let raw: raw::RawScenario = kind::ScenarioKind::Guideway.parse_toml(path, src)?;
         let s = raw.into_scenario(path).map_err(|e| in_file(path, e))?;
         s.guideway.validate().map_err(|e| in_file(path, e))?;
         s.build_vehicle().map_err(|e| in_file(path, e))?;

@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::excitation::{Amplitudes, NormalDraws, Profile, ProfileGrid, ProfileSynthesizer};
 use crate::guideway::Guideway;
 use crate::rng::realization_rng;
-use crate::scenario::{MassExcitationConfig, Scenario};
+use crate::scenario::{IrregularityConfig, MassExcitationConfig, Scenario};
 use crate::spectra::{Catalogue, WavelengthBand};
 use crate::vehicle::mass_excitation::{
     band_limited_white_noise_from_normals, white_noise_normals_needed,
@@ -50,7 +50,7 @@ fn synthesize_profile(
         },
         _ => synth.generate_from_normals(&draws.take(synth.normals_needed())?)?,
     };
-    profile.apply_lead_in_taper(2.0 * cfg.lambda_max_m)?;
+    profile.apply_lead_in_taper(cfg.taper_length_m())?;
     let weights = synth.weights().to_vec();
     Ok((profile, id, status, dx, weights))
 }
@@ -140,7 +140,7 @@ fn mass_excited_car(
 /// excitation, drawn in that order from `realization_rng(seed, realization)` (conventions.md §6).
 /// Without a seed the guideway is smooth. `maglev simulate` and `maglev run` share it, so a
 /// simulated passage reproduces realisation i of a run exactly.
-pub(crate) struct PreparedPassage {
+pub struct PreparedPassage {
     guideway: Guideway,
     vehicle: Box<dyn Vehicle>,
     cfg: PassageConfig,
@@ -158,7 +158,7 @@ pub(crate) struct PreparedPassage {
 
 impl PreparedPassage {
     /// Sets up the passage at `speed_m_s`; `random` = (seed, realisation) or `None` for smooth.
-    pub(crate) fn new(
+    pub fn new(
         scenario: &Scenario,
         catalogue: &Catalogue,
         speed_m_s: f64,
@@ -177,7 +177,7 @@ impl PreparedPassage {
     /// Sets up the passage at `speed_m_s` with its random inputs from `draws` (profile
     /// coefficients, then the body forces: conventions.md §6), or smooth without; the passage
     /// of realisation i is the one of the normals its stream gives (methods.md §3).
-    pub(crate) fn with_draws(
+    pub fn with_draws(
         scenario: &Scenario,
         catalogue: &Catalogue,
         speed_m_s: f64,
@@ -190,7 +190,7 @@ impl PreparedPassage {
             .irregularity
             .as_ref()
             .filter(|_| draws.is_some())
-            .map(|c| 2.0 * c.lambda_max_m);
+            .map(IrregularityConfig::taper_length_m);
         cfg.lead_in_m = taper.unwrap_or(0.0);
         let tl = cfg.timeline(vehicle.point_offsets_m(), guideway.length_m());
         let mut md_extra: Vec<(&'static str, String)> = Vec::new();
@@ -236,7 +236,7 @@ impl PreparedPassage {
     }
 
     /// Runs the passage.
-    pub(crate) fn run(&mut self) -> Result<PassageResult> {
+    pub fn run(&mut self) -> Result<PassageResult> {
         let irr: &dyn GuidewayIrregularity = match &self.profile {
             Some(p) => p,
             None => &Smooth,
@@ -245,7 +245,7 @@ impl PreparedPassage {
     }
 
     /// Runs the passage recording only `channels` ([`run_passage_recording`]: the same bits).
-    pub(crate) fn run_recording(&mut self, channels: &[String]) -> Result<PassageResult> {
+    pub fn run_recording(&mut self, channels: &[String]) -> Result<PassageResult> {
         let irr: &dyn GuidewayIrregularity = match &self.profile {
             Some(p) => p,
             None => &Smooth,

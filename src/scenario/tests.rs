@@ -25,35 +25,6 @@ fn shipped_scenarios_load() {
     assert_eq!(s.irregularity.unwrap().spectrum, "german_low_vertical");
 }
 
-/// Every key used by a shipped scenario is documented.
-#[test]
-fn every_shipped_key_is_documented() {
-    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
-        for (k, v) in t {
-            let key = if prefix.is_empty() {
-                k.clone()
-            } else {
-                format!("{prefix}.{k}")
-            };
-            match v {
-                toml::Value::Table(sub) => walk(&key, sub, out),
-                _ => out.push(key),
-            }
-        }
-    }
-    for name in SHIPPED {
-        let src = std::fs::read_to_string(shipped(name)).unwrap();
-        let mut keys = Vec::new();
-        walk("", &src.parse::<toml::Table>().unwrap(), &mut keys);
-        for k in keys {
-            assert!(
-                docs::describe(&k).is_some(),
-                "{name}: key {k} is not documented"
-            );
-        }
-    }
-}
-
 fn base() -> String {
     std::fs::read_to_string(shipped("lowspeed-tongji-5span.toml")).unwrap()
 }

@@ -28,11 +28,6 @@ fn backticked(message: &str) -> Option<&str> {
     Some(&message[start..start + len])
 }
 
-/// [`bad_toml_with`] the guideway scenario's key documentation ([`super::docs::describe`]).
-pub fn bad_toml(path: &Path, src: &str, err: &toml::de::Error) -> Error {
-    bad_toml_with(path, src, err, super::docs::describe)
-}
-
 /// Maps a parse error to `BadFile { path, key, message }`, with key = `section.field` when the
 /// message names a field (missing or unknown field), else the key on the offending line
 /// (`section.type` for an unknown variant without one), and what `describe` says the key holds.

@@ -5,16 +5,16 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::curved::exceedance::{self, AxisExceedance, exceedance_columns, exceedance_rows};
+use crate::curved::exceedance::{self, AxisExceedance, ExceedanceRow, exceedance_rows};
 use crate::curved::params::Axis;
 use crate::curved::response::{AxisCovariance, PSD_STATES, ResponseResult, curve_response};
 use crate::curved::scenario::CurvedScenario;
+use crate::curved::scenario::gap_channel;
 use crate::curved::state_matrix::state_names;
 use crate::error::{Error, Result};
-use crate::output::TableWriter;
 use crate::output::parquet::{ColumnData, ColumnSpec};
-use crate::output::{Metadata, OutputDir, RunInfo};
-use crate::units::{km_h_to_m_s, m_s_to_km_h, psd_unit, unit};
+use crate::output::{Metadata, OutputDir, PER_ROW, PsdAxis, RowTable, RunInfo, TableWriter};
+use crate::units::{km_h_to_m_s, m_s_to_km_h, psd_unit, speed_label_km_h, unit};
 
 /// The files of a curve-response folder.
 const RESPONSE_FILES: [&str; 4] = [
@@ -142,6 +142,18 @@ impl CurveResponseReport {
     }
 }
 
+/// One entry (i, j) of an axis' state covariance: a row of `covariance.parquet`.
+type CovarianceEntry<'a> = (&'a AxisCovariance, usize, usize);
+
+/// One row of the PSD tables: bin k of state c of an axis.
+struct PsdRow<'a> {
+    channel: String,
+    quantity_unit: &'static str,
+    a: &'a AxisCovariance,
+    c: usize,
+    k: usize,
+}
+
 /// One table of a set written together.
 struct Pending {
     path: std::path::PathBuf,
@@ -181,8 +193,8 @@ fn skipped_note(result: &ResponseResult) -> String {
 /// Writes `covariance.parquet`, `psd.parquet` (Monte Carlo, Welch), `target_psd.parquet`
 /// (analytic) and `exceedance.parquet` into `out_dir`, all or none. Axes without a result have
 /// no rows; every file names them with the reason in its `axes_skipped` metadata.
-pub fn write_curve_response(
-    result: &ResponseResult,
+pub fn write_curve_response<'a>(
+    result: &'a ResponseResult,
     scenario: &CurvedScenario,
     out_dir: &Path,
     force: bool,
@@ -190,69 +202,42 @@ pub fn write_curve_response(
     let info = RunInfo::new(&scenario.name, scenario, Some(result.seed), result.n_paths);
     let skipped = skipped_note(result);
     let mut tables = Vec::new();
-    // Covariance table (analysis.md §16).
-    let mut rows: Vec<(Axis, usize, usize, &AxisCovariance)> = Vec::new();
+    // Covariance table (analysis.md §16): the upper triangle of each axis' state covariance.
+    let mut rows: Vec<CovarianceEntry> = Vec::new();
     for a in &result.axes {
         let n = a.lyapunov.nrows();
         for i in 0..n {
             for j in i..n {
-                rows.push((a.axis, i, j, a));
+                rows.push((a, i, j));
             }
         }
     }
     let name = |a: &AxisCovariance, i: usize| state_names(a.lyapunov.nrows())[i];
-    let cols = [
-        ColumnSpec::utf8("axis"),
-        ColumnSpec::utf8("row"),
-        ColumnSpec::utf8("col"),
-        ColumnSpec::utf8("unit"),
-        ColumnSpec::f64("lyapunov", "per_row"),
-        ColumnSpec::f64_nullable("em_chain", "per_row"),
-        ColumnSpec::f64("monte_carlo", "per_row"),
-        ColumnSpec::f64("mc_std_error", "per_row"),
-        ColumnSpec::f64_nullable("z", unit::ONE),
-        ColumnSpec::utf8("white_noise_discretisation"),
-        ColumnSpec::i64("n_paths"),
-    ];
-    let data = vec![
-        ColumnData::Utf8(rows.iter().map(|r| r.0.name().into()).collect()),
-        ColumnData::Utf8(rows.iter().map(|r| name(r.3, r.1).0.into()).collect()),
-        ColumnData::Utf8(rows.iter().map(|r| name(r.3, r.2).0.into()).collect()),
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|r| product_unit(name(r.3, r.1).1, name(r.3, r.2).1))
-                .collect(),
-        ),
-        ColumnData::F64(rows.iter().map(|r| r.3.lyapunov[(r.1, r.2)]).collect()),
-        ColumnData::F64Opt(
-            rows.iter()
-                .map(|r| r.3.em_chain.as_ref().map(|p| p[(r.1, r.2)]))
-                .collect(),
-        ),
-        ColumnData::F64(
-            rows.iter()
-                .map(|r| r.3.monte_carlo.mean[(r.1, r.2)])
-                .collect(),
-        ),
-        ColumnData::F64(
-            rows.iter()
-                .map(|r| r.3.monte_carlo.std_error[(r.1, r.2)])
-                .collect(),
-        ),
+    let n_paths = result.n_paths as i64;
+    let table = RowTable::new()
+        .text("axis", |r: &CovarianceEntry| r.0.axis.name().into())
+        .text("row", move |r| name(r.0, r.1).0.into())
+        .text("col", move |r| name(r.0, r.2).0.into())
+        .text("unit", move |r| {
+            product_unit(name(r.0, r.1).1, name(r.0, r.2).1)
+        })
+        .f64("lyapunov", PER_ROW, |r| r.0.lyapunov[(r.1, r.2)])
+        .f64_opt("em_chain", PER_ROW, |r| {
+            r.0.em_chain.as_ref().map(|p| p[(r.1, r.2)])
+        })
+        .f64("monte_carlo", PER_ROW, |r| r.0.monte_carlo.mean[(r.1, r.2)])
+        .f64("mc_std_error", PER_ROW, |r| {
+            r.0.monte_carlo.std_error[(r.1, r.2)]
+        })
         // z is null where the sample fourth moment vanishes (an identically zero entry).
-        ColumnData::F64Opt(
-            rows.iter()
-                .map(|r| {
-                    let t = r.3.em_chain.as_ref().unwrap_or(&r.3.lyapunov)[(r.1, r.2)];
-                    let z = (r.3.monte_carlo.mean[(r.1, r.2)] - t)
-                        / r.3.monte_carlo.std_error[(r.1, r.2)];
-                    z.is_finite().then_some(z)
-                })
-                .collect(),
-        ),
-        ColumnData::Utf8(rows.iter().map(|r| r.3.scheme.name().into()).collect()),
-        ColumnData::I64(rows.iter().map(|_| result.n_paths as i64).collect()),
-    ];
+        .f64_opt("z", unit::ONE, |r| {
+            let t = r.0.em_chain.as_ref().unwrap_or(&r.0.lyapunov)[(r.1, r.2)];
+            let z = (r.0.monte_carlo.mean[(r.1, r.2)] - t) / r.0.monte_carlo.std_error[(r.1, r.2)];
+            z.is_finite().then_some(z)
+        })
+        .text("white_noise_discretisation", |r| r.0.scheme.name().into())
+        .i64("n_paths", move |_| n_paths);
+    let (cols, data) = (table.columns().to_vec(), table.batch(&rows));
     let mut md = Metadata::for_run("covariance", &info);
     md.set(
         "white_noise_convention",
@@ -285,19 +270,12 @@ pub fn write_curve_response(
     md.set("axes_skipped", &skipped);
     tables.push(Pending {
         path: out_dir.join("covariance.parquet"),
-        cols: cols.to_vec(),
+        cols,
         data,
         md,
     });
 
     // PSD tables: one row per (channel, bin).
-    struct PsdRow<'a> {
-        channel: String,
-        quantity_unit: &'static str,
-        a: &'a AxisCovariance,
-        c: usize,
-        k: usize,
-    }
     let mut prow = Vec::new();
     for a in &result.axes {
         for (c, &s) in PSD_STATES.iter().enumerate() {
@@ -316,14 +294,10 @@ pub fn write_curve_response(
     let base = |kind: &str, estimator: &str| {
         let mut md = Metadata::for_run(kind, &info);
         md.fill_missing_psd_keys()
-            .set("psd_convention", "one-sided, per Hz")
-            .set("frequency_unit", unit::HZ)
-            .set("frequency_column", "frequency_hz")
-            .set("quantity", "per_row")
-            .set("quantity_unit", "per_row")
-            .set("psd_unit", "per_row")
-            .set("estimator", estimator)
-            .set("scaling", "density")
+            .set_psd_convention(PsdAxis::PerHz, estimator)
+            .set("quantity", PER_ROW)
+            .set("quantity_unit", PER_ROW)
+            .set("psd_unit", PER_ROW)
             .set_f64("speed_m_s", Some(result.speed_m_s))
             .set(
                 "white_noise_convention",
@@ -350,57 +324,32 @@ pub fn write_curve_response(
             .set_welch_spacing(&cfg, fs)
             .set("mean_handling", "none");
     }
-    let freq =
-        |rows: &[PsdRow]| ColumnData::F64(rows.iter().map(|r| r.a.frequency_hz[r.k]).collect());
-    let common = |rows: &[PsdRow]| {
-        vec![
-            ColumnData::Utf8(rows.iter().map(|r| r.channel.clone()).collect()),
-            ColumnData::Utf8(rows.iter().map(|r| r.quantity_unit.into()).collect()),
-            ColumnData::Utf8(
-                rows.iter()
-                    .map(|r| psd_unit(r.quantity_unit, unit::HZ))
-                    .collect(),
-            ),
-            freq(rows),
-        ]
+    // both PSD tables: channel, units and frequency, then the estimate
+    let bins = |head: RowTable<'a, PsdRow<'a>>| {
+        head.text("channel", |r: &PsdRow| r.channel.clone())
+            .text("quantity_unit", |r| r.quantity_unit.into())
+            .text("psd_unit", |r| psd_unit(r.quantity_unit, unit::HZ))
+            .f64("frequency_hz", unit::HZ, |r| r.a.frequency_hz[r.k])
     };
-    let common_cols = [
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("psd_unit"),
-        ColumnSpec::f64("frequency_hz", unit::HZ),
-    ];
-    let mut cols = vec![
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::i64("realization"),
-    ];
-    cols.extend(common_cols.iter().cloned());
-    cols.push(ColumnSpec::f64("psd", "per_row"));
-    let mut data = vec![
-        ColumnData::F64(vec![result.speed_m_s; prow.len()]),
-        ColumnData::I64(vec![-1; prow.len()]),
-    ];
-    data.extend(common(&prow));
-    data.push(ColumnData::F64(
-        prow.iter().map(|r| r.a.psd_welch[r.c][r.k]).collect(),
-    ));
+    let speed_m_s = result.speed_m_s;
+    let welch = bins(
+        RowTable::new()
+            .f64("speed_m_s", unit::M_PER_S, move |_: &PsdRow| speed_m_s)
+            // an ensemble row belongs to no realisation
+            .i64("realization", |_| -1),
+    )
+    .f64("psd", PER_ROW, |r| r.a.psd_welch[r.c][r.k]);
     tables.push(Pending {
         path: out_dir.join("psd.parquet"),
-        cols,
-        data,
+        cols: welch.columns().to_vec(),
+        data: welch.batch(&prow),
         md,
     });
-
-    let mut cols = common_cols.to_vec();
-    cols.push(ColumnSpec::f64("psd", "per_row"));
-    let mut data = common(&prow);
-    data.push(ColumnData::F64(
-        prow.iter().map(|r| r.a.psd_analytic[r.c][r.k]).collect(),
-    ));
+    let analytic = bins(RowTable::new()).f64("psd", PER_ROW, |r| r.a.psd_analytic[r.c][r.k]);
     tables.push(Pending {
         path: out_dir.join("target_psd.parquet"),
-        cols,
-        data,
+        cols: analytic.columns().to_vec(),
+        data: analytic.batch(&prow),
         md: base("target_psd", "analytic"),
     });
     let (cols, data, mut md) = exceedance_table(result, scenario, &info);
@@ -431,10 +380,15 @@ fn exceedance_table(
             rows: exceedance_rows(&c.levels, &c.tally, &c.gap, duration_s, a.confidence_level),
         })
         .collect();
-    let (cols, data) = exceedance_columns(result.speed_m_s, duration_s, &axes);
+    let rows: Vec<(&AxisExceedance, &ExceedanceRow)> = axes
+        .iter()
+        .flat_map(|a| a.rows.iter().map(move |r| (a, r)))
+        .collect();
+    let table = exceedance_columns(result.speed_m_s, duration_s);
+    let (cols, data) = (table.columns().to_vec(), table.batch(&rows));
     let mut md = Metadata::for_run("exceedance", info);
     md.set_f64("confidence_level", Some(a.confidence_level))
-        .set("barrier", "per_row")
+        .set("barrier", PER_ROW)
         .set("notes", exceedance::NOTES)
         .set("moment_method", exceedance::MOMENT_METHOD)
         .set(
@@ -448,6 +402,72 @@ fn exceedance_table(
         )
         .set_f64("speed_m_s", Some(result.speed_m_s));
     (cols, data, md)
+}
+
+/// The columns of `exceedance.parquet` (those of `maglev run`'s table) for the rows of every
+/// axis at one speed: the gap deviations are stationary, with zero mean and no failed paths.
+fn exceedance_columns<'a>(
+    speed_m_s: f64,
+    duration_s: f64,
+) -> RowTable<'a, (&'a AxisExceedance<'a>, &'a ExceedanceRow)> {
+    let m = unit::M;
+    let gev = |i: usize| {
+        move |r: &(&AxisExceedance, &ExceedanceRow)| {
+            r.1.gev.as_ref().ok().map(|g| [g.0, g.1, g.2][i])
+        }
+    };
+    RowTable::new()
+        .f64(
+            "speed_km_h",
+            unit::KM_PER_H,
+            move |_: &(&AxisExceedance, &ExceedanceRow)| speed_label_km_h(speed_m_s),
+        )
+        .f64("speed_m_s", unit::M_PER_S, move |_| speed_m_s)
+        .text("channel", |r| gap_channel(r.0.axis))
+        .text("quantity_unit", move |_| m.to_string())
+        .text("barrier", |r| r.1.level.barrier.as_str().into())
+        .text("level_source", |r| {
+            if r.1.level.level_sigma.is_some() {
+                "sigma_grid"
+            } else {
+                "limit"
+            }
+            .into()
+        })
+        .f64("threshold", m, |r| r.1.level.threshold)
+        .f64_opt("level_sigma", unit::ONE, |r| r.1.level.level_sigma)
+        .f64("duration_s", unit::S, move |_| duration_s)
+        .i64("n_runs", |r| r.1.n_runs as i64)
+        .i64("n_failed", |_| 0)
+        .i64("k_exceed", |r| r.1.k_exceed as i64)
+        .f64("p_mc", unit::ONE, |r| {
+            r.1.k_exceed as f64 / r.1.n_runs as f64
+        })
+        .f64("wilson_low", unit::ONE, |r| r.1.wilson.0)
+        .f64("wilson_high", unit::ONE, |r| r.1.wilson.1)
+        .f64("cp_low", unit::ONE, |r| r.1.clopper_pearson.0)
+        .f64("cp_high", unit::ONE, |r| r.1.clopper_pearson.1)
+        .f64_opt("upcrossing_rate_counted_hz", unit::HZ, |r| {
+            Some(r.1.counted_rate_hz)
+        })
+        .f64("upcrossing_rate_rice_stationary_hz", unit::HZ, |r| {
+            r.1.rice_rate_hz
+        })
+        .f64("p_poisson_stationary", unit::ONE, |r| r.1.p_poisson)
+        .f64("p_vanmarcke_stationary", unit::ONE, |r| r.1.p_vanmarcke)
+        // stationary response: the non-stationary estimates are the stationary ones
+        .f64("p_poisson_nonstationary", unit::ONE, |r| r.1.p_poisson)
+        .f64("p_vanmarcke_nonstationary", unit::ONE, |r| r.1.p_vanmarcke)
+        .f64_opt("p_gev", unit::ONE, gev(0))
+        .f64_opt("p_gev_low", unit::ONE, gev(1))
+        .f64_opt("p_gev_high", unit::ONE, gev(2))
+        .text_opt("gev_note", |r| r.1.gev.as_ref().err().cloned())
+        .f64("mean", m, |_| 0.0)
+        .f64("sigma", m, |r| r.0.gap.sigma)
+        .f64("nu0_plus_hz", unit::HZ, |r| r.0.gap.nu0_plus_hz())
+        .f64("q_vanmarcke", unit::ONE, |r| r.0.gap.q_vanmarcke())
+        .f64("moment_f_low_hz", unit::HZ, |_| 0.0)
+        .f64("moment_f_high_hz", unit::HZ, |r| r.0.gap.f_high_hz)
 }
 
 #[cfg(test)]

@@ -15,11 +15,12 @@ use crate::analysis::modal::{
 use crate::analysis::record::uniform_rate;
 use crate::analysis::{Average, Detrend, WelchConfig, Window};
 use crate::error::{Error, Result};
-use crate::output::parquet::{check_output_path, write_table};
-use crate::output::{Metadata, RunInfo, read_record};
+use crate::output::parquet::check_output_path;
+use crate::output::{Metadata, RowTable, RunInfo, read_record};
 use crate::scenario::Scenario;
 use crate::tasks::compare::model_rows;
 use crate::tasks::psd::Sampling;
+use crate::units::unit;
 
 /// Identification method (`--method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -246,13 +247,7 @@ impl FrequencyRequest {
             }
         }
         if let Some(out) = &self.out {
-            write_table(
-                out,
-                &table::columns(),
-                table::column_data(&rows),
-                &md,
-                self.force,
-            )?;
+            modal_table().write(out, &rows, &md, self.force)?;
         }
         Ok(FrequencyReport { rows, warnings })
     }
@@ -676,4 +671,46 @@ pub(crate) fn ambient_warning(x: &[f64]) -> Option<String> {
             100.0 * last / first
         )
     })
+}
+
+/// The columns of `modal.parquet` (analysis.md §16, plus `rel_diff_to_measured`).
+fn modal_table() -> RowTable<'static, ModalRow> {
+    RowTable::new()
+        .text("source", |r: &ModalRow| r.source.as_str().into())
+        .text("record_id", |r| r.record_id.clone())
+        .text("method", |r| r.method.as_str().into())
+        .i64("mode_index", |r| r.mode_index)
+        .f64("frequency_hz", unit::HZ, |r| r.frequency_hz)
+        .f64_opt("f_bin_hz", unit::HZ, |r| r.f_bin_hz)
+        .f64_opt("resolution_hz", unit::HZ, |r| r.resolution_hz)
+        .f64_opt("ci_lower_hz", unit::HZ, |r| r.ci_lower_hz)
+        .f64_opt("ci_upper_hz", unit::HZ, |r| r.ci_upper_hz)
+        .text_opt("ci_method", |r| r.ci_method.clone())
+        .f64_opt("confidence_level", unit::ONE, |r| r.confidence_level)
+        .f64_opt("prominence_db", "dB", |r| r.prominence_db)
+        .f64_opt("damping_ratio", unit::ONE, |r| r.damping_ratio)
+        .f64_opt("damping_ci_lower", unit::ONE, |r| r.damping_ci_lower)
+        .f64_opt("damping_ci_upper", unit::ONE, |r| r.damping_ci_upper)
+        .f64_opt("mac", unit::ONE, |r| r.mac)
+        .f64_opt("s2_over_s1", unit::ONE, |r| r.s2_over_s1)
+        .text("channels", |r| r.channels.clone())
+        .i64_opt("n_segments", |r| r.n_segments)
+        .f64_opt("edof", unit::ONE, |r| r.edof)
+        .bool_opt("resolution_ok", |r| r.resolution_ok)
+        .bool_opt("forcing_line_suspect", |r| r.forcing_line_suspect)
+        .f64_opt("t_start_s", unit::S, |r| r.t_start_s)
+        .f64_opt("t_end_s", unit::S, |r| r.t_end_s)
+        .f64_opt("reference_f_hz", unit::HZ, |r| r.reference_f_hz)
+        .f64_opt("rel_diff_to_measured", unit::ONE, |r| {
+            r.rel_diff_to_measured
+        })
+        .text("notes", |r| r.notes.clone())
+        .bool_opt("is_first_mode", |r| r.is_first_mode)
+        .i64_opt("n_stable_poles", |r| r.n_stable_poles)
+        .i64_opt("n_orders", |r| r.n_orders)
+        .i64_opt("model_order", |r| r.model_order)
+        .f64_opt("cluster_f_std_hz", unit::HZ, |r| r.cluster_f_std_hz)
+        .f64_opt("cluster_damping_std", unit::ONE, |r| r.cluster_damping_std)
+        .f64_opt("mac_to_fdd", unit::ONE, |r| r.mac_to_fdd)
+        .f64_opt("vertical_share", unit::ONE, |r| r.vertical_share)
 }

@@ -9,8 +9,8 @@ use serde::Serialize;
 use crate::coupled::{FrozenModes, frozen_car_modes};
 use crate::error::Result;
 use crate::guideway::{BareMode, BareModeKind, GuidewayParams, SpanModel};
-use crate::output::parquet::{ColumnData, ColumnSpec, check_output_path, write_table};
-use crate::output::{Metadata, RunInfo};
+use crate::output::parquet::check_output_path;
+use crate::output::{Metadata, RowTable, RunInfo};
 use crate::scenario::Scenario;
 use crate::units::unit;
 
@@ -163,30 +163,15 @@ impl ModesRequest {
                 1,
             );
             let md = Metadata::for_run("modes", &run);
-            let cols = [
-                ColumnSpec::utf8("configuration"),
-                ColumnSpec::i64("span"),
-                ColumnSpec::utf8("kind"),
-                ColumnSpec::i64("mode"),
-                ColumnSpec::f64("frequency_hz", unit::HZ),
-                ColumnSpec::f64("damping_ratio", unit::ONE),
-                ColumnSpec::f64_nullable("car_position_m", unit::M),
-            ];
-            write_table(
-                out,
-                &cols,
-                vec![
-                    ColumnData::Utf8(rows.iter().map(|r| r.configuration.to_string()).collect()),
-                    ColumnData::I64(rows.iter().map(|r| r.span as i64).collect()),
-                    ColumnData::Utf8(rows.iter().map(|r| r.kind.to_string()).collect()),
-                    ColumnData::I64(rows.iter().map(|r| r.mode as i64).collect()),
-                    ColumnData::F64(rows.iter().map(|r| r.frequency_hz).collect()),
-                    ColumnData::F64(rows.iter().map(|r| r.damping_ratio).collect()),
-                    ColumnData::F64Opt(rows.iter().map(|r| r.car_position_m).collect()),
-                ],
-                &md,
-                self.force,
-            )?;
+            RowTable::new()
+                .text("configuration", |r: &ModeRow| r.configuration.to_string())
+                .i64("span", |r| r.span as i64)
+                .text("kind", |r| r.kind.to_string())
+                .i64("mode", |r| r.mode as i64)
+                .f64("frequency_hz", unit::HZ, |r| r.frequency_hz)
+                .f64("damping_ratio", unit::ONE, |r| r.damping_ratio)
+                .f64_opt("car_position_m", unit::M, |r| r.car_position_m)
+                .write(out, &rows, &md, self.force)?;
         }
         Ok(ModesReport { rows, loaded_first })
     }

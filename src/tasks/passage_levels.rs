@@ -7,7 +7,7 @@ use crate::analysis::first_passage::NonStationaryGaussian;
 use crate::scenario::Barrier;
 
 /// One exceedance level of one channel.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Level {
     pub barrier: Barrier,
     pub threshold: f64,

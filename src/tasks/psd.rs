@@ -8,8 +8,8 @@ use crate::analysis::record::uniform_rate;
 use crate::analysis::{Average, Detrend, PsdEstimate, WelchConfig, WelchPlan, Window};
 use crate::error::{Error, Result};
 use crate::output::metadata::format_f64;
-use crate::output::parquet::{ColumnData, ColumnSpec, check_output_path, write_table};
-use crate::output::{Metadata, RunInfo, column_names, read_record};
+use crate::output::parquet::check_output_path;
+use crate::output::{Metadata, PsdAxis, RowTable, RunInfo, column_names, read_record};
 use crate::units::{psd_unit, unit};
 
 /// Where the sampling rate comes from.
@@ -240,26 +240,23 @@ impl PsdRequest {
                 "unknown".to_string()
             }
         };
-        let (fcol, funit, conv) = if spatial {
-            ("n_cyc_m", unit::CYCLE_PER_M, "one-sided, per cycle/m")
+        let axis = if spatial {
+            PsdAxis::PerCycleM
         } else {
-            ("frequency_hz", unit::HZ, "one-sided, per Hz")
+            PsdAxis::PerHz
         };
+        let funit = axis.unit();
         let punit = psd_unit(&quantity_unit, funit);
         let run = RunInfo::new(&format!("psd:{}", self.column), self, None, r as u64);
         let mut md = Metadata::for_run("psd", &run);
         md.fill_missing_psd_keys()
-            .set("psd_convention", conv)
-            .set("frequency_unit", funit)
-            .set("frequency_column", fcol)
+            .set_psd_convention(axis, "welch")
             .set(
                 "quantity",
                 format!("column '{}' of {}", self.column, self.input.display()),
             )
             .set("quantity_unit", quantity_unit.clone())
             .set("psd_unit", punit.clone())
-            .set("estimator", "welch")
-            .set("scaling", "density")
             .set_welch(&cfg, x.len(), est.n_segments, est.resolution(), est.edof)
             .set_welch_spacing(&cfg, est.fs)
             .set_f64("enbw", Some(est.enbw()))
@@ -283,27 +280,22 @@ impl PsdRequest {
                 Some(t.map_or((x.len() - 1) as f64 / fs, |t| t[t.len() - 1])),
             );
         }
-        let mut cols = vec![ColumnSpec::f64(fcol, funit), ColumnSpec::f64("psd", &punit)];
-        let mut data = vec![
-            ColumnData::F64(est.frequency.clone()),
-            ColumnData::F64(est.psd.clone()),
-        ];
-        if let Some((lo, hi)) = est.confidence_intervals(self.confidence_level) {
-            cols.extend([
-                ColumnSpec::f64("ci_lower", &punit),
-                ColumnSpec::f64("ci_upper", &punit),
-                ColumnSpec::f64("edof_bin", unit::ONE),
-            ]);
-            let edof_bin = (0..est.psd.len())
-                .map(|k| est.edof_bin(k).expect("mean averaging"))
-                .collect();
-            data.extend([
-                ColumnData::F64(lo),
-                ColumnData::F64(hi),
-                ColumnData::F64(edof_bin),
-            ]);
+        // one row per frequency bin k
+        let intervals = est.confidence_intervals(self.confidence_level);
+        let mut table = RowTable::new()
+            .f64(axis.column(), funit, |&k: &usize| est.frequency[k])
+            .f64("psd", &punit, |&k| est.psd[k]);
+        if let Some((lo, hi)) = &intervals {
+            table = table
+                .f64("ci_lower", &punit, |&k| lo[k])
+                .f64("ci_upper", &punit, |&k| hi[k])
+                .f64("edof_bin", unit::ONE, |&k| {
+                    est.edof_bin(k).expect("mean averaging")
+                });
         }
-        write_table(&self.out, &cols, data, &md, self.force)?;
+        let bins: Vec<usize> = (0..est.psd.len()).collect();
+        table.write(&self.out, &bins, &md, self.force)?;
+        drop(table);
         let variance = est.psd.iter().sum::<f64>() * est.bin_spacing();
         Ok(PsdReport {
             estimate: est,

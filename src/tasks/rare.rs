@@ -21,9 +21,9 @@ use crate::analysis::filter::ZeroPhase;
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
 use crate::excitation::NormalDraws;
-use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
-use crate::output::{Metadata, RunInfo};
-use crate::reliability::{SubsetConfig, SubsetResult, subset_simulation};
+use crate::output::parquet::check_output_path;
+use crate::output::{Metadata, PER_ROW, RowTable, RunInfo};
+use crate::reliability::{LevelResult, SubsetConfig, SubsetResult, subset_simulation};
 use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{Barrier, IrregularityConfig, Limit, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
@@ -148,7 +148,7 @@ impl<'a> PassageOfNormals<'a> {
             scenario,
             catalogue,
             speed_m_s,
-            window_start_s: 2.0 * irregularity.lambda_max_m / speed_m_s,
+            window_start_s: irregularity.window_start_s(speed_m_s),
         }
     }
 }
@@ -460,6 +460,15 @@ fn mc_equivalent(p: f64, cov: f64) -> f64 {
     (1.0 - p) / (p * cov * cov)
 }
 
+/// One row of `rare.parquet`: a level of target number `target`.
+struct LevelRow<'a> {
+    target: usize,
+    t: &'a TargetResult,
+    level: &'a LevelResult,
+    /// z·√ln(1 + cov²): the half-width of the level's log-normal interval in ln p.
+    spread: f64,
+}
+
 /// `rare.parquet`: one row per target and level.
 fn write_levels(
     path: &std::path::Path,
@@ -467,66 +476,55 @@ fn write_levels(
     md: &Metadata,
     force: bool,
 ) -> Result<()> {
-    let cols = [
-        ColumnSpec::i64("target"),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("barrier"),
-        ColumnSpec::f64("target_threshold", "per_row"),
-        ColumnSpec::f64("nominal_extreme", "per_row"),
-        ColumnSpec::i64("level"),
-        ColumnSpec::bool("is_final"),
-        ColumnSpec::f64("threshold", "per_row"),
-        ColumnSpec::f64("conditional_p", unit::ONE),
-        ColumnSpec::f64("cumulative_p", unit::ONE),
-        ColumnSpec::f64("p_low", unit::ONE),
-        ColumnSpec::f64("p_high", unit::ONE),
-        ColumnSpec::f64("gamma", unit::ONE),
-        ColumnSpec::f64("cov_level", unit::ONE),
-        ColumnSpec::f64("cov", unit::ONE),
-        ColumnSpec::f64("cov_upper", unit::ONE),
-        ColumnSpec::i64("passages_spent"),
-        ColumnSpec::f64("mc_equivalent_passages", unit::ONE),
-        ColumnSpec::i64("n_failed_passages"),
-        ColumnSpec::f64_nullable("acceptance_rate", unit::ONE),
-        ColumnSpec::f64_nullable("rho_mean", unit::ONE),
-    ];
-    let mut w = TableWriter::create(path, &cols, md, force)?;
+    let table = RowTable::new()
+        .i64("target", |r: &LevelRow| r.target as i64)
+        .text("channel", |r| r.t.limit.channel.clone())
+        .text("quantity_unit", |r| r.t.unit.clone())
+        .text("barrier", |r| r.t.limit.barrier.as_str().to_string())
+        .f64("target_threshold", PER_ROW, |r| r.t.limit.threshold)
+        .f64("nominal_extreme", PER_ROW, |r| r.t.nominal_extreme)
+        .i64("level", |r| r.level.level as i64)
+        .bool("is_final", |r| r.level.is_final)
+        .f64("threshold", PER_ROW, |r| {
+            oriented(r.t.limit.barrier, r.level.threshold)
+        })
+        .f64("conditional_p", unit::ONE, |r| r.level.conditional_p)
+        .f64("cumulative_p", unit::ONE, |r| r.level.cumulative_p)
+        .f64("p_low", unit::ONE, |r| {
+            r.level.cumulative_p * (-r.spread).exp()
+        })
+        .f64("p_high", unit::ONE, |r| {
+            r.level.cumulative_p * r.spread.exp()
+        })
+        .f64("gamma", unit::ONE, |r| r.level.gamma)
+        .f64("cov_level", unit::ONE, |r| r.level.cov_level)
+        .f64("cov", unit::ONE, |r| r.level.cov)
+        .f64("cov_upper", unit::ONE, |r| r.level.cov_upper)
+        .i64("passages_spent", |r| r.level.evaluations as i64)
+        .f64("mc_equivalent_passages", unit::ONE, |r| {
+            mc_equivalent(r.level.cumulative_p, r.level.cov)
+        })
+        .i64("n_failed_passages", |r| r.level.n_infinite as i64)
+        .f64_opt("acceptance_rate", unit::ONE, |r| r.level.acceptance_rate)
+        .f64_opt("rho_mean", unit::ONE, |r| r.level.rho_mean);
+    let mut w = table.create(path, md, force)?;
     for (i, t) in targets.iter().enumerate() {
-        let r = &t.result;
         let z = statrs::distribution::ContinuousCDF::inverse_cdf(
             &statrs::distribution::Normal::standard(),
-            0.5 * (1.0 + r.config.confidence_level),
+            0.5 * (1.0 + t.result.config.confidence_level),
         );
-        let n = r.levels.len();
-        let each = |f: &dyn Fn(&crate::reliability::LevelResult) -> f64| {
-            ColumnData::F64(r.levels.iter().map(f).collect())
-        };
-        let spread = |l: &crate::reliability::LevelResult| (1.0 + l.cov * l.cov).ln().sqrt() * z;
-        w.write(vec![
-            ColumnData::I64(vec![i as i64; n]),
-            ColumnData::Utf8(vec![t.limit.channel.clone(); n]),
-            ColumnData::Utf8(vec![t.unit.clone(); n]),
-            ColumnData::Utf8(vec![t.limit.barrier.as_str().to_string(); n]),
-            ColumnData::F64(vec![t.limit.threshold; n]),
-            ColumnData::F64(vec![t.nominal_extreme; n]),
-            ColumnData::I64(r.levels.iter().map(|l| l.level as i64).collect()),
-            ColumnData::Bool(r.levels.iter().map(|l| l.is_final).collect()),
-            each(&|l| oriented(t.limit.barrier, l.threshold)),
-            each(&|l| l.conditional_p),
-            each(&|l| l.cumulative_p),
-            each(&|l| l.cumulative_p * (-spread(l)).exp()),
-            each(&|l| l.cumulative_p * spread(l).exp()),
-            each(&|l| l.gamma),
-            each(&|l| l.cov_level),
-            each(&|l| l.cov),
-            each(&|l| l.cov_upper),
-            ColumnData::I64(r.levels.iter().map(|l| l.evaluations as i64).collect()),
-            each(&|l| mc_equivalent(l.cumulative_p, l.cov)),
-            ColumnData::I64(r.levels.iter().map(|l| l.n_infinite as i64).collect()),
-            ColumnData::F64Opt(r.levels.iter().map(|l| l.acceptance_rate).collect()),
-            ColumnData::F64Opt(r.levels.iter().map(|l| l.rho_mean).collect()),
-        ])?;
+        let rows: Vec<LevelRow> = t
+            .result
+            .levels
+            .iter()
+            .map(|l| LevelRow {
+                target: i,
+                t,
+                level: l,
+                spread: (1.0 + l.cov * l.cov).ln().sqrt() * z,
+            })
+            .collect();
+        w.write(table.batch(&rows))?;
     }
     w.finish()
 }

@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use crate::coupled::PassageResult;
+use crate::coupled::stats::ChannelSummary;
 use crate::error::Result;
-use crate::output::OutputDir;
 use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter};
-use crate::output::{Metadata, RunInfo};
+use crate::output::{Metadata, OutputDir, PER_ROW, RowTable, RunInfo};
 use crate::scenario::Scenario;
 use crate::scenario::passage::PreparedPassage;
 use crate::spectra::Catalogue;
@@ -132,47 +132,33 @@ impl SimulateRequest {
         };
         let mut md = Metadata::for_run("time_series", &run);
         fill(&mut md);
-        let mut cols = vec![ColumnSpec::f64("t_s", unit::S)];
-        cols.extend(
-            result
-                .channels
-                .iter()
-                .map(|c| ColumnSpec::f64(&c.name, c.unit)),
-        );
+        // columnar: the time, then every recorded channel with its unit
+        let (cols, data): (Vec<ColumnSpec>, Vec<ColumnData>) =
+            std::iter::once((ColumnSpec::f64("t_s", unit::S), &result.t_s))
+                .chain(
+                    result
+                        .channels
+                        .iter()
+                        .zip(&result.data)
+                        .map(|(c, d)| (ColumnSpec::f64(&c.name, c.unit), d)),
+                )
+                .map(|(spec, d)| (spec, ColumnData::F64(d.clone())))
+                .unzip();
         let out = OutputDir::begin("--out", &self.out_dir, self.force, &names)?;
         let mut w = TableWriter::create(&out.staged(TIMESERIES), &cols, &md, false)?;
-        let mut data = vec![ColumnData::F64(result.t_s.clone())];
-        data.extend(result.data.iter().map(|d| ColumnData::F64(d.clone())));
         w.write(data)?;
         w.finish()?;
 
         let mut md = Metadata::for_run("summary", &run);
         fill(&mut md);
-        let summary = result.summary();
-        let per_row = "per_row";
-        let cols = [
-            ColumnSpec::utf8("channel"),
-            ColumnSpec::utf8("quantity_unit"),
-            ColumnSpec::f64("max", per_row),
-            ColumnSpec::f64("min", per_row),
-            ColumnSpec::f64("mean", per_row),
-            ColumnSpec::f64("rms", per_row),
-        ];
-        let mut w = TableWriter::create(&out.staged(SUMMARY), &cols, &md, false)?;
-        w.write(vec![
-            ColumnData::Utf8(summary.iter().map(|s| s.channel.clone()).collect()),
-            ColumnData::Utf8(
-                summary
-                    .iter()
-                    .map(|s| s.quantity_unit.to_string())
-                    .collect(),
-            ),
-            ColumnData::F64(summary.iter().map(|s| s.max).collect()),
-            ColumnData::F64(summary.iter().map(|s| s.min).collect()),
-            ColumnData::F64(summary.iter().map(|s| s.mean).collect()),
-            ColumnData::F64(summary.iter().map(|s| s.rms).collect()),
-        ])?;
-        w.finish()?;
+        RowTable::new()
+            .text("channel", |s: &ChannelSummary| s.channel.clone())
+            .text("quantity_unit", |s| s.quantity_unit.to_string())
+            .f64("max", PER_ROW, |s| s.max)
+            .f64("min", PER_ROW, |s| s.min)
+            .f64("mean", PER_ROW, |s| s.mean)
+            .f64("rms", PER_ROW, |s| s.rms)
+            .write(&out.staged(SUMMARY), &result.summary(), &md, false)?;
         let files = vec![out.final_path(TIMESERIES), out.final_path(SUMMARY)];
         out.commit()?;
         Ok(SimulateReport {

@@ -6,10 +6,9 @@ use std::path::{Path, PathBuf};
 
 use crate::curved::critical::CriticalEvent;
 use crate::curved::scenario::CurvedScenario;
-use crate::curved::stability::{StabilityResult, SweepReport, stability};
+use crate::curved::stability::{EigenRow, StabilityResult, SweepReport, stability};
 use crate::error::Result;
-use crate::output::parquet::{ColumnData, ColumnSpec, write_table};
-use crate::output::{Metadata, OutputDir, RunInfo};
+use crate::output::{Metadata, OutputDir, RowTable, RunInfo};
 use crate::units::{m_s_to_km_h, unit};
 
 /// The files of a stability folder.
@@ -130,6 +129,10 @@ fn sweep_unit(parameter: &str) -> &'static str {
     }
 }
 
+/// One row of `critical_speeds.parquet`: an event of one axis at one sweep value, or `None` for
+/// an axis without any.
+type CriticalRow<'a> = (&'a SweepReport, Option<&'a CriticalEvent>);
+
 /// Writes `eigenvalues.parquet` and `critical_speeds.parquet` into `out_dir`.
 ///
 /// An axis without any event gets one row with `kind` = `direction` = `none` and null speeds, so
@@ -144,40 +147,27 @@ pub fn write_stability(
     let sweep = scenario.sweep.as_ref();
     let info = RunInfo::new(&scenario.name, scenario, None, 0);
 
-    let e = &result.eigenvalues;
-    let mut cols = vec![
-        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::utf8("axis"),
-        ColumnSpec::utf8("mode"),
-        ColumnSpec::i64("eig_index"),
-        ColumnSpec::f64("re", "1/s"),
-        ColumnSpec::f64("im", "1/s"),
-    ];
-    let mut data = vec![
-        ColumnData::F64(e.iter().map(|r| r.speed_km_h).collect()),
-        ColumnData::Utf8(e.iter().map(|r| r.axis.name().to_string()).collect()),
-        ColumnData::Utf8(vec![mode.clone(); e.len()]),
-        ColumnData::I64(e.iter().map(|r| r.eig_index).collect()),
-        ColumnData::F64(e.iter().map(|r| r.re).collect()),
-        ColumnData::F64(e.iter().map(|r| r.im).collect()),
-    ];
-    if let Some(s) = sweep {
-        cols.push(ColumnSpec::f64(&s.parameter, sweep_unit(&s.parameter)));
-        data.push(ColumnData::F64(
-            e.iter()
-                .map(|r| r.sweep_value.unwrap_or(f64::NAN))
-                .collect(),
-        ));
-    }
-    write_table(
+    let eigenvalues = RowTable::new()
+        .f64("speed_km_h", unit::KM_PER_H, |r: &EigenRow| r.speed_km_h)
+        .text("axis", |r| r.axis.name().to_string())
+        .text("mode", |_| mode.clone())
+        .i64("eig_index", |r| r.eig_index)
+        .f64("re", "1/s", |r| r.re)
+        .f64("im", "1/s", |r| r.im);
+    let eigenvalues = match sweep {
+        Some(s) => eigenvalues.f64(&s.parameter, sweep_unit(&s.parameter), |r| {
+            r.sweep_value.unwrap_or(f64::NAN)
+        }),
+        None => eigenvalues,
+    };
+    eigenvalues.write(
         &out_dir.join("eigenvalues.parquet"),
-        &cols,
-        data,
+        &result.eigenvalues,
         &Metadata::for_run("eigenvalues", &info),
         force,
     )?;
 
-    let rows: Vec<(&SweepReport, Option<&CriticalEvent>)> = result
+    let rows: Vec<CriticalRow> = result
         .reports
         .iter()
         .flat_map(|r| {
@@ -188,59 +178,36 @@ pub fn write_stability(
             }
         })
         .collect();
-    let speed = |f: fn(&CriticalEvent) -> Option<f64>| {
-        ColumnData::F64Opt(rows.iter().map(|(_, e)| e.and_then(f)).collect())
+    let speed = |f: fn(&CriticalEvent) -> Option<f64>| move |r: &CriticalRow| r.1.and_then(f);
+    let critical = RowTable::new()
+        .text("axis", |r: &CriticalRow| r.0.report.axis.name().into())
+        .text("mode", |_| mode.clone())
+        .text("kind", |r| r.1.map_or("none", |e| e.kind.name()).into())
+        .text("direction", |r| {
+            r.1.map_or("none", |e| e.direction.name()).into()
+        })
+        .f64_opt(
+            "speed_km_h",
+            unit::KM_PER_H,
+            speed(|e| Some(m_s_to_km_h(e.speed_m_s))),
+        )
+        .f64_opt("speed_m_s", unit::M_PER_S, speed(|e| Some(e.speed_m_s)))
+        .f64_opt("omega_rad_s", unit::RAD_PER_S, speed(|e| e.omega_rad_s))
+        .f64_opt(
+            "closed_form_speed_km_h",
+            unit::KM_PER_H,
+            speed(|e| e.closed_form_speed_m_s.map(m_s_to_km_h)),
+        )
+        .text("status_at_v0", |r| r.0.report.status_at_v0.name().into());
+    let critical = match sweep {
+        Some(s) => critical.f64(&s.parameter, sweep_unit(&s.parameter), |r| {
+            r.0.sweep_value.unwrap_or(f64::NAN)
+        }),
+        None => critical,
     };
-    let mut cols = vec![
-        ColumnSpec::utf8("axis"),
-        ColumnSpec::utf8("mode"),
-        ColumnSpec::utf8("kind"),
-        ColumnSpec::utf8("direction"),
-        ColumnSpec::f64_nullable("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::f64_nullable("speed_m_s", unit::M_PER_S),
-        ColumnSpec::f64_nullable("omega_rad_s", unit::RAD_PER_S),
-        ColumnSpec::f64_nullable("closed_form_speed_km_h", unit::KM_PER_H),
-        ColumnSpec::utf8("status_at_v0"),
-    ];
-    let mut data = vec![
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|(r, _)| r.report.axis.name().into())
-                .collect(),
-        ),
-        ColumnData::Utf8(vec![mode; rows.len()]),
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|(_, e)| e.map_or("none", |e| e.kind.name()).into())
-                .collect(),
-        ),
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|(_, e)| e.map_or("none", |e| e.direction.name()).into())
-                .collect(),
-        ),
-        speed(|e| Some(m_s_to_km_h(e.speed_m_s))),
-        speed(|e| Some(e.speed_m_s)),
-        speed(|e| e.omega_rad_s),
-        speed(|e| e.closed_form_speed_m_s.map(m_s_to_km_h)),
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|(r, _)| r.report.status_at_v0.name().into())
-                .collect(),
-        ),
-    ];
-    if let Some(s) = sweep {
-        cols.push(ColumnSpec::f64(&s.parameter, sweep_unit(&s.parameter)));
-        data.push(ColumnData::F64(
-            rows.iter()
-                .map(|(r, _)| r.sweep_value.unwrap_or(f64::NAN))
-                .collect(),
-        ));
-    }
-    write_table(
+    critical.write(
         &out_dir.join("critical_speeds.parquet"),
-        &cols,
-        data,
+        &rows,
         &Metadata::for_run("critical_speeds", &info),
         force,
     )

@@ -19,8 +19,8 @@ use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
 use crate::guideway::GuidewayParams;
 use crate::guideway::moving_load_series::{SpanResponse, static_response};
-use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter, check_output_path};
-use crate::output::{Metadata, RunInfo};
+use crate::output::parquet::check_output_path;
+use crate::output::{Metadata, PER_ROW, RowTable, RunInfo};
 use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{Barrier, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
@@ -513,7 +513,7 @@ impl SweepRequest {
                 "barrier peak of the recorded samples refined by a 3-point parabola (analysis.md \
                  1.1); accelerations unfiltered (raw)",
             );
-        write_table(&table, &rows, &md, self.force)?;
+        sweep_table().write(&table, &rows, &md, self.force)?;
         let mut files = vec![table.clone()];
         for p in pictures {
             crate::plot::plot_file(&table, &p)?;
@@ -548,49 +548,23 @@ fn static_forces(scenario: &Scenario) -> Result<Vec<f64>> {
     Ok(f)
 }
 
-fn write_table(
-    path: &std::path::Path,
-    rows: &[SweepRow],
-    md: &Metadata,
-    force: bool,
-) -> Result<()> {
-    let per_row = "per_row";
-    let cols = [
-        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("barrier"),
-        ColumnSpec::f64_nullable("peak", per_row),
-        ColumnSpec::f64_nullable("peak_worst", per_row),
-        ColumnSpec::f64_nullable("time_of_peak_s", unit::S),
-        ColumnSpec::f64_nullable("quasi_static", per_row),
-        ColumnSpec::f64_nullable("daf", unit::ONE),
-        ColumnSpec::i64("passages"),
-        ColumnSpec::i64("failed"),
-    ];
-    let mut w = TableWriter::create(path, &cols, md, force)?;
-    let f = |g: fn(&SweepRow) -> f64| ColumnData::F64(rows.iter().map(g).collect());
-    let o = |g: fn(&SweepRow) -> Option<f64>| ColumnData::F64Opt(rows.iter().map(g).collect());
-    w.write(vec![
-        f(|r| m_s_to_km_h(r.speed_m_s)),
-        f(|r| r.speed_m_s),
-        ColumnData::Utf8(rows.iter().map(|r| r.channel.clone()).collect()),
-        ColumnData::Utf8(rows.iter().map(|r| r.unit.to_string()).collect()),
-        ColumnData::Utf8(
-            rows.iter()
-                .map(|r| r.barrier.as_str().to_string())
-                .collect(),
-        ),
-        o(|r| r.peak),
-        o(|r| r.peak_worst),
-        o(|r| r.time_of_peak_s),
-        o(|r| r.quasi_static),
-        o(|r| r.daf),
-        ColumnData::I64(rows.iter().map(|r| r.passages as i64).collect()),
-        ColumnData::I64(rows.iter().map(|r| r.failed as i64).collect()),
-    ])?;
-    w.finish()
+/// The columns of `sweep.parquet`, one row per speed and channel.
+fn sweep_table() -> RowTable<'static, SweepRow> {
+    RowTable::new()
+        .f64("speed_km_h", unit::KM_PER_H, |r: &SweepRow| {
+            m_s_to_km_h(r.speed_m_s)
+        })
+        .f64("speed_m_s", unit::M_PER_S, |r| r.speed_m_s)
+        .text("channel", |r| r.channel.clone())
+        .text("quantity_unit", |r| r.unit.to_string())
+        .text("barrier", |r| r.barrier.as_str().to_string())
+        .f64_opt("peak", PER_ROW, |r| r.peak)
+        .f64_opt("peak_worst", PER_ROW, |r| r.peak_worst)
+        .f64_opt("time_of_peak_s", unit::S, |r| r.time_of_peak_s)
+        .f64_opt("quasi_static", PER_ROW, |r| r.quasi_static)
+        .f64_opt("daf", unit::ONE, |r| r.daf)
+        .i64("passages", |r| r.passages as i64)
+        .i64("failed", |r| r.failed as i64)
 }
 
 impl SweepReport {

@@ -131,50 +131,69 @@ impl EventLog {
 }
 
 /// A vehicle that loads the guideway at moving force points.
+///
+/// Only the force points and their forces are required; every other method has the default of a
+/// load without internal state (nothing to reset, advance, record or report; no step limit), so
+/// a load model such as [`MovingForces`] implements two methods and a dynamic vehicle overrides
+/// the rest.
 pub trait Vehicle {
     /// Offsets s_i of the force points from the reference point [m], forward positive, front
     /// point first.
     fn point_offsets_m(&self) -> &[f64];
 
-    /// Resets the vehicle to its initial state (static equilibrium on rigid ground, at rest) for
-    /// a run with time step `dt_s`.
-    fn prepare(&mut self, dt_s: f64) -> Result<()>;
-
     /// From the state at step n (time `t_s`) and the rail at the points, writes the downward force
     /// magnitudes on the guideway into `force_n`. Errors on magnet contact.
     fn compute_forces(&mut self, t_s: f64, rail: &[RailSample], force_n: &mut [f64]) -> Result<()>;
 
+    /// Resets the vehicle to its initial state (static equilibrium on rigid ground, at rest) for
+    /// a run with time step `dt_s`. Default: checks the step (no state).
+    fn prepare(&mut self, dt_s: f64) -> Result<()> {
+        check_time_step(dt_s).map(|_| ())
+    }
+
     /// Advances the internal state n → n+1 with the forces of the last
     /// [`compute_forces`](Vehicle::compute_forces). Errors if the state became non-finite.
-    fn advance(&mut self, t_s: f64) -> Result<()>;
+    /// Default: nothing to advance.
+    fn advance(&mut self, _t_s: f64) -> Result<()> {
+        Ok(())
+    }
 
-    /// The vehicle's output channels.
-    fn channels(&self) -> Vec<ChannelSpec>;
+    /// The vehicle's output channels. Default: none.
+    fn channels(&self) -> Vec<ChannelSpec> {
+        Vec::new()
+    }
 
     /// Writes the channel values of step n (same order as [`channels`](Vehicle::channels));
-    /// called after [`advance`](Vehicle::advance) of step n.
-    fn record(&self, out: &mut [f64]);
+    /// called after [`advance`](Vehicle::advance) of step n. Default: nothing (no channels).
+    fn record(&self, _out: &mut [f64]) {}
 
-    /// Non-fatal events counted so far.
-    fn events(&self) -> &[Event];
+    /// Non-fatal events counted so far. Default: none.
+    fn events(&self) -> &[Event] {
+        &[]
+    }
 
     /// Whether [`compute_forces`](Vehicle::compute_forces) reads the slopes ∂w/∂x and r′ of the
     /// rail (else the passage leaves them 0 and saves their interpolation). Rates from backward
-    /// differences (§3.5) need none.
+    /// differences (§3.5) need none. Default: true (safe; say false to save the work).
     fn needs_rail_slopes(&self) -> bool {
         true
     }
 
     /// Largest time step at which this vehicle alone, on rigid ground, stays stable: the smallest
     /// [`lagged_damping_step_limit_s`] of its modes, linearised about equilibrium. `None` if it
-    /// has no dynamics (a coarser step would save nothing).
-    fn rigid_ground_step_limit_s(&self) -> Option<f64>;
+    /// has no dynamics (a coarser step would save nothing), the default.
+    fn rigid_ground_step_limit_s(&self) -> Option<f64> {
+        None
+    }
 
     /// Makes the next step n → n+1 (the next [`advance`](Vehicle::advance)) and those after it
     /// `dt_s` long; called between `advance` and [`compute_forces`](Vehicle::compute_forces).
     /// The backward differences of step n still span the step before; that advance takes the
-    /// non-uniform central difference of [`central_difference_step`].
-    fn change_time_step(&mut self, dt_s: f64) -> Result<()>;
+    /// non-uniform central difference of [`central_difference_step`]. Default: checks the step
+    /// (no state).
+    fn change_time_step(&mut self, dt_s: f64) -> Result<()> {
+        check_time_step(dt_s).map(|_| ())
+    }
 }
 
 /// Stability limit of central differences for one mode with stiffness rate ω² = k/m and a damping

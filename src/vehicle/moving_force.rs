@@ -2,7 +2,7 @@
 //! spacing, or any layout of offsets and magnitudes (a car's levitation forces, a train, a load
 //! model such as the HSLM-A trains of EN 1991-2).
 
-use super::{ChannelSpec, Event, RailSample, Vehicle};
+use super::{RailSample, Vehicle};
 use crate::error::{Error, Result};
 
 /// Downward forces P_i at x_ref(t) + s_i (front first, forward positive); no internal state.
@@ -112,13 +112,10 @@ fn check_force(key: &str, force_n: f64) -> Result<()> {
     }
 }
 
+/// A load without internal state: the trait's defaults for everything but the forces.
 impl Vehicle for MovingForces {
     fn point_offsets_m(&self) -> &[f64] {
         &self.offsets_m
-    }
-
-    fn prepare(&mut self, _dt_s: f64) -> Result<()> {
-        Ok(())
     }
 
     fn compute_forces(
@@ -131,31 +128,9 @@ impl Vehicle for MovingForces {
         Ok(())
     }
 
-    fn advance(&mut self, _t_s: f64) -> Result<()> {
-        Ok(())
-    }
-
-    fn channels(&self) -> Vec<ChannelSpec> {
-        Vec::new()
-    }
-
-    fn record(&self, _out: &mut [f64]) {}
-
-    fn events(&self) -> &[Event] {
-        &[]
-    }
-
     /// Constant forces read no rail at all.
     fn needs_rail_slopes(&self) -> bool {
         false
-    }
-
-    fn rigid_ground_step_limit_s(&self) -> Option<f64> {
-        None
-    }
-
-    fn change_time_step(&mut self, dt_s: f64) -> Result<()> {
-        super::check_time_step(dt_s).map(|_| ())
     }
 }
 

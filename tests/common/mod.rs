@@ -1,10 +1,126 @@
-//! Helpers shared by integration tests (`mod common;`): synthetic records with known modes for
-//! the modal identification tests, and the pinned Python environment of the cross-checks
-//! ([`python`]).
+//! Helpers shared by integration tests (`mod common;`): the `maglev` binary run in a temporary
+//! folder and readers of its tables (the end-to-end tests of each command), synthetic records
+//! with known modes for the modal identification tests, and the pinned Python environment of the
+//! cross-checks ([`python`]).
 
 #![allow(dead_code)] // each test file uses its own part
 
 pub mod python;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::Float64Type;
+use arrow_array::{Array, RecordBatch};
+
+/// Runs the `maglev` binary with `args` in `dir`, ignoring any `MAGLEV_SPECTRA_DIR` of the caller.
+pub fn maglev(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("MAGLEV_SPECTRA_DIR")
+        .output()
+        .expect("the binary runs")
+}
+
+/// The standard error of a finished command, as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A temporary folder (removed when the guard drops) and its path.
+pub fn tmp() -> (tempfile::TempDir, PathBuf) {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().to_path_buf();
+    (d, p)
+}
+
+/// `maglev irregularity` of 3 km of `german_low_vertical` (Δx = 0.125 m, λ = 1–80 m) into `out`,
+/// then `extra`. Indices 2, 4 and 6 are the spectrum, the length and Δx.
+pub fn irregularity_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "irregularity",
+        "--spectrum",
+        "german_low_vertical",
+        "--length-m",
+        "3000",
+        "--dx-m",
+        "0.125",
+        "--wavelength-min-m",
+        "1",
+        "--wavelength-max-m",
+        "80",
+        "--out",
+        out,
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
+/// `maglev run small.toml` over `count` realisations from `first`, into `out`.
+pub fn small_run(dir: &Path, threads: &str, first: u64, count: u64, out: &str) -> String {
+    let o = maglev(
+        &[
+            "--threads",
+            threads,
+            "run",
+            "small.toml",
+            "--realizations",
+            &count.to_string(),
+            "--first-realization",
+            &first.to_string(),
+            "--seed",
+            "5",
+            "--out",
+            out,
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The vendored steel-frame record (Weimar, measurement 1).
+pub const STEEL_FRAME: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/steel-frame-weimar/measurement_1.parquet"
+);
+
+/// The vendored steel-frame record must be there: a test that skips is a defect (§13.6).
+pub fn require_steel_frame() {
+    assert!(
+        Path::new(STEEL_FRAME).exists(),
+        "{STEEL_FRAME} is missing: the vendored test record (tests/data/steel-frame-weimar/) must be present"
+    );
+}
+
+/// The first batch of a `modal` table, its metadata validated.
+pub fn read_modal(path: &Path) -> RecordBatch {
+    let file = std::fs::File::open(path).unwrap();
+    let reader =
+        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
+    maglev_stochastic::output::validate_metadata(reader.schema()).unwrap();
+    assert_eq!(reader.schema().metadata()["file_kind"], "modal");
+    reader.build().unwrap().next().unwrap().unwrap()
+}
+
+/// A utf8 column.
+pub fn strings(batch: &RecordBatch, name: &str) -> Vec<String> {
+    let c = batch.column_by_name(name).unwrap().as_string::<i32>();
+    (0..c.len()).map(|i| c.value(i).to_string()).collect()
+}
+
+/// Nullable f64 column.
+pub fn numbers(batch: &RecordBatch, name: &str) -> Vec<Option<f64>> {
+    let c = batch
+        .column_by_name(name)
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    (0..c.len())
+        .map(|i| c.is_valid(i).then(|| c.value(i)))
+        .collect()
+}
 
 /// The tables of a `maglev run` folder (besides its plots).
 pub const RUN_TABLES: [&str; 6] = [

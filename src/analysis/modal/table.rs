@@ -9,8 +9,6 @@ use super::decay::DecayFit;
 use super::estimate::PeakEstimate;
 use super::ssi::SsiMode;
 use crate::error::{Error, Result};
-use crate::output::{ColumnData, ColumnSpec};
-use crate::units::unit;
 
 /// Where a frequency comes from (`source` column).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -431,91 +429,6 @@ pub fn render(rows: &[ModalRow]) -> String {
     out
 }
 
-/// The schema of `modal.parquet` (analysis.md §16, plus `rel_diff_to_measured`).
-pub fn columns() -> Vec<ColumnSpec> {
-    let f = |n: &str, u: &str| ColumnSpec::f64(n, u).nullable();
-    vec![
-        ColumnSpec::utf8("source"),
-        ColumnSpec::utf8("record_id"),
-        ColumnSpec::utf8("method"),
-        ColumnSpec::i64("mode_index"),
-        ColumnSpec::f64("frequency_hz", unit::HZ),
-        f("f_bin_hz", unit::HZ),
-        f("resolution_hz", unit::HZ),
-        f("ci_lower_hz", unit::HZ),
-        f("ci_upper_hz", unit::HZ),
-        ColumnSpec::utf8("ci_method").nullable(),
-        f("confidence_level", unit::ONE),
-        f("prominence_db", "dB"),
-        f("damping_ratio", unit::ONE),
-        f("damping_ci_lower", unit::ONE),
-        f("damping_ci_upper", unit::ONE),
-        f("mac", unit::ONE),
-        f("s2_over_s1", unit::ONE),
-        ColumnSpec::utf8("channels"),
-        ColumnSpec::i64("n_segments").nullable(),
-        f("edof", unit::ONE),
-        ColumnSpec::bool("resolution_ok").nullable(),
-        ColumnSpec::bool("forcing_line_suspect").nullable(),
-        f("t_start_s", unit::S),
-        f("t_end_s", unit::S),
-        f("reference_f_hz", unit::HZ),
-        f("rel_diff_to_measured", unit::ONE),
-        ColumnSpec::utf8("notes"),
-        ColumnSpec::bool("is_first_mode").nullable(),
-        ColumnSpec::i64("n_stable_poles").nullable(),
-        ColumnSpec::i64("n_orders").nullable(),
-        ColumnSpec::i64("model_order").nullable(),
-        f("cluster_f_std_hz", unit::HZ),
-        f("cluster_damping_std", unit::ONE),
-        f("mac_to_fdd", unit::ONE),
-        f("vertical_share", unit::ONE),
-    ]
-}
-
-/// The rows as columns in the order of [`columns`].
-pub fn column_data(rows: &[ModalRow]) -> Vec<ColumnData> {
-    let f = |g: fn(&ModalRow) -> Option<f64>| ColumnData::F64Opt(rows.iter().map(g).collect());
-    let s = |g: fn(&ModalRow) -> String| ColumnData::Utf8(rows.iter().map(g).collect());
-    vec![
-        s(|r| r.source.as_str().into()),
-        s(|r| r.record_id.clone()),
-        s(|r| r.method.as_str().into()),
-        ColumnData::I64(rows.iter().map(|r| r.mode_index).collect()),
-        ColumnData::F64(rows.iter().map(|r| r.frequency_hz).collect()),
-        f(|r| r.f_bin_hz),
-        f(|r| r.resolution_hz),
-        f(|r| r.ci_lower_hz),
-        f(|r| r.ci_upper_hz),
-        ColumnData::Utf8Opt(rows.iter().map(|r| r.ci_method.clone()).collect()),
-        f(|r| r.confidence_level),
-        f(|r| r.prominence_db),
-        f(|r| r.damping_ratio),
-        f(|r| r.damping_ci_lower),
-        f(|r| r.damping_ci_upper),
-        f(|r| r.mac),
-        f(|r| r.s2_over_s1),
-        s(|r| r.channels.clone()),
-        ColumnData::I64Opt(rows.iter().map(|r| r.n_segments).collect()),
-        f(|r| r.edof),
-        ColumnData::BoolOpt(rows.iter().map(|r| r.resolution_ok).collect()),
-        ColumnData::BoolOpt(rows.iter().map(|r| r.forcing_line_suspect).collect()),
-        f(|r| r.t_start_s),
-        f(|r| r.t_end_s),
-        f(|r| r.reference_f_hz),
-        f(|r| r.rel_diff_to_measured),
-        s(|r| r.notes.clone()),
-        ColumnData::BoolOpt(rows.iter().map(|r| r.is_first_mode).collect()),
-        ColumnData::I64Opt(rows.iter().map(|r| r.n_stable_poles).collect()),
-        ColumnData::I64Opt(rows.iter().map(|r| r.n_orders).collect()),
-        ColumnData::I64Opt(rows.iter().map(|r| r.model_order).collect()),
-        f(|r| r.cluster_f_std_hz),
-        f(|r| r.cluster_damping_std),
-        f(|r| r.mac_to_fdd),
-        f(|r| r.vertical_share),
-    ]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -567,14 +480,5 @@ mod tests {
         assert!(ModalRow::model(Source::Measured, 7.1, "x").is_err());
         assert!(ModalRow::model(Source::ModelBare, f64::NAN, "x").is_err());
         assert!(ModalRow::model(Source::ModelBare, -1.0, "x").is_err());
-    }
-
-    #[test]
-    fn columns_and_data_agree() {
-        let rows = vec![
-            measured(1.0),
-            ModalRow::model(Source::ModelBare, 2.0, "m").unwrap(),
-        ];
-        assert_eq!(columns().len(), column_data(&rows).len());
     }
 }

@@ -125,4 +125,90 @@ mod tests {
         let e = split(u64::MAX - 3, 4, 2).expect_err("refused").to_string();
         assert!(e.contains("--first-realization"), "{e}");
     }
+
+    use proptest::prelude::*;
+
+    /// (N, K): small N with every K around the limits (0, N/2, N/2 + 1, N, N + 1), and large N
+    /// (up to u64::MAX) with K at most 5000 or past N/2 (refused), so that no case allocates
+    /// more than 5000 parts.
+    fn counts() -> impl Strategy<Value = (u64, u64)> {
+        let n = prop_oneof![
+            0u64..100,
+            0u64..10_000,
+            0u64..(1 << 40),
+            (1u64 << 62)..=u64::MAX
+        ];
+        n.prop_flat_map(|n| {
+            let half = n / 2;
+            let k = if n <= 10_000 {
+                prop_oneof![0..=n + 1, Just(half), Just(half + 1), Just(n)].boxed()
+            } else {
+                prop_oneof![0..=5000u64, Just(half + 1), Just(n), (half + 1)..=u64::MAX].boxed()
+            };
+            (Just(n), k)
+        })
+    }
+
+    /// (K0, N, K): K0 small, with K0 + N exactly 2⁶³ (the last index allowed is 2⁶³ − 1) or
+    /// within ±2 of it, near 2⁶³, or anything.
+    fn inputs() -> impl Strategy<Value = (u64, u64, u64)> {
+        counts().prop_flat_map(|(n, k)| {
+            let edge = (1u64 << 63).saturating_sub(n);
+            let first = prop_oneof![
+                0u64..1000,
+                Just(edge),
+                edge.saturating_sub(2)..=edge.saturating_add(2),
+                ((1u64 << 63) - 20_000)..=((1u64 << 63) + 10),
+                any::<u64>()
+            ];
+            (first, Just(n), Just(k))
+        })
+    }
+
+    proptest! {
+        /// The module doc's promise for every accepted (K0, N, K): K parts, task j the j-th, in
+        /// index order, tiling [K0, K0 + N) without gap or overlap, ⌊N/K⌋ realisations each and
+        /// one more for the first N mod K tasks (so sizes differ by at most one), none below
+        /// MIN_PART_REALIZATIONS. Accepted exactly when 1 ≤ K ≤ N, N/K ≥ 2 and the last index
+        /// K0 + N − 1 lies below 2⁶³; a refusal names --tasks for K, --first-realization for K0.
+        #[test]
+        fn parts_tile_the_range_in_order_or_the_input_is_refused((first, n, k) in inputs()) {
+            let tasks_ok = k >= 1 && k <= n && n / k >= MIN_PART_REALIZATIONS;
+            let range_ok = first.checked_add(n).is_some_and(|end| end <= 1 << 63);
+            match split(first, n, k) {
+                Err(e) => {
+                    let e = e.to_string();
+                    prop_assert!(!(tasks_ok && range_ok), "refused valid input: {}", e);
+                    let flag = if tasks_ok { "--first-realization" } else { "--tasks" };
+                    prop_assert!(e.contains(flag), "{}", e);
+                }
+                Ok(parts) => {
+                    prop_assert!(
+                        tasks_ok && range_ok,
+                        "accepted K0 = {}, N = {}, K = {}",
+                        first,
+                        n,
+                        k
+                    );
+                    prop_assert_eq!(parts.len() as u64, k);
+                    let (q, r) = (n / k, n % k);
+                    let mut next = first;
+                    for (j, p) in parts.iter().enumerate() {
+                        let j = j as u64;
+                        prop_assert_eq!(p.task, j);
+                        prop_assert_eq!(p.first, next, "task {}: contiguous, no overlap", j);
+                        prop_assert_eq!(p.count, q + u64::from(j < r), "task {}", j);
+                        prop_assert!(p.count >= MIN_PART_REALIZATIONS);
+                        prop_assert_eq!(p.end(), p.first + p.count);
+                        next = p.end();
+                    }
+                    prop_assert_eq!(next, first + n, "the parts end at K0 + N");
+                    let (lo, hi) = parts.iter().fold((u64::MAX, 0), |(lo, hi), p| {
+                        (lo.min(p.count), hi.max(p.count))
+                    });
+                    prop_assert!(hi - lo <= 1, "sizes {}..={}", lo, hi);
+                }
+            }
+        }
+    }
 }

@@ -73,7 +73,7 @@ impl PemSetup {
             }
         };
         let mut cfg = scenario.passage_config(speed_m_s);
-        let taper_length_m = 2.0 * irr.lambda_max_m;
+        let taper_length_m = irr.taper_length_m();
         cfg.lead_in_m = taper_length_m;
         let offsets = scenario.build_vehicle()?.point_offsets_m().to_vec();
         let tl = cfg.timeline(&offsets, guideway.length_m());

@@ -9,19 +9,56 @@ use super::setup::PemSetup;
 use crate::analysis::first_passage::NonStationaryGaussian;
 use crate::analysis::welch::chi2_interval;
 use crate::error::{Error, Result};
-use crate::output::parquet::{ColumnData, ColumnSpec, write_table};
 use crate::output::table::Table;
-use crate::output::{Metadata, RunInfo};
+use crate::output::{Metadata, PER_ROW, RowTable, RunInfo};
 use crate::pem::gaussian::nu0_plus_hz;
-use crate::scenario::{AnalysisConfig, Barrier};
+use crate::scenario::AnalysisConfig;
 use crate::tasks::passage_levels::{Level, nonstationary_estimates, sigma_levels};
 use crate::units::{m_s_to_km_h, unit};
-
-/// Unit of a column whose unit is the row's channel's (`quantity_unit`).
-pub(crate) const PER_ROW: &str = "per_row";
+use crate::vehicle::ChannelSpec;
 
 /// Confidence level of the Monte Carlo band.
 pub const MC_CONFIDENCE: f64 = 0.95;
+
+/// One row of `sigma.parquet`: a channel's mean, σ and σ_ẏ at one instant.
+struct SigmaRow<'a> {
+    t_s: f64,
+    channel: &'a ChannelSpec,
+    mean: f64,
+    sigma: f64,
+    sigma_dot: f64,
+}
+
+/// One row of `evolutionary_psd.parquet`: a channel's line at one instant.
+struct EpsdRow<'a> {
+    t_s: f64,
+    channel: &'a ChannelSpec,
+    frequency_hz: f64,
+    bandwidth_hz: f64,
+    psd: f64,
+}
+
+/// One row of the pem `exceedance.parquet`: a level of a channel with its non-stationary
+/// Poisson and Vanmarcke estimates and the window's mean and σ.
+struct LevelRow<'a> {
+    channel: &'a ChannelSpec,
+    level: Level,
+    p_poisson: f64,
+    p_vanmarcke: f64,
+    window_mean: f64,
+    window_sigma: f64,
+}
+
+/// One row of `sigma_mc.parquet`: the ensemble's mean, σ with its χ² interval (as variances)
+/// and σ_ẏ² of a channel at one instant.
+struct EnsembleRow<'a> {
+    t_s: f64,
+    channel: &'a ChannelSpec,
+    mean: f64,
+    variance: f64,
+    interval: (f64, f64),
+    rate_variance: f64,
+}
 
 fn common(md: &mut Metadata, r: &PemReport, setup: &PemSetup) {
     md.set_f64("speed_m_s", Some(r.response.speed_m_s))
@@ -72,45 +109,30 @@ pub(super) fn write_all(
     // sigma.parquet: per channel and time
     let mut md = Metadata::for_run("pem_sigma", info);
     common(&mut md, r, setup);
-    let cols = [
-        ColumnSpec::f64("t_s", unit::S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::f64("mean", PER_ROW),
-        ColumnSpec::f64("sigma", PER_ROW),
-        ColumnSpec::f64("sigma_dot", PER_ROW),
-        ColumnSpec::f64("nu0_plus_hz", unit::HZ),
-    ];
-    let (mut t, mut ch, mut qu, mut mean, mut sig, mut sigd, mut nu) =
-        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut rows = Vec::new();
     for (c, spec) in resp.channels.iter().enumerate() {
         for k in 0..resp.t_s.len() {
-            let (s, sd) = (resp.variance[c][k].sqrt(), resp.rate_variance[c][k].sqrt());
-            t.push(resp.t_s[k]);
-            ch.push(spec.name.clone());
-            qu.push(spec.unit.to_string());
-            mean.push(r.mean[c][k]);
-            sig.push(s);
-            sigd.push(sd);
-            nu.push(nu0_plus_hz(s, sd));
+            rows.push(SigmaRow {
+                t_s: resp.t_s[k],
+                channel: spec,
+                mean: r.mean[c][k],
+                sigma: resp.variance[c][k].sqrt(),
+                sigma_dot: resp.rate_variance[c][k].sqrt(),
+            });
         }
     }
+    let table = RowTable::new()
+        .f64("t_s", unit::S, |r: &SigmaRow| r.t_s)
+        .text("channel", |r| r.channel.name.clone())
+        .text("quantity_unit", |r| r.channel.unit.to_string())
+        .f64("mean", PER_ROW, |r| r.mean)
+        .f64("sigma", PER_ROW, |r| r.sigma)
+        .f64("sigma_dot", PER_ROW, |r| r.sigma_dot)
+        .f64("nu0_plus_hz", unit::HZ, |r| {
+            nu0_plus_hz(r.sigma, r.sigma_dot)
+        });
     let path = dir.join("sigma.parquet");
-    write_table(
-        &path,
-        &cols,
-        vec![
-            ColumnData::F64(t),
-            ColumnData::Utf8(ch),
-            ColumnData::Utf8(qu),
-            ColumnData::F64(mean),
-            ColumnData::F64(sig),
-            ColumnData::F64(sigd),
-            ColumnData::F64(nu),
-        ],
-        &md,
-        force,
-    )?;
+    table.write(&path, &rows, &md, force)?;
     files.push(path);
 
     // evolutionary_psd.parquet
@@ -122,45 +144,33 @@ pub(super) fn write_all(
             "psd_definition",
             "S(t, f_k) = sigma_k^2 [h^c(t)^2 + h^s(t)^2] / df_k, line k at f_k = v n_k of width df_k = v dn_k",
         );
-    let cols = [
-        ColumnSpec::f64("t_s", unit::S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::f64("frequency_hz", unit::HZ),
-        ColumnSpec::f64("bandwidth_hz", unit::HZ),
-        ColumnSpec::f64("psd", PER_ROW),
-    ];
-    let (mut t, mut ch, mut qu, mut f, mut bw, mut p) =
-        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut rows = Vec::new();
     let v = resp.speed_m_s;
     for (e, &c) in resp.epsd_channels.iter().enumerate() {
         let spec = &resp.channels[c];
         for (j, &k) in resp.epsd_t_index.iter().enumerate() {
             for (l, line) in resp.lines.iter().enumerate() {
-                t.push(resp.t_s[k]);
-                ch.push(spec.name.clone());
-                qu.push(crate::units::psd_unit(spec.unit, unit::HZ));
-                f.push(line.frequency_hz(v));
-                bw.push(line.width_hz(v));
-                p.push(resp.epsd[l][e][j]);
+                rows.push(EpsdRow {
+                    t_s: resp.t_s[k],
+                    channel: spec,
+                    frequency_hz: line.frequency_hz(v),
+                    bandwidth_hz: line.width_hz(v),
+                    psd: resp.epsd[l][e][j],
+                });
             }
         }
     }
+    let table = RowTable::new()
+        .f64("t_s", unit::S, |r: &EpsdRow| r.t_s)
+        .text("channel", |r| r.channel.name.clone())
+        .text("quantity_unit", |r| {
+            crate::units::psd_unit(r.channel.unit, unit::HZ)
+        })
+        .f64("frequency_hz", unit::HZ, |r| r.frequency_hz)
+        .f64("bandwidth_hz", unit::HZ, |r| r.bandwidth_hz)
+        .f64("psd", PER_ROW, |r| r.psd);
     let path = dir.join("evolutionary_psd.parquet");
-    write_table(
-        &path,
-        &cols,
-        vec![
-            ColumnData::F64(t),
-            ColumnData::Utf8(ch),
-            ColumnData::Utf8(qu),
-            ColumnData::F64(f),
-            ColumnData::F64(bw),
-            ColumnData::F64(p),
-        ],
-        &md,
-        force,
-    )?;
+    table.write(&path, &rows, &md, force)?;
     files.push(path);
 
     // exceedance.parquet
@@ -174,32 +184,7 @@ pub(super) fn write_all(
          barrier-side extreme mu(t*) of the mean, as in maglev run; Vanmarcke's delta_e from the \
          window-averaged spectral moments",
     );
-    let cols = [
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("barrier"),
-        ColumnSpec::utf8("level_kind"),
-        ColumnSpec::f64("threshold", PER_ROW),
-        ColumnSpec::f64_nullable("level_sigma", unit::ONE),
-        ColumnSpec::f64("duration_s", unit::S),
-        ColumnSpec::f64("p_poisson_nonstationary", unit::ONE),
-        ColumnSpec::f64("p_vanmarcke_nonstationary", unit::ONE),
-        ColumnSpec::f64("window_mean", PER_ROW),
-        ColumnSpec::f64("window_sigma", PER_ROW),
-    ];
-    #[allow(clippy::type_complexity)]
-    let mut rows: Vec<(
-        String,
-        String,
-        Barrier,
-        bool,
-        f64,
-        Option<f64>,
-        f64,
-        f64,
-        f64,
-        f64,
-    )> = Vec::new();
+    let mut rows = Vec::new();
     let duration = (resp.t_s.len() - k0) as f64 * dt;
     for (c, spec) in resp.channels.iter().enumerate() {
         let mu = &r.mean[c][k0..];
@@ -237,45 +222,37 @@ pub(super) fn write_all(
         );
         for level in levels {
             let (pp, pv) = nonstationary_estimates(&level, &g, delta_e);
-            let (barrier, b, k) = (level.barrier, level.threshold, level.level_sigma);
-            rows.push((
-                spec.name.clone(),
-                spec.unit.to_string(),
-                barrier,
-                k.is_some(),
-                b,
-                k,
-                pp,
-                pv,
-                mbar,
-                sbar,
-            ));
+            rows.push(LevelRow {
+                channel: spec,
+                level,
+                p_poisson: pp,
+                p_vanmarcke: pv,
+                window_mean: mbar,
+                window_sigma: sbar,
+            });
         }
     }
+    let table = RowTable::new()
+        .text("channel", |r: &LevelRow| r.channel.name.clone())
+        .text("quantity_unit", |r| r.channel.unit.to_string())
+        .text("barrier", |r| r.level.barrier.as_str().to_string())
+        .text("level_kind", |r| {
+            if r.level.level_sigma.is_some() {
+                "sigma_grid"
+            } else {
+                "limit"
+            }
+            .to_string()
+        })
+        .f64("threshold", PER_ROW, |r| r.level.threshold)
+        .f64_opt("level_sigma", unit::ONE, |r| r.level.level_sigma)
+        .f64("duration_s", unit::S, move |_| duration)
+        .f64("p_poisson_nonstationary", unit::ONE, |r| r.p_poisson)
+        .f64("p_vanmarcke_nonstationary", unit::ONE, |r| r.p_vanmarcke)
+        .f64("window_mean", PER_ROW, |r| r.window_mean)
+        .f64("window_sigma", PER_ROW, |r| r.window_sigma);
     let path = dir.join("exceedance.parquet");
-    write_table(
-        &path,
-        &cols,
-        vec![
-            ColumnData::Utf8(rows.iter().map(|r| r.0.clone()).collect()),
-            ColumnData::Utf8(rows.iter().map(|r| r.1.clone()).collect()),
-            ColumnData::Utf8(rows.iter().map(|r| r.2.as_str().to_string()).collect()),
-            ColumnData::Utf8(
-                rows.iter()
-                    .map(|r| if r.3 { "sigma_grid" } else { "limit" }.to_string())
-                    .collect(),
-            ),
-            ColumnData::F64(rows.iter().map(|r| r.4).collect()),
-            ColumnData::F64Opt(rows.iter().map(|r| r.5).collect()),
-            ColumnData::F64(vec![duration; rows.len()]),
-            ColumnData::F64(rows.iter().map(|r| r.6).collect()),
-            ColumnData::F64(rows.iter().map(|r| r.7).collect()),
-            ColumnData::F64(rows.iter().map(|r| r.8).collect()),
-            ColumnData::F64(rows.iter().map(|r| r.9).collect()),
-        ],
-        &md,
-        force,
-    )?;
+    table.write(&path, &rows, &md, force)?;
     files.push(path);
 
     for (name, what) in [("sigma", "sigma"), ("evolutionary_psd", "evolutionary_psd")] {
@@ -297,64 +274,37 @@ pub fn write_ensemble(path: &Path, e: &EnsembleSigma, info: &RunInfo, force: boo
     let mut md = Metadata::for_run("pem_sigma_mc", info);
     md.set_f64("confidence_level", Some(MC_CONFIDENCE))
         .set_f64("clamped_fraction", Some(e.clamped_fraction));
-    let cols = [
-        ColumnSpec::f64("t_s", unit::S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::f64("mean", PER_ROW),
-        ColumnSpec::f64("sigma", PER_ROW),
-        ColumnSpec::f64("sigma_low", PER_ROW),
-        ColumnSpec::f64("sigma_high", PER_ROW),
-        ColumnSpec::f64("sigma_dot", PER_ROW),
-        ColumnSpec::i64("n"),
-    ];
-    let (mut t, mut ch, mut qu, mut mean, mut s, mut lo, mut hi, mut sd) = (
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-    );
     let nu = (e.n - 1) as f64;
+    let mut rows = Vec::new();
     for (c, spec) in e.channels.iter().enumerate() {
         for k in 0..e.t_s.len() {
             let v = e.variance[c][k];
-            let (l, h) = if v > 0.0 {
-                chi2_interval(v, nu, MC_CONFIDENCE)
-            } else {
-                (0.0, 0.0)
-            };
-            t.push(e.t_s[k]);
-            ch.push(spec.name.clone());
-            qu.push(spec.unit.to_string());
-            mean.push(e.mean[c][k]);
-            s.push(v.sqrt());
-            lo.push(l.sqrt());
-            hi.push(h.sqrt());
-            sd.push(e.rate_variance[c][k].sqrt());
+            rows.push(EnsembleRow {
+                t_s: e.t_s[k],
+                channel: spec,
+                mean: e.mean[c][k],
+                variance: v,
+                interval: if v > 0.0 {
+                    chi2_interval(v, nu, MC_CONFIDENCE)
+                } else {
+                    (0.0, 0.0)
+                },
+                rate_variance: e.rate_variance[c][k],
+            });
         }
     }
-    let rows = t.len();
-    write_table(
-        path,
-        &cols,
-        vec![
-            ColumnData::F64(t),
-            ColumnData::Utf8(ch),
-            ColumnData::Utf8(qu),
-            ColumnData::F64(mean),
-            ColumnData::F64(s),
-            ColumnData::F64(lo),
-            ColumnData::F64(hi),
-            ColumnData::F64(sd),
-            ColumnData::I64(vec![e.n as i64; rows]),
-        ],
-        &md,
-        force,
-    )
+    let n = e.n as i64;
+    let table = RowTable::new()
+        .f64("t_s", unit::S, |r: &EnsembleRow| r.t_s)
+        .text("channel", |r| r.channel.name.clone())
+        .text("quantity_unit", |r| r.channel.unit.to_string())
+        .f64("mean", PER_ROW, |r| r.mean)
+        .f64("sigma", PER_ROW, |r| r.variance.sqrt())
+        .f64("sigma_low", PER_ROW, |r| r.interval.0.sqrt())
+        .f64("sigma_high", PER_ROW, |r| r.interval.1.sqrt())
+        .f64("sigma_dot", PER_ROW, |r| r.rate_variance.sqrt())
+        .i64("n", move |_| n);
+    table.write(path, &rows, &md, force)
 }
 
 /// The `sigma_mc.parquet` of folder `dir` (checked to be one), for `--compare-run`.

@@ -1,5 +1,5 @@
-//! PEM against Monte Carlo on the linear systems (methods.md §2 oracles), and convergence in the
-//! number of lines.
+//! PEM against Monte Carlo on the linear systems (methods.md §2 oracles). The convergence in the
+//! number of lines is in `tests/convergence.rs`.
 
 use std::path::Path;
 
@@ -128,44 +128,4 @@ fn linearised_car_in_its_linear_range_agrees_with_monte_carlo() {
         ],
         300,
     );
-}
-
-/// Halving the line spacing (36 lines → every one of the 72 cells its own line, the exact σ)
-/// changes the window's peak σ(t) by less than 0.5 %; 18 lines are within 3 %.
-#[test]
-fn peak_sigma_converges_in_the_number_of_lines() {
-    let s = scenario(SPRUNG_MASS, 1, 1.0);
-    let cat = Catalogue::bundled().unwrap();
-    let v = 100.0 / 3.6;
-    let names = vec![
-        "mass_accel_m_s2".to_string(),
-        "span1_mid_accel_m_s2".to_string(),
-    ];
-    let peak = |lines: usize| {
-        let (setup, r, q) = pem_response(&s, &cat, v, lines, &names, &NoProgress).unwrap();
-        let k0 = r
-            .t_s
-            .partition_point(|&t| t < setup.system.taper_length_m / v);
-        let p: Vec<f64> = (0..names.len())
-            .map(|c| {
-                r.variance[c][k0..]
-                    .iter()
-                    .copied()
-                    .fold(0.0, f64::max)
-                    .sqrt()
-            })
-            .collect();
-        (q, r.lines.len(), p)
-    };
-    let (q1, m1, coarse) = peak(18);
-    let (q2, m2, fine) = peak(36);
-    let (_, m_exact, exact) = peak(100_000);
-    eprintln!(
-        "q {q1:.3} ({m1} lines) {coarse:?}; q {q2:.3} ({m2}) {fine:?}; exact ({m_exact}) {exact:?}"
-    );
-    for c in 0..names.len() {
-        assert!((coarse[c] / exact[c] - 1.0).abs() < 0.03, "{}", names[c]);
-        let change = (exact[c] / fine[c] - 1.0).abs();
-        assert!(change < 0.005, "{}: {change}", names[c]);
-    }
 }

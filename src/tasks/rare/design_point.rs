@@ -11,9 +11,16 @@ use std::path::{Path, PathBuf};
 
 use super::{PassageOfNormals, TargetResult};
 use crate::error::Result;
-use crate::output::parquet::{ColumnData, ColumnSpec, TableWriter};
-use crate::output::{Metadata, RunInfo};
+use crate::output::{Metadata, RowTable, RunInfo};
 use crate::units::unit;
+
+/// One line of the design point's line spectrum: harmonic k at n_k = k/L.
+struct SpectralLine {
+    n_cyc_m: f64,
+    psd: f64,
+    target_psd: f64,
+    ratio: f64,
+}
 
 /// The files of target `i`'s design point (none if no sample failed).
 pub(super) fn write(
@@ -53,40 +60,31 @@ pub(super) fn write(
     md.set("srm_amplitudes", "random")
         .set_f64("profile_length_m", Some(grid.length_m()))
         .set_f64("profile_dx_m", Some(grid.dx_m));
-    let mut w = TableWriter::create(
-        &path,
-        &[
-            ColumnSpec::f64("x_m", unit::M),
-            ColumnSpec::f64("irregularity_m", unit::M),
-            ColumnSpec::f64("slope", unit::ONE),
-        ],
-        &md,
-        force,
-    )?;
-    w.write(vec![
-        ColumnData::F64(
-            (0..grid.n)
-                .map(|j| grid.x_start_m + j as f64 * grid.dx_m)
-                .collect(),
-        ),
-        ColumnData::F64(p.values().to_vec()),
-        ColumnData::F64(p.slopes().to_vec()),
-    ])?;
-    w.finish()?;
+    // one row per sample j of the profile grid
+    let samples: Vec<usize> = (0..grid.n).collect();
+    RowTable::new()
+        .f64("x_m", unit::M, |&j: &usize| {
+            grid.x_start_m + j as f64 * grid.dx_m
+        })
+        .f64("irregularity_m", unit::M, |&j| p.values()[j])
+        .f64("slope", unit::ONE, |&j| p.slopes()[j])
+        .write(&path, &samples, &md, force)?;
     files.push(path);
 
     // its line spectrum against the target
     let dn = 1.0 / grid.length_m();
-    let (mut n, mut psd, mut target, mut ratio) = (vec![], vec![], vec![], vec![]);
+    let mut lines = Vec::new();
     let mut pairs = dp.u.chunks_exact(2);
     for (k, &s2) in design.harmonic_variances_m2.iter().enumerate() {
         if s2 > 0.0 {
             let ab = pairs.next().expect("one pair per harmonic");
             let r = 0.5 * (ab[0] * ab[0] + ab[1] * ab[1]);
-            n.push(k as f64 * dn);
-            psd.push(s2 * r / dn);
-            target.push(s2 / dn);
-            ratio.push(r);
+            lines.push(SpectralLine {
+                n_cyc_m: k as f64 * dn,
+                psd: s2 * r / dn,
+                target_psd: s2 / dn,
+                ratio: r,
+            });
         }
     }
     let path = name("spectrum");
@@ -128,22 +126,14 @@ pub(super) fn write(
              ratio = (u_a^2+u_b^2)/2",
         )
         .fill_missing_psd_keys();
-    let cols = [
-        ColumnSpec::f64("n_cyc_m", unit::CYCLE_PER_M),
-        ColumnSpec::f64("wavelength_m", unit::M),
-        ColumnSpec::f64("psd", md.get("psd_unit").expect("set")),
-        ColumnSpec::f64("target_psd", md.get("psd_unit").expect("set")),
-        ColumnSpec::f64("ratio", unit::ONE),
-    ];
-    let mut w = TableWriter::create(&path, &cols, &md, force)?;
-    w.write(vec![
-        ColumnData::F64(n.clone()),
-        ColumnData::F64(n.iter().map(|n| 1.0 / n).collect()),
-        ColumnData::F64(psd),
-        ColumnData::F64(target),
-        ColumnData::F64(ratio),
-    ])?;
-    w.finish()?;
+    let psd_unit = md.get("psd_unit").expect("set");
+    RowTable::new()
+        .f64("n_cyc_m", unit::CYCLE_PER_M, |l: &SpectralLine| l.n_cyc_m)
+        .f64("wavelength_m", unit::M, |l| 1.0 / l.n_cyc_m)
+        .f64("psd", psd_unit, |l| l.psd)
+        .f64("target_psd", psd_unit, |l| l.target_psd)
+        .f64("ratio", unit::ONE, |l| l.ratio)
+        .write(&path, &lines, &md, force)?;
     files.push(path.clone());
     let picture = dir.join(format!("design_point_{i}_spectrum.png"));
     crate::plot::plot_file(&path, &picture)?;
@@ -155,13 +145,14 @@ pub(super) fn write(
         let mut md = common("time_series");
         md.set_f64("time_step_s", Some(r.dt_s))
             .set_f64("analysis_t_start_s", Some(model.window_start_s));
-        let mut cols = vec![ColumnSpec::f64("t_s", unit::S)];
-        cols.extend(r.channels.iter().map(|c| ColumnSpec::f64(&c.name, c.unit)));
-        let mut w = TableWriter::create(&path, &cols, &md, force)?;
-        let mut data = vec![ColumnData::F64(r.t_s.clone())];
-        data.extend(r.data.iter().map(|d| ColumnData::F64(d.clone())));
-        w.write(data)?;
-        w.finish()?;
+        // one row per sample k, one column per channel (`data[c][k]`)
+        let samples: Vec<usize> = (0..r.t_s.len()).collect();
+        let table = RowTable::new().f64("t_s", unit::S, |&k: &usize| r.t_s[k]);
+        r.channels
+            .iter()
+            .zip(&r.data)
+            .fold(table, |table, (c, x)| table.f64(&c.name, c.unit, |&k| x[k]))
+            .write(&path, &samples, &md, force)?;
         files.push(path);
     }
     Ok(files)

@@ -1,14 +1,7 @@
-//! `comfort.parquet`: ride comfort at the carriage floor points (analysis.md §12, §16), per
+//! The rows of `comfort.parquet` (written by `tables`): ride comfort at the carriage floor points (analysis.md §12, §16), per
 //! passage and as the ensemble mean with a Student-t interval.
 
-use std::path::Path;
-
-use super::context::RunContext;
-use super::reduce::{ChannelReduction, SPERLING_BAND_HZ, SpeedResult, comfort_point};
-use crate::error::Result;
-use crate::output::TableWriter;
-use crate::output::parquet::{ColumnData, ColumnSpec};
-use crate::units::{speed_label_km_h, unit};
+use super::reduce::{ChannelReduction, SpeedResult, comfort_point};
 
 /// Mean of per-passage values with its Student-t interval at `confidence` (`None` bounds for
 /// fewer than two values): (mean, low, high).
@@ -28,7 +21,7 @@ fn mean_interval(v: &[f64], confidence: f64) -> WithInterval {
 }
 
 /// A value with an optional interval: (value, low, high).
-type WithInterval = (f64, Option<f64>, Option<f64>);
+pub type WithInterval = (f64, Option<f64>, Option<f64>);
 
 /// Ensemble comfort of a comfort-point channel: (W_z, a_w) means with intervals.
 type ComfortSummary = [WithInterval; 2];
@@ -45,89 +38,57 @@ pub(super) fn comfort_summary(c: &ChannelReduction, confidence: f64) -> Option<C
     ])
 }
 
-/// Ride comfort at the carriage floor points (analysis.md §12, §16 `comfort`): one row per
-/// passage, then the ensemble mean with its Student-t interval (realization = −1).
-pub(super) fn write_comfort(
-    path: &Path,
-    results: &[SpeedResult],
-    ctx: &RunContext,
-    force: bool,
-) -> Result<()> {
-    let confidence = ctx.analysis.confidence_level;
-    let mut md = ctx.metadata("comfort");
-    md.set_f64("confidence_level", Some(confidence))
-        .set(
-            "comfort_method",
-            "per passage from the Welch PSD of the total response (no mean subtraction); \
-             ensemble mean with a Student-t interval",
-        )
-        .set(
-            "comfort_points",
-            "centre: carriage CG; front/rear: floor over the outermost air springs, z + s*theta",
-        );
-    let cols = [
-        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::utf8("point"),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("direction"),
-        ColumnSpec::i64("realization").nullable(),
-        ColumnSpec::i64("n_realizations"),
-        ColumnSpec::f64("sperling_wz", unit::ONE),
-        ColumnSpec::f64_nullable("sperling_wz_ci_low", unit::ONE),
-        ColumnSpec::f64_nullable("sperling_wz_ci_high", unit::ONE),
-        ColumnSpec::f64("sperling_f1_hz", unit::HZ),
-        ColumnSpec::f64("sperling_f2_hz", unit::HZ),
-        ColumnSpec::utf8("iso_weighting"),
-        ColumnSpec::f64("iso_aw_m_s2", unit::M_PER_S2),
-        ColumnSpec::f64_nullable("iso_aw_ci_low", unit::M_PER_S2),
-        ColumnSpec::f64_nullable("iso_aw_ci_high", unit::M_PER_S2),
-    ];
-    let (f1, f2) = SPERLING_BAND_HZ;
-    let mut w = TableWriter::create(path, &cols, &md, force)?;
+/// One row of `comfort.parquet` (analysis.md §12, §16 `comfort`): a passage's indices at a
+/// comfort point, or the ensemble mean with its Student-t interval (`realization` = `None`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComfortRow {
+    /// Speed, m/s.
+    pub speed_m_s: f64,
+    /// Comfort point (centre, front, rear).
+    pub point: &'static str,
+    /// Its acceleration channel.
+    pub channel: String,
+    /// The passage, or `None` for the ensemble row.
+    pub realization: Option<i64>,
+    /// Passages in the ensemble.
+    pub n_realizations: u64,
+    /// Sperling W_z (with its interval on the ensemble row).
+    pub sperling_wz: WithInterval,
+    /// ISO 2631-1 a_w [m/s²] (with its interval on the ensemble row).
+    pub iso_aw_m_s2: WithInterval,
+}
+
+/// Ride comfort at the carriage floor points: per speed and comfort point one row per passage,
+/// then the ensemble row.
+pub(super) fn comfort_rows(results: &[SpeedResult], confidence: f64) -> Vec<ComfortRow> {
+    let mut rows = Vec::new();
     for s in results {
         for c in &s.channels {
-            let (Some(point), Some(ens)) = (comfort_point(&c.name), comfort_summary(c, confidence))
+            let (Some(point), Some([wz, aw])) =
+                (comfort_point(&c.name), comfort_summary(c, confidence))
             else {
                 continue;
             };
-            let mut rows: Vec<(Option<i64>, ComfortSummary)> = c
-                .comfort
-                .iter()
-                .map(|(i, ci)| {
-                    (
-                        Some(*i as i64),
-                        [(ci.sperling_wz, None, None), (ci.iso_aw_m_s2, None, None)],
-                    )
-                })
-                .collect();
-            // the ensemble row belongs to no realisation
-            rows.push((None, ens));
-            let n = rows.len();
-            let col = |k: usize, f: fn(&WithInterval) -> Option<f64>| {
-                ColumnData::F64Opt(rows.iter().map(|r| f(&r.1[k])).collect())
+            let row = |realization, sperling_wz, iso_aw_m_s2| ComfortRow {
+                speed_m_s: s.speed_m_s,
+                point,
+                channel: c.name.clone(),
+                realization,
+                n_realizations: c.comfort.len() as u64,
+                sperling_wz,
+                iso_aw_m_s2,
             };
-            w.write(vec![
-                ColumnData::F64(vec![speed_label_km_h(s.speed_m_s); n]),
-                ColumnData::F64(vec![s.speed_m_s; n]),
-                ColumnData::Utf8(vec![point.to_string(); n]),
-                ColumnData::Utf8(vec![c.name.clone(); n]),
-                ColumnData::Utf8(vec!["vertical".into(); n]),
-                ColumnData::I64Opt(rows.iter().map(|r| r.0).collect()),
-                ColumnData::I64(vec![c.comfort.len() as i64; n]),
-                ColumnData::F64(rows.iter().map(|r| r.1[0].0).collect()),
-                col(0, |v| v.1),
-                col(0, |v| v.2),
-                ColumnData::F64(vec![f1; n]),
-                ColumnData::F64(vec![f2; n]),
-                ColumnData::Utf8(vec!["Wk".into(); n]),
-                ColumnData::F64(rows.iter().map(|r| r.1[1].0).collect()),
-                col(1, |v| v.1),
-                col(1, |v| v.2),
-            ])?;
+            for (i, ci) in &c.comfort {
+                rows.push(row(
+                    Some(*i as i64),
+                    (ci.sperling_wz, None, None),
+                    (ci.iso_aw_m_s2, None, None),
+                ));
+            }
+            rows.push(row(None, wz, aw));
         }
     }
-    w.finish()
+    rows
 }
 
 #[cfg(test)]

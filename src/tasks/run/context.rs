@@ -11,8 +11,6 @@ use crate::error::Result;
 use crate::output::{Metadata, RunInfo};
 use crate::scenario::AnalysisConfig;
 
-pub(super) const PER_ROW: &str = "per_row";
-
 /// What every output file of a run says about the run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunContext {

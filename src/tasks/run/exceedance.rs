@@ -1,24 +1,18 @@
-//! `exceedance.parquet`: per speed, channel and level, the Monte Carlo exceedance probability
+//! The rows of `exceedance.parquet` (written by `tables`): per speed, channel and level, the Monte Carlo exceedance probability
 //! with its intervals beside the counted and Rice crossing rates and the Poisson, Vanmarcke and
 //! GEV estimates (analysis.md §7, §9–11).
 
-use std::path::Path;
-
 use rayon::prelude::*;
 
-use super::context::{ChannelStats, PER_ROW, RunContext};
+use super::context::ChannelStats;
 use super::reduce::{ChannelReduction, SpeedResult};
 use crate::analysis::ensemble::WindowStats;
 use crate::analysis::extremes::{ExtremeFit, MIN_FIT_SAMPLES};
 use crate::analysis::first_passage::vanmarcke_single;
 use crate::analysis::intervals::{clopper_pearson, wilson};
 use crate::analysis::moments::SpectralMoments;
-use crate::error::Result;
-use crate::output::TableWriter;
-use crate::output::parquet::{ColumnData, ColumnSpec};
 use crate::scenario::{AnalysisConfig, Barrier};
 use crate::tasks::passage_levels::{Level, nonstationary_estimates, sigma_levels};
-use crate::units::{speed_label_km_h, unit};
 
 /// The window statistic a barrier is about: max (upper), −min (lower), |x|max (abs), so that
 /// "exceeds" is always "statistic > level" with level b, −b, b.
@@ -108,100 +102,76 @@ pub(super) fn failure_exceeds(channel: &str) -> bool {
     channel.contains("gap")
 }
 
-pub(super) fn write_exceedance(
-    path: &Path,
+/// One row of `exceedance.parquet`: a level of a channel at a speed, with the Monte Carlo
+/// estimate of its exceedance probability per passage, its intervals and the Gaussian and GEV
+/// estimates beside it (analysis.md §7, §9–11).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ExceedanceRow {
+    /// Speed, m/s.
+    pub speed_m_s: f64,
+    /// Channel name.
+    pub channel: String,
+    /// Unit of the channel.
+    pub unit: String,
+    /// The level: barrier, threshold, and its σ multiple for a σ-grid level (`None`: a limit).
+    pub level: Level,
+    /// Analysis-window duration, s.
+    pub duration_s: f64,
+    /// Passages run (completed + failed).
+    pub n_runs: u64,
+    /// Passages that ended early.
+    pub n_failed: u64,
+    /// Passages exceeding the level (failed ones counted as exceeding).
+    pub k_exceed: u64,
+    /// Wilson interval of k/n.
+    pub wilson: (f64, f64),
+    /// Clopper–Pearson interval of k/n.
+    pub clopper_pearson: (f64, f64),
+    /// Whether a failed passage is the exceedance itself ([`failure_exceeds`]).
+    pub failed_as_exceedance: bool,
+    /// Completed passages.
+    pub n_completed: u64,
+    /// Completed passages exceeding the level.
+    pub k_exceed_completed: u64,
+    /// Estimate among completed passages with its Wilson interval (`None` without any).
+    pub completed: Option<(f64, f64, f64)>,
+    /// Counted crossing rate, Hz (`None` outside the pilot grid).
+    pub counted_rate_hz: Option<f64>,
+    /// Stationary Gaussian estimates: (Rice rate [Hz], Poisson, Vanmarcke).
+    pub stationary: (f64, f64, f64),
+    /// Non-stationary Gaussian estimates: (Poisson, Vanmarcke).
+    pub nonstationary: Option<(f64, f64)>,
+    /// GEV exceedance probability with its profile-likelihood interval.
+    pub gev: Option<(f64, f64, f64)>,
+    /// Why there is no GEV estimate.
+    pub gev_note: Option<String>,
+    /// Window time-mean of the channel.
+    pub mean: f64,
+    /// Standard deviation of the random part.
+    pub sigma: f64,
+    /// Mean up-crossing rate of the random part, Hz (`None` without a random part).
+    pub nu0_plus_hz: Option<f64>,
+    /// Vanmarcke's bandwidth q (`None` without a random part).
+    pub q_vanmarcke: Option<f64>,
+    /// Band of the spectral moments, Hz.
+    pub moment_band_hz: (f64, f64),
+}
+
+impl ExceedanceRow {
+    /// Monte Carlo estimate k/n of the exceedance probability per passage.
+    pub fn p_mc(&self) -> f64 {
+        self.k_exceed as f64 / self.n_runs as f64
+    }
+}
+
+/// The exceedance rows of every speed and channel with statistics, in speed, channel, level order
+/// whatever the thread count (one job per speed and channel: the GEV fits and profile-likelihood
+/// intervals dominate).
+pub(super) fn exceedance_rows(
     results: &[SpeedResult],
     stats: &[Vec<Option<ChannelStats>>],
-    ctx: &RunContext,
-    force: bool,
-) -> Result<()> {
-    let a = &ctx.analysis;
-    let confidence = a.confidence_level;
-    let mut md = ctx.metadata("exceedance");
-    md.set_f64("confidence_level", Some(confidence))
-        .set("barrier", PER_ROW)
-        .set("moment_method", "trapezoid")
-        .set(
-            "upcrossing_count_method",
-            "sigma levels: counted on the grid mu0 + j*sigma0/20 (|j| <= 200) anchored on the \
-             pilot realisations, interpolated log-linearly (null outside it); limits: counted \
-             exactly; complete passages only",
-        )
-        .set(
-            "lowpass",
-            "acceleration channels: every statistic of the record after a zero-phase order-4 \
-             Butterworth low-pass (analysis.md 1.1), cut-offs in analysis_json lowpass_hz",
-        )
-        .set(
-            "sigma_levels",
-            "k*sigma(t*) beyond the barrier-side extreme mu(t*) of the ensemble mean, sigma(t*) the \
-             ensemble standard deviation of the random part at that instant",
-        )
-        .set(
-            "failed_passage_handling",
-            "p_mc counts a passage that ended early (contact, divergence) as exceeding every level: \
-             the estimate for gap channels (a contact is the exceedance), an upper bound for the \
-             others (failed_as_exceedance = false), whose estimate among completed passages is \
-             p_mc_completed",
-        )
-        .set(
-            "stationary_estimates",
-            "upcrossing_rate_rice_stationary_hz, p_poisson_stationary, p_vanmarcke_stationary \
-             assume a stationary Gaussian response with the window's time-mean and the random \
-             part's spectral moments; for a passage (transient) they can be far off: trust \
-             p_mc, then the *_nonstationary estimates",
-        )
-        .set(
-            "nonstationary_estimates",
-            "p_poisson_nonstationary, p_vanmarcke_nonstationary (analysis.md 9.5): Gaussian \
-             crossing rates of the level from the ensemble mu(t), sigma(t), sigma_xdot(t) of the \
-             window (exact Rice rate with the moving mean and sigma), integrated over the \
-             window; Vanmarcke's bandwidth factor from the random part's stationary q; never \
-             below max_t P(x(t) beyond the level)",
-        );
-    let cols = [
-        ColumnSpec::f64("speed_km_h", unit::KM_PER_H),
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("barrier"),
-        ColumnSpec::utf8("level_source"),
-        ColumnSpec::f64("threshold", PER_ROW).unit_in("quantity_unit"),
-        ColumnSpec::f64_nullable("level_sigma", unit::ONE),
-        ColumnSpec::f64("duration_s", unit::S),
-        ColumnSpec::i64("n_runs"),
-        ColumnSpec::i64("n_failed"),
-        ColumnSpec::i64("k_exceed"),
-        ColumnSpec::f64("p_mc", unit::ONE),
-        ColumnSpec::f64("wilson_low", unit::ONE),
-        ColumnSpec::f64("wilson_high", unit::ONE),
-        ColumnSpec::f64("cp_low", unit::ONE),
-        ColumnSpec::f64("cp_high", unit::ONE),
-        ColumnSpec::bool("failed_as_exceedance"),
-        ColumnSpec::i64("n_completed"),
-        ColumnSpec::i64("k_exceed_completed"),
-        ColumnSpec::f64_nullable("p_mc_completed", unit::ONE),
-        ColumnSpec::f64_nullable("wilson_low_completed", unit::ONE),
-        ColumnSpec::f64_nullable("wilson_high_completed", unit::ONE),
-        ColumnSpec::f64_nullable("upcrossing_rate_counted_hz", unit::HZ),
-        ColumnSpec::f64("upcrossing_rate_rice_stationary_hz", unit::HZ),
-        ColumnSpec::f64("p_poisson_stationary", unit::ONE),
-        ColumnSpec::f64("p_vanmarcke_stationary", unit::ONE),
-        ColumnSpec::f64_nullable("p_poisson_nonstationary", unit::ONE),
-        ColumnSpec::f64_nullable("p_vanmarcke_nonstationary", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev_low", unit::ONE),
-        ColumnSpec::f64_nullable("p_gev_high", unit::ONE),
-        ColumnSpec::utf8("gev_note").nullable(),
-        ColumnSpec::f64("mean", PER_ROW).unit_in("quantity_unit"),
-        ColumnSpec::f64("sigma", PER_ROW).unit_in("quantity_unit"),
-        ColumnSpec::f64_nullable("nu0_plus_hz", unit::HZ),
-        ColumnSpec::f64_nullable("q_vanmarcke", unit::ONE),
-        ColumnSpec::f64("moment_f_low_hz", unit::HZ),
-        ColumnSpec::f64("moment_f_high_hz", unit::HZ),
-    ];
-    // one job per speed and channel (the GEV fits and profile-likelihood intervals dominate);
-    // rows are written in speed, channel, level order whatever the thread count
+    a: &AnalysisConfig,
+) -> Vec<ExceedanceRow> {
     let jobs: Vec<(&SpeedResult, &ChannelReduction, &ChannelStats)> = results
         .iter()
         .zip(stats)
@@ -212,15 +182,11 @@ pub(super) fn write_exceedance(
                 .filter_map(move |(c, cs)| cs.as_ref().map(|cs| (s, c, cs)))
         })
         .collect();
-    let tables: Vec<Vec<Vec<ColumnData>>> = jobs
+    let per_channel: Vec<Vec<ExceedanceRow>> = jobs
         .par_iter()
         .map(|&(s, c, cs)| channel_rows(s, c, cs, a))
         .collect();
-    let mut w = TableWriter::create(path, &cols, &md, force)?;
-    for r in tables.into_iter().flatten() {
-        w.write(r)?;
-    }
-    w.finish()
+    per_channel.into_iter().flatten().collect()
 }
 
 /// The GEV fit of a barrier statistic, or why there is none.
@@ -241,7 +207,7 @@ fn channel_rows(
     c: &ChannelReduction,
     cs: &ChannelStats,
     a: &AnalysisConfig,
-) -> Vec<Vec<ColumnData>> {
+) -> Vec<ExceedanceRow> {
     let confidence = a.confidence_level;
     let failed = s.n_failed() as u64;
     let failure_counts = failure_exceeds(&c.name);
@@ -268,7 +234,7 @@ fn channel_rows(
             }),
     );
     let mut fits: Vec<(Barrier, std::result::Result<ExtremeFit, String>)> = Vec::new();
-    let mut rows: Vec<Vec<ColumnData>> = Vec::new();
+    let mut rows = Vec::new();
     for level in &levels {
         let sample: Vec<f64> = passages
             .iter()
@@ -301,59 +267,33 @@ fn channel_rows(
             .ok()
             .map(|f| f.exceedance_interval(b, confidence));
         let gev_note = fit.as_ref().err().cloned();
-        rows.push(vec![
-            ColumnData::F64(vec![speed_label_km_h(s.speed_m_s)]),
-            ColumnData::F64(vec![s.speed_m_s]),
-            ColumnData::Utf8(vec![c.name.clone()]),
-            ColumnData::Utf8(vec![c.unit.clone()]),
-            ColumnData::Utf8(vec![level.barrier.as_str().into()]),
-            ColumnData::Utf8(vec![
-                if level.level_sigma.is_some() {
-                    "sigma_grid"
-                } else {
-                    "limit"
-                }
-                .into(),
-            ]),
-            ColumnData::F64(vec![level.threshold]),
-            ColumnData::F64Opt(vec![level.level_sigma]),
-            ColumnData::F64(vec![duration]),
-            ColumnData::I64(vec![n_runs as i64]),
-            ColumnData::I64(vec![failed as i64]),
-            ColumnData::I64(vec![k as i64]),
-            ColumnData::F64(vec![k as f64 / n_runs as f64]),
-            ColumnData::F64(vec![wl]),
-            ColumnData::F64(vec![wh]),
-            ColumnData::F64(vec![cl]),
-            ColumnData::F64(vec![ch]),
-            ColumnData::Bool(vec![failure_counts]),
-            ColumnData::I64(vec![n_completed as i64]),
-            ColumnData::I64(vec![k_completed as i64]),
-            ColumnData::F64Opt(vec![completed.map(|c| c.0)]),
-            ColumnData::F64Opt(vec![completed.map(|c| c.1)]),
-            ColumnData::F64Opt(vec![completed.map(|c| c.2)]),
-            ColumnData::F64Opt(vec![counted_rate_hz(c, level, duration)]),
-            ColumnData::F64(vec![rice]),
-            ColumnData::F64(vec![p_poisson]),
-            ColumnData::F64(vec![p_vanmarcke]),
-            ColumnData::F64Opt(vec![nonstationary.map(|p| p.0)]),
-            ColumnData::F64Opt(vec![nonstationary.map(|p| p.1)]),
-            ColumnData::F64Opt(vec![gev.map(|g| g.0)]),
-            ColumnData::F64Opt(vec![gev.map(|g| g.1)]),
-            ColumnData::F64Opt(vec![gev.map(|g| g.2)]),
-            ColumnData::Utf8Opt(vec![gev_note]),
-            ColumnData::F64(vec![mu]),
-            ColumnData::F64(vec![sigma]),
+        rows.push(ExceedanceRow {
+            speed_m_s: s.speed_m_s,
+            channel: c.name.clone(),
+            unit: c.unit.clone(),
+            level: *level,
+            duration_s: duration,
+            n_runs,
+            n_failed: failed,
+            k_exceed: k,
+            wilson: (wl, wh),
+            clopper_pearson: (cl, ch),
+            failed_as_exceedance: failure_counts,
+            n_completed,
+            k_exceed_completed: k_completed,
+            completed,
+            counted_rate_hz: counted_rate_hz(c, level, duration),
+            stationary: (rice, p_poisson, p_vanmarcke),
+            nonstationary,
+            gev,
+            gev_note,
+            mean: mu,
+            sigma,
             // undefined (null) for a channel without a random part
-            ColumnData::F64Opt(vec![
-                Some(cs.moments.nu0_plus_hz()).filter(|v| v.is_finite()),
-            ]),
-            ColumnData::F64Opt(vec![
-                Some(cs.moments.q_vanmarcke()).filter(|v| v.is_finite()),
-            ]),
-            ColumnData::F64(vec![cs.moments.f_low_hz]),
-            ColumnData::F64(vec![cs.moments.f_high_hz]),
-        ]);
+            nu0_plus_hz: Some(cs.moments.nu0_plus_hz()).filter(|v| v.is_finite()),
+            q_vanmarcke: Some(cs.moments.q_vanmarcke()).filter(|v| v.is_finite()),
+            moment_band_hz: (cs.moments.f_low_hz, cs.moments.f_high_hz),
+        });
     }
     rows
 }

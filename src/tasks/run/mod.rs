@@ -440,15 +440,15 @@ impl RunRequest {
         progress: &dyn Progress,
     ) -> Result<SpeedResult> {
         let pilot = self.pilot(scenario, catalogue, v)?;
-        let taper = scenario
+        let window_start_s = scenario
             .irregularity
             .as_ref()
-            .map_or(0.0, |c| 2.0 * c.lambda_max_m);
+            .map_or(0.0, |c| c.window_start_s(v));
         let mut s = SpeedResult::new(
             v,
             analysis.channels.as_deref().expect("resolved"),
             &analysis.limits,
-            taper / v,
+            window_start_s,
             analysis.psd_resolution_hz,
             &analysis.lowpass_hz,
             pilot.anchor(),

@@ -19,126 +19,129 @@ use crate::analysis::crossings::LevelCrossings;
 use crate::analysis::dyadic::{Block, DyadicSum};
 use crate::analysis::ensemble::{EnsembleChannel, WindowStats};
 use crate::error::{Error, Result};
-use crate::output::parquet::{ColumnData, ColumnSpec};
 use crate::output::table::Table;
-use crate::output::{Metadata, TableWriter};
+use crate::output::{Metadata, PER_ROW, RowTable};
 use crate::units::unit;
 
-/// Column layout of `state.parquet`.
-fn columns() -> Vec<ColumnSpec> {
-    vec![
-        ColumnSpec::f64("speed_m_s", unit::M_PER_S),
-        ColumnSpec::utf8("channel"),
-        ColumnSpec::utf8("quantity_unit"),
-        ColumnSpec::utf8("part"),
-        ColumnSpec::i64("block_start"),
-        ColumnSpec::i64("block_level"),
-        ColumnSpec::i64("n_contributed"),
-        ColumnSpec::i64("index"),
-        ColumnSpec::f64("value", "per_row"),
-    ]
+/// One row of `state.parquet`: value `index` of one part of a channel's reduction at a speed
+/// (block rows carry the dyadic block's start, level and count; index −1: an empty block).
+struct StateRow<'a> {
+    speed_m_s: f64,
+    channel: &'a str,
+    unit: &'a str,
+    part: &'static str,
+    block: [i64; 3],
+    index: i64,
+    value: f64,
 }
 
-/// Rows of one part, accumulated column-wise.
-#[derive(Default)]
-struct Rows {
-    speed: Vec<f64>,
-    channel: Vec<String>,
-    unit: Vec<String>,
-    part: Vec<String>,
-    block: Vec<[i64; 3]>,
-    index: Vec<i64>,
-    value: Vec<f64>,
+/// The columns of `state.parquet`.
+fn state_table<'a>() -> RowTable<'a, StateRow<'a>> {
+    RowTable::new()
+        .f64("speed_m_s", unit::M_PER_S, |r: &StateRow| r.speed_m_s)
+        .text("channel", |r| r.channel.to_string())
+        .text("quantity_unit", |r| r.unit.to_string())
+        .text("part", |r| r.part.to_string())
+        .i64("block_start", |r| r.block[0])
+        .i64("block_level", |r| r.block[1])
+        .i64("n_contributed", |r| r.block[2])
+        .i64("index", |r| r.index)
+        .f64("value", PER_ROW, |r| r.value)
 }
 
-impl Rows {
-    fn push(&mut self, key: (f64, &str, &str, &str), block: [i64; 3], values: &[f64]) {
-        let n = values.len();
-        self.speed.extend(std::iter::repeat_n(key.0, n));
-        self.channel
-            .extend(std::iter::repeat_n(key.1.to_string(), n));
-        self.unit.extend(std::iter::repeat_n(key.2.to_string(), n));
-        self.part.extend(std::iter::repeat_n(key.3.to_string(), n));
-        self.block.extend(std::iter::repeat_n(block, n));
-        self.index.extend(0..n as i64);
-        self.value.extend_from_slice(values);
-    }
+/// The rows of one batch.
+type Rows<'a> = Vec<StateRow<'a>>;
 
-    fn into_columns(self) -> Vec<ColumnData> {
-        vec![
-            ColumnData::F64(self.speed),
-            ColumnData::Utf8(self.channel),
-            ColumnData::Utf8(self.unit),
-            ColumnData::Utf8(self.part),
-            ColumnData::I64(self.block.iter().map(|b| b[0]).collect()),
-            ColumnData::I64(self.block.iter().map(|b| b[1]).collect()),
-            ColumnData::I64(self.block.iter().map(|b| b[2]).collect()),
-            ColumnData::I64(self.index),
-            ColumnData::F64(self.value),
-        ]
-    }
+/// Appends `values` as rows 0, 1, … of `part` of (speed, channel, unit).
+fn push<'a>(
+    rows: &mut Rows<'a>,
+    key: (f64, &'a str, &'a str),
+    part: &'static str,
+    block: [i64; 3],
+    values: &[f64],
+) {
+    rows.extend(values.iter().enumerate().map(|(i, &value)| StateRow {
+        speed_m_s: key.0,
+        channel: key.1,
+        unit: key.2,
+        part,
+        block,
+        index: i as i64,
+        value,
+    }));
 }
 
 fn counts(c: &[u64]) -> Vec<f64> {
     c.iter().map(|&n| n as f64).collect()
 }
 
-fn push_counter(rows: &mut Rows, key: (f64, &str, &str), prefix: &str, c: &LevelCrossings) {
-    let part = |p: &str| format!("{prefix}_{p}");
-    rows.push((key.0, key.1, key.2, &part("level")), [0; 3], c.levels());
-    rows.push((key.0, key.1, key.2, &part("up")), [0; 3], &counts(c.up()));
-    rows.push(
-        (key.0, key.1, key.2, &part("down")),
-        [0; 3],
-        &counts(c.down()),
-    );
-    rows.push(
-        (key.0, key.1, key.2, &part("records")),
-        [0; 3],
-        &[c.records() as f64],
-    );
+/// A level counter as its parts `[levels, up, down, records]` (e.g. `grid_level`, …).
+fn push_counter<'a>(
+    rows: &mut Rows<'a>,
+    key: (f64, &'a str, &'a str),
+    parts: [&'static str; 4],
+    c: &LevelCrossings,
+) {
+    push(rows, key, parts[0], [0; 3], c.levels());
+    push(rows, key, parts[1], [0; 3], &counts(c.up()));
+    push(rows, key, parts[2], [0; 3], &counts(c.down()));
+    push(rows, key, parts[3], [0; 3], &[c.records() as f64]);
 }
 
 /// Writes the reductions of `results` to `path` with metadata `md` (file kind `run_state`).
 pub fn write_state(path: &Path, results: &[SpeedResult], md: &Metadata, force: bool) -> Result<()> {
-    let mut w = TableWriter::create(path, &columns(), md, force)?;
+    let table = state_table();
+    let mut w = table.create(path, md, force)?;
     // one batch per block and per channel's counters, so memory stays at a block's rows
-    let mut flush = |rows: Rows| w.write(rows.into_columns());
     for s in results {
-        let mut rows = Rows::default();
+        let mut rows = Rows::new();
         let (cfg, fs) = s.welch;
         let n = s.channels.first().map_or(0, |c| c.ensemble.n_samples());
-        rows.push(
-            (s.speed_m_s, "", "", "window"),
+        push(
+            &mut rows,
+            (s.speed_m_s, "", ""),
+            "window",
             [0; 3],
             &[s.window_start_s, fs, n as f64, cfg.nperseg as f64],
         );
-        flush(rows)?;
+        w.write(table.batch(&rows))?;
         for c in &s.channels {
             let key = (s.speed_m_s, c.name.as_str(), c.unit.as_str());
-            let mut rows = Rows::default();
-            push_counter(&mut rows, key, "grid", &c.grid);
-            push_counter(&mut rows, key, "limit", &c.limits);
+            let mut rows = Rows::new();
+            push_counter(
+                &mut rows,
+                key,
+                ["grid_level", "grid_up", "grid_down", "grid_records"],
+                &c.grid,
+            );
+            push_counter(
+                &mut rows,
+                key,
+                ["limit_level", "limit_up", "limit_down", "limit_records"],
+                &c.limits,
+            );
             for (i, ci) in &c.comfort {
                 let tag = [*i as i64, 0, 1];
-                rows.push(
-                    (key.0, key.1, key.2, "comfort"),
+                push(
+                    &mut rows,
+                    key,
+                    "comfort",
                     tag,
                     &[ci.sperling_wz, ci.iso_aw_m_s2],
                 );
             }
-            flush(rows)?;
+            w.write(table.batch(&rows))?;
             for b in c.ensemble.sums().blocks() {
-                let mut rows = Rows::default();
+                let mut rows = Rows::new();
                 let tag = [b.start as i64, i64::from(b.level), b.n_contributed as i64];
                 match &b.sum {
-                    Some(v) => rows.push((key.0, key.1, key.2, "block"), tag, v),
+                    Some(v) => push(&mut rows, key, "block", tag, v),
                     None => {
-                        rows.push((key.0, key.1, key.2, "block"), tag, &[0.0]);
-                        *rows.index.last_mut().expect("pushed") = -1;
+                        push(&mut rows, key, "block", tag, &[0.0]);
+                        rows.last_mut().expect("pushed").index = -1;
                     }
                 }
-                flush(rows)?;
+                w.write(table.batch(&rows))?;
             }
         }
     }
