@@ -51,6 +51,7 @@
 pub mod error;
 pub mod limits;
 pub mod numerics;
+pub mod ordered;
 pub mod rng;
 pub mod units;
 

@@ -4,10 +4,14 @@
 //! it was, and finish within [`CASE_TIMEOUT`] (the binary is killed otherwise, so a hang fails the
 //! test instead of hanging CI). The summary line prints the counts the issue asks for.
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+use common::{maglev, package_root, profile_psd_args};
 
 /// Per-case limit (debug binary on a shared machine; the slowest case takes well under a second).
 const CASE_TIMEOUT: Duration = Duration::from_secs(30);
@@ -32,7 +36,7 @@ fn case(args: &[&str], files: &[(&str, Vec<u8>)], needles: &[&str]) -> Case {
 }
 
 fn repo_file(rel: &str) -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)).unwrap()
+    std::fs::read_to_string(package_root().join(rel)).unwrap()
 }
 
 /// Every file below `dir`, relative, with its size.
@@ -734,16 +738,7 @@ fn record_cases(out: &mut Vec<Case>, parquet: &[u8]) {
         (corrupted, &["p.parquet", "corrupt"][..]),
     ] {
         for cmd in [
-            &[
-                "psd",
-                "p.parquet",
-                "--column",
-                "irregularity_m",
-                "--x-column",
-                "x_m",
-                "--out",
-                "o.parquet",
-            ][..],
+            &profile_psd_args("o.parquet")[..],
             &["plot", "p.parquet", "--out", "p.png"][..],
             &[
                 "frequency",
@@ -974,12 +969,8 @@ fn output_cases(out: &mut Vec<Case>, parquet: &[u8]) {
 fn valid_parquet() -> Vec<u8> {
     let dir = tempfile::tempdir().unwrap();
     let args = irregularity(&[]);
-    let o = Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(&args)
-        .current_dir(dir.path())
-        .env_remove("MAGLEV_SPECTRA_DIR")
-        .output()
-        .unwrap();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = maglev(&args, dir.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::read(dir.path().join("p.parquet")).unwrap()
 }

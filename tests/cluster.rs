@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::small_scenario;
+use common::{maglev_command, small_scenario};
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -270,12 +270,6 @@ impl Drop for Slurm {
     }
 }
 
-fn maglev(dir: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_maglev"));
-    c.current_dir(dir).env_remove("MAGLEV_SPECTRA_DIR");
-    c
-}
-
 fn submit_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
     let mut a = vec![
         "cluster",
@@ -404,7 +398,7 @@ fn a_slurm_job_array_merges_exactly_reports_failures_and_resumes() {
     let work = tempfile::tempdir().unwrap();
     let dir = work.path();
     small_scenario(dir, "");
-    let o = run(maglev(dir).args([
+    let o = run(maglev_command(dir).args([
         "--threads",
         "2",
         "run",
@@ -504,7 +498,12 @@ fn a_slurm_job_array_merges_exactly_reports_failures_and_resumes() {
             }
             _ => std::fs::remove_file(&state).unwrap(),
         }
-        let o = run(maglev(dir).args(["merge", &format!("broken-{damage}"), "--out", "refused"]));
+        let o = run(maglev_command(dir).args([
+            "merge",
+            &format!("broken-{damage}"),
+            "--out",
+            "refused",
+        ]));
         assert_eq!(o.status.code(), Some(2), "{}", text(&o));
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
@@ -517,7 +516,7 @@ fn a_slurm_job_array_merges_exactly_reports_failures_and_resumes() {
     let gap = dir.join("gap");
     copy_dir(&dir.join("job2/parts"), &gap);
     std::fs::remove_dir_all(gap.join("part-00002")).unwrap();
-    let o = run(maglev(dir).args([
+    let o = run(maglev_command(dir).args([
         "merge",
         "gap",
         "--realization-range",
@@ -548,7 +547,7 @@ fn submit_refuses_what_cannot_work_and_a_dry_run_only_writes() {
     let work = tempfile::tempdir().unwrap();
     let dir = work.path();
     small_scenario(dir, "");
-    let o = run(maglev(dir)
+    let o = run(maglev_command(dir)
         .env("PATH", "/nonexistent")
         .args(submit_args("job", &[])));
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
@@ -559,7 +558,7 @@ fn submit_refuses_what_cannot_work_and_a_dry_run_only_writes() {
     );
     assert!(!dir.join("job").exists());
 
-    let o = run(maglev(dir).args([
+    let o = run(maglev_command(dir).args([
         "cluster",
         "submit",
         "small.toml",
@@ -573,7 +572,7 @@ fn submit_refuses_what_cannot_work_and_a_dry_run_only_writes() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("--tasks"), "{}", text(&o));
 
-    let o = run(maglev(dir)
+    let o = run(maglev_command(dir)
         .env("PATH", "/nonexistent")
         .args(submit_args("job", &["--dry-run", "--time", "00:10:00"])));
     assert!(o.status.success(), "{}", text(&o));
@@ -592,7 +591,7 @@ fn submit_refuses_what_cannot_work_and_a_dry_run_only_writes() {
         record.contains("seed = 5") && record.contains("scenario_sha256"),
         "{record}"
     );
-    let o = run(maglev(dir)
+    let o = run(maglev_command(dir)
         .env("PATH", "/nonexistent")
         .args(["cluster", "status", "job"]));
     assert!(o.status.success(), "{}", text(&o));
@@ -602,9 +601,9 @@ fn submit_refuses_what_cannot_work_and_a_dry_run_only_writes() {
         text(&o)
     );
 
-    let o = run(maglev(dir).args(submit_args("job", &["--dry-run"])));
+    let o = run(maglev_command(dir).args(submit_args("job", &["--dry-run"])));
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("exists; pass --force"), "{}", text(&o));
-    let o = run(maglev(dir).args(submit_args("job", &["--dry-run", "--force"])));
+    let o = run(maglev_command(dir).args(submit_args("job", &["--dry-run", "--force"])));
     assert!(o.status.success(), "{}", text(&o));
 }

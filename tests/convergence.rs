@@ -57,45 +57,12 @@ fn mesh_and_time_step_convergence() {
 
 // --- PEM: number of lines ---
 
-/// `spans` 24 m spans of 2 m elements, free vibration 0.3 s, German low-interference irregularity
-/// over λ = `lambda_min`…20 m, and the given vehicle section.
-fn scenario(vehicle: &str, spans: usize, lambda_min: f64) -> Scenario {
-    let text = format!(
-        r#"name = "pem-test"
-gravity_m_s2 = 9.81
-[guideway]
-spans = {spans}
-span_length_m = 24.0
-ei_n_m2 = 3.15e10
-mass_per_length_kg_m = 4600.0
-ea_n = 6.348e10
-damping_ratio = 0.035
-element_length_m = 2.0
-[vehicle]
-{vehicle}
-[simulation]
-speeds_km_h = [100.0]
-output_interval_s = 0.002
-free_vibration_s = 0.3
-[irregularity]
-spectrum = "german_low_vertical"
-lambda_min_m = {lambda_min}
-lambda_max_m = 20.0
-"#
-    );
-    Scenario::parse(&text, Path::new("pem-test.toml")).unwrap()
-}
-
-const SPRUNG_MASS: &str = r#"type = "sprung_mass"
-mass_kg = 4310.0
-stiffness_n_m = 6.806e5
-damping_n_s_m = 1.083e4"#;
-
 /// Halving the line spacing (36 lines → every one of the 72 cells its own line, the exact σ)
 /// changes the window's peak σ(t) by less than 0.5 %; 18 lines are within 3 %.
 #[test]
 fn peak_sigma_converges_in_the_number_of_lines() {
-    let s = scenario(SPRUNG_MASS, 1, 1.0);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/pem-sprung-mass-1span.toml");
+    let s = Scenario::load(&path).unwrap();
     let cat = Catalogue::bundled().unwrap();
     let v = 100.0 / 3.6;
     let names = vec![

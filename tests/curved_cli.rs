@@ -1,23 +1,8 @@
 //! End-to-end tests of `maglev stability` and `maglev curve-response` (paper 003 model).
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn scenario(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
+use common::{maglev, scenario_path};
 
 const BASE: &str = "name = \"bad\"\nmode = \"coil\"\n[control.lateral]\nkp_v_m = 5000.0\n[control.vertical]\nkp_v_m = 18000.0\n";
 
@@ -52,11 +37,8 @@ fn bad_scenarios_exit_with_code_2_and_name_the_key() {
 #[test]
 fn a_scenario_of_the_other_kind_is_named_with_its_commands() {
     let dir = tempfile::tempdir().unwrap();
-    let curved = scenario("curved_vertical_crest_coil.toml");
-    let vfife = format!(
-        "{}/scenarios/tongji-3span-coarse.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
+    let curved = scenario_path("curved_vertical_crest_coil.toml");
+    let vfife = scenario_path("tongji-3span-coarse.toml");
     for (args, is, give) in [
         (
             vec!["run", curved.as_str(), "--realizations", "2", "--out", "o"],
@@ -99,7 +81,7 @@ fn stability_and_curve_response_write_their_tables() {
     let out = maglev(
         &[
             "stability",
-            &scenario("curved_vertical_crest_coil.toml"),
+            &scenario_path("curved_vertical_crest_coil.toml"),
             "--out",
             "o",
         ],
@@ -115,7 +97,7 @@ fn stability_and_curve_response_write_their_tables() {
     for f in ["eigenvalues.parquet", "critical_speeds.parquet"] {
         assert!(dir.path().join("o").join(f).exists());
     }
-    let sag = scenario("curved_vertical_sag_quasi_static.toml");
+    let sag = scenario_path("curved_vertical_sag_quasi_static.toml");
     let response = |extra: &[&str]| {
         let args = [
             "curve-response",
@@ -168,7 +150,7 @@ fn stability_and_curve_response_write_their_tables() {
     let out = maglev(
         &[
             "stability",
-            &scenario("curved_vertical_crest_coil.toml"),
+            &scenario_path("curved_vertical_crest_coil.toml"),
             "--out",
             "o",
             "--force",
@@ -184,7 +166,7 @@ fn stability_and_curve_response_write_their_tables() {
     let out = maglev(
         &[
             "curve-response",
-            &scenario("curved_vertical_crest_coil.toml"),
+            &scenario_path("curved_vertical_crest_coil.toml"),
             "--speed-km-h",
             "600",
             "--paths",
@@ -199,7 +181,7 @@ fn stability_and_curve_response_write_their_tables() {
 #[test]
 fn bad_curve_response_flags_exit_with_code_2() {
     let dir = tempfile::tempdir().unwrap();
-    let sag = scenario("curved_vertical_sag_quasi_static.toml");
+    let sag = scenario_path("curved_vertical_sag_quasi_static.toml");
     for (args, what) in [
         (vec!["--speed-km-h", "-5"], "--speed-km-h"),
         (vec!["--speed-km-h", "100", "--paths", "1"], "--paths"),
@@ -224,7 +206,7 @@ fn curve_response_exceedance_agrees_with_vanmarcke_where_monte_carlo_has_hits() 
     let out = maglev(
         &[
             "curve-response",
-            &scenario("curved_lateral_bank_quasi_static.toml"),
+            &scenario_path("curved_lateral_bank_quasi_static.toml"),
             "--speed-km-h",
             "250",
             "--paths",
@@ -283,13 +265,13 @@ fn curved_tables_plot_by_kind_and_unsupported_formats_are_refused() {
     };
     run(&[
         "stability",
-        &scenario("curved_vertical_crest_coil.toml"),
+        &scenario_path("curved_vertical_crest_coil.toml"),
         "--out",
         "s",
     ]);
     run(&[
         "curve-response",
-        &scenario("curved_lateral_bank_quasi_static.toml"),
+        &scenario_path("curved_lateral_bank_quasi_static.toml"),
         "--speed-km-h",
         "250",
         "--paths",

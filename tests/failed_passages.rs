@@ -4,7 +4,6 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::{Command, Output};
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int64Type};
@@ -12,15 +11,7 @@ use arrow_array::{Array, RecordBatch};
 
 mod common;
 
-use common::RUN_TABLES;
-
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
+use common::{RUN_TABLES, maglev, scenario_path};
 
 /// The bundled scenario on 2 spans with a rough FRA class-1 spectrum down to 0.5 m waves, at
 /// 60 km/h (every passage completes), 100 km/h (one of the first eight) and 160 km/h (none).
@@ -30,10 +21,7 @@ fn rough_scenario(dir: &Path) {
 
 /// [`rough_scenario`] with every line passed through `edit` as well.
 fn rough_scenario_with(dir: &Path, name: &str, edit: impl Fn(&str) -> String) {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/lowspeed-tongji-5span.toml"),
-    )
-    .unwrap();
+    let text = std::fs::read_to_string(scenario_path("lowspeed-tongji-5span.toml")).unwrap();
     let mut out = String::new();
     for line in text.lines() {
         let line = match line {

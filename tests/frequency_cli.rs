@@ -7,23 +7,10 @@ use std::path::{Path, PathBuf};
 
 use arrow_array::Array;
 use arrow_array::cast::AsArray;
-use common::{STEEL_FRAME, maglev, numbers, read_modal, require_steel_frame, stderr, strings, tmp};
+use common::{
+    maglev, numbers, read_modal, require_steel_frame, stderr, steel_frame_args, strings, tmp,
+};
 use maglev_stochastic::scenario::Scenario;
-
-/// `maglev frequency` on the steel-frame record, all channels but `ref_z` (as the source), then
-/// `extra`.
-fn steel_frame_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
-    let mut a = vec![
-        "frequency",
-        STEEL_FRAME,
-        "--columns",
-        "vib_l,vib_r,vib_t,ref_x,ref_y",
-        "--time-column",
-        "t_s",
-    ];
-    a.extend_from_slice(extra);
-    a
-}
 
 /// Done-means of issue 5: the steel-frame record gives the published f1 = 1.229 Hz within the
 /// reported uncertainty, not the larger 1.44 or 2.09 Hz peaks; the table has the required columns.

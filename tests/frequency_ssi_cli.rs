@@ -2,26 +2,11 @@
 //! flag or column and the value; the stabilisation diagram is drawn by `--plot` and by
 //! `maglev plot` on the modal table; warnings reach the table's notes.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
 
-const STEEL_FRAME: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/tests/data/steel-frame-weimar/measurement_1.parquet"
-);
-
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("MAGLEV_SPECTRA_DIR")
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{maglev, stderr, steel_frame_args};
 
 /// Exit code 2, the message, and no output file.
 fn refused(args: &[&str], dir: &Path) -> String {
@@ -132,20 +117,14 @@ fn stabilisation_diagram_from_frequency_and_from_the_table() {
     let d = tempfile::tempdir().unwrap();
     let dir = d.path();
     let o = maglev(
-        &[
-            "frequency",
-            STEEL_FRAME,
-            "--columns",
-            "vib_l,vib_r,vib_t,ref_x,ref_y",
-            "--time-column",
-            "t_s",
+        &steel_frame_args(&[
             "--bootstrap",
             "49",
             "--plot",
             "stab.svg",
             "--out",
             "m.parquet",
-        ],
+        ]),
         dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{irregularity_args, maglev, stderr, tmp};
+use common::{irregularity_args, maglev, profile_psd_args, stderr, tmp};
 
 #[test]
 fn plots_are_valid_png_and_svg() {
@@ -16,19 +16,7 @@ fn plots_are_valid_png_and_svg() {
         .status
         .success()
     );
-    let o = maglev(
-        &[
-            "psd",
-            "p.parquet",
-            "--column",
-            "irregularity_m",
-            "--x-column",
-            "x_m",
-            "--out",
-            "s.parquet",
-        ],
-        &dir,
-    );
+    let o = maglev(&profile_psd_args("s.parquet"), &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     for (input, out) in [
         ("s.parquet", "s.png"),

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{irregularity_args, maglev, stderr, tmp};
+use common::{irregularity_args, maglev, profile_psd_args, stderr, tmp};
 
 #[test]
 fn psd_missing_column_lists_columns_and_bad_time_column_names_index() {
@@ -64,19 +64,7 @@ fn psd_of_a_profile_recovers_its_variance() {
         &dir,
     );
     assert!(o.status.success());
-    let o = maglev(
-        &[
-            "psd",
-            "p.parquet",
-            "--column",
-            "irregularity_m",
-            "--x-column",
-            "x_m",
-            "--out",
-            "s.parquet",
-        ],
-        &dir,
-    );
+    let o = maglev(&profile_psd_args("s.parquet"), &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("cycle/m"));
 }

@@ -1,19 +1,14 @@
 //! End-to-end tests of `maglev rare`: outputs, thread-count independence and bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("MAGLEV_SPECTRA_DIR")
-        .output()
-        .expect("the binary runs")
-}
+use std::path::Path;
 
-fn scenario() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/rare-sprung-mass-1span.toml")
+use common::{maglev, scenario_path};
+
+/// The bundled sprung mass on one span with a limit, as an argument.
+fn scenario() -> String {
+    scenario_path("rare-sprung-mass-1span.toml")
 }
 
 fn rare<'a>(scen: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
@@ -41,7 +36,7 @@ fn rare_writes_levels_and_the_design_point_for_any_thread_count() {
     let d = tempfile::tempdir().unwrap();
     let dir = d.path();
     let scen = scenario();
-    let scen = scen.to_str().unwrap();
+    let scen = scen.as_str();
     let one = maglev(
         &[&["--threads", "1"][..], &rare(scen, "one", &[])].concat(),
         dir,
@@ -89,7 +84,7 @@ fn bad_input_names_the_flag() {
     let d = tempfile::tempdir().unwrap();
     let dir = d.path();
     let scen = scenario();
-    let scen = scen.to_str().unwrap();
+    let scen = scen.as_str();
     let target = |c: &'static str, b: &'static str, x: &'static str| {
         vec!["--channel", c, "--barrier", b, "--threshold", x]
     };

@@ -4,10 +4,12 @@
 //! to be complete: all tables present, valid metadata, rows for every axis that responds and the
 //! reason for every axis that does not.
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
+use common::bundled_scenarios;
 use maglev_stochastic::output::table::Table;
 
 /// Speeds of `curve-response` [km/h]: at rest, a medium and a high speed (inside and outside the
@@ -16,11 +18,8 @@ const SPEEDS_KM_H: [&str; 3] = ["0", "200", "450"];
 const PATHS: &str = "40";
 
 fn curved_scenarios() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut out: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("scenarios/ exists")
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+    bundled_scenarios()
+        .into_iter()
         .filter(|p| {
             let text = std::fs::read_to_string(p).unwrap();
             let value: toml::Table = text
@@ -28,17 +27,12 @@ fn curved_scenarios() -> Vec<PathBuf> {
                 .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
             value.contains_key("mode")
         })
-        .collect();
-    out.sort();
-    out
+        .collect()
 }
 
-fn maglev(args: &[&str], dir: &Path) {
-    let out = Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs");
+/// Runs `maglev` with `args` in `dir` (see [`common::maglev`]); it must succeed.
+fn maglev_ok(args: &[&str], dir: &Path) {
+    let out = common::maglev(args, dir);
     assert!(
         out.status.success(),
         "maglev {}: exit {:?}\n{}",
@@ -158,7 +152,7 @@ fn every_bundled_curved_scenario_runs_through_stability_and_curve_response() {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let scenario = path.to_str().unwrap();
         let stab = work.path().join(format!("{name}-stability"));
-        maglev(
+        maglev_ok(
             &["stability", scenario, "--out", stab.to_str().unwrap()],
             work.path(),
         );
@@ -176,7 +170,7 @@ fn every_bundled_curved_scenario_runs_through_stability_and_curve_response() {
         );
         for v in SPEEDS_KM_H {
             let out = work.path().join(format!("{name}-{v}"));
-            maglev(
+            maglev_ok(
                 &[
                     "curve-response",
                     scenario,

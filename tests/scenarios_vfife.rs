@@ -6,14 +6,14 @@
 //! for `simulate` and `run`, so that every vehicle type passes through the Monte Carlo job
 //! (issue 11, defect 6). Scenarios are discovered from `scenarios/`, so a new one is covered.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use arrow_array::Array;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
-
-const MAGLEV: &str = env!("CARGO_BIN_EXE_maglev");
+use common::{bundled_scenarios, maglev_in_root, package_root};
 
 /// A short irregularity band for scenarios that have none (a rough, short-wave guideway would
 /// only slow the test down).
@@ -21,28 +21,19 @@ const IRREGULARITY: &str = "\n[irregularity]\nspectrum = \"german_low_vertical\"
                             lambda_min_m = 4.0\nlambda_max_m = 20.0\n";
 
 fn bundled() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("scenarios/ exists")
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
+    let files = bundled_scenarios();
     assert!(
         files.len() >= 4,
         "bundled scenarios missing from {}",
-        dir.display()
+        package_root().join("scenarios").display()
     );
     files
 }
 
+/// `maglev --threads 2` with `args` (absolute paths) in the package root: whether it succeeded,
+/// and what it printed (standard output, then standard error).
 fn maglev(args: &[&str]) -> (bool, String) {
-    let out = Command::new(MAGLEV)
-        .args(["--threads", "2"])
-        .args(args)
-        .env_remove("MAGLEV_SPECTRA_DIR")
-        .output()
-        .expect("maglev runs");
+    let out = maglev_in_root(&[&["--threads", "2"], args].concat());
     let text = format!(
         "{}{}",
         String::from_utf8_lossy(&out.stdout),

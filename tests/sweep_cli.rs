@@ -1,35 +1,21 @@
 //! End-to-end checks of `maglev sweep`: the same bytes for 1 and 2 threads (smooth and with
 //! realisations), the plots, and bad input with exit code 2.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .output()
-        .expect("run maglev")
-}
-
-fn scenario(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name)
-        .display()
-        .to_string()
-}
+use common::{maglev_in_root, scenario_path};
 
 #[test]
 fn sweep_is_identical_for_any_thread_count() {
     let dir = tempfile::tempdir().unwrap();
-    let s = scenario("validation-moving-force-1span.toml");
+    let s = scenario_path("validation-moving-force-1span.toml");
     let run = |threads: &str, sub: &str, extra: &[&str]| {
         let out_dir = dir.path().join(sub);
         let out = out_dir.display().to_string();
         let mut args = vec!["--threads", threads, "sweep", &s, "--speeds", "300:700:100"];
         args.extend(extra);
         args.extend(["--out", &out]);
-        let o = maglev(&args);
+        let o = maglev_in_root(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(String::from_utf8_lossy(&o.stdout).contains("resonance"));
         for f in ["sweep.png", "sweep.svg"] {
@@ -40,7 +26,7 @@ fn sweep_is_identical_for_any_thread_count() {
     assert_eq!(run("1", "a", &["--smooth"]), run("2", "b", &[]));
 
     // a few realisations per speed on a rough 1-span car scenario
-    let rough = std::fs::read_to_string(scenario("lowspeed-tongji-5span.toml"))
+    let rough = std::fs::read_to_string(scenario_path("lowspeed-tongji-5span.toml"))
         .unwrap()
         .replace("spans = 5", "spans = 1")
         .replace("lambda_max_m = 80.0", "lambda_max_m = 10.0")
@@ -64,7 +50,7 @@ fn sweep_is_identical_for_any_thread_count() {
             "--out",
             &out,
         ];
-        let o = maglev(&args);
+        let o = maglev_in_root(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         std::fs::read(dir.path().join(sub).join("sweep.parquet")).unwrap()
     };
@@ -75,7 +61,7 @@ fn sweep_is_identical_for_any_thread_count() {
 fn bad_sweeps_exit_with_code_2() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().display().to_string();
-    let s = scenario("validation-moving-force-1span.toml");
+    let s = scenario_path("validation-moving-force-1span.toml");
     for (args, needle) in [
         (
             vec!["sweep", &s, "--speeds", "500:100:1", "--out", &out],
@@ -99,7 +85,7 @@ fn bad_sweeps_exit_with_code_2() {
             "irregularity",
         ),
     ] {
-        let o = maglev(&args);
+        let o = maglev_in_root(&args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
         assert!(err.contains(needle), "missing '{needle}' in {err}");

@@ -1,19 +1,14 @@
 //! End-to-end checks of `maglev modes` / `maglev simulate` on bad scenarios: exit code 2 and a
 //! message naming the file, the key and the allowed range.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .output()
-        .expect("run maglev")
-}
+use std::path::{Path, PathBuf};
+
+use common::{maglev_in_root, scenario_path};
 
 fn shipped() -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/lowspeed-tongji-5span.toml");
-    std::fs::read_to_string(p).unwrap()
+    std::fs::read_to_string(scenario_path("lowspeed-tongji-5span.toml")).unwrap()
 }
 
 fn write(dir: &Path, text: &str) -> PathBuf {
@@ -23,7 +18,7 @@ fn write(dir: &Path, text: &str) -> PathBuf {
 }
 
 fn fails_with(args: &[&str], needles: &[&str]) {
-    let out = maglev(args);
+    let out = maglev_in_root(args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     for n in needles {
@@ -84,8 +79,8 @@ fn bad_scenarios_exit_with_code_2_naming_file_key_and_range() {
 
 #[test]
 fn modes_prints_the_loaded_first_frequency() {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/lowspeed-tongji-5span.toml");
-    let out = maglev(&["modes", p.to_str().unwrap()]);
+    let p = scenario_path("lowspeed-tongji-5span.toml");
+    let out = maglev_in_root(&["modes", &p]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("loaded first frequency: 6.6"), "{text}");

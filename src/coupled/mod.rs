@@ -4,14 +4,16 @@
 pub mod irregularity;
 pub mod modes;
 pub mod passage;
+pub mod recorder;
 pub mod stats;
 
 pub use irregularity::{GuidewayIrregularity, Smooth};
 pub use modes::{FrozenMode, FrozenModeKind, FrozenModes, frozen_car_modes};
 pub use passage::{
-    PassageConfig, PassageResult, Timeline, choose_time_step_s, guideway_channels, run_passage,
-    run_passage_recording, time_step_dividing_s,
+    PassageConfig, PassageResult, Timeline, choose_time_step_s, run_passage, run_passage_recording,
+    time_step_dividing_s,
 };
+pub use recorder::GuidewayRecorder;
 pub use stats::ChannelSummary;
 
 #[cfg(test)]

@@ -21,10 +21,10 @@
 //! keeps Δt: it lies inside the analysis window.
 
 use super::irregularity::GuidewayIrregularity;
+use super::recorder::GuidewayRecorder;
 use super::stats::ChannelSummary;
 use crate::error::{Error, Result};
 use crate::guideway::{Guideway, GuidewayParams, critical_time_step_s};
-use crate::units::unit;
 use crate::vehicle::{ChannelSpec, Event, RailSample, Vehicle};
 
 /// Kinematics and output of a passage.
@@ -194,25 +194,6 @@ pub fn choose_time_step_s(
     }
 }
 
-/// The recorded guideway channels of `spans` spans: per span mid-span displacement and
-/// acceleration, start and end rotation (model-vfife.md §3.6).
-pub fn guideway_channels(spans: usize) -> Vec<ChannelSpec> {
-    let mut c = Vec::with_capacity(4 * spans);
-    for k in 1..=spans {
-        c.push(ChannelSpec::new(format!("span{k}_mid_disp_m"), unit::M));
-        c.push(ChannelSpec::new(
-            format!("span{k}_mid_accel_m_s2"),
-            unit::M_PER_S2,
-        ));
-        c.push(ChannelSpec::new(
-            format!("span{k}_start_rot_rad"),
-            unit::RAD,
-        ));
-        c.push(ChannelSpec::new(format!("span{k}_end_rot_rad"), unit::RAD));
-    }
-    c
-}
-
 /// Runs one passage of `vehicle` over `guideway` (which must be at rest) with profile `irr`,
 /// recording every channel.
 ///
@@ -281,15 +262,16 @@ fn passage_loop(
     let every = ((cfg.output_interval_s / dt).round() as u64).max(1);
 
     let spans = guideway.params().spans;
-    let mut channels = guideway_channels(spans);
-    let n_g = channels.len();
+    let recorder = GuidewayRecorder::new(spans);
+    let mut channels = recorder.channels();
+    let n_g = recorder.len();
     channels.extend(vehicle.channels());
     let keep = recorded_mask(&channels, recorded)?;
     // span k is stopped once the rear point is past (k + 1)L, if none of its channels is kept
     let span_length = guideway.params().span_length_m;
     let rear = offsets.iter().copied().fold(f64::MAX, f64::min);
     let mut stoppable: Vec<usize> = (0..spans)
-        .filter(|k| !keep[4 * k..4 * k + 4].iter().any(|&c| c))
+        .filter(|&k| !keep[recorder.span_entries(k)].iter().any(|&c| c))
         .collect();
     let n_kept = keep.iter().filter(|&&c| c).count();
     let samples = t_end / dt / every as f64 + 1.0;
@@ -366,11 +348,7 @@ fn passage_loop(
         }
         let record = n % every == 0;
         if record {
-            for k in 0..spans {
-                row[4 * k] = guideway.mid_displacement_m(k);
-                row[4 * k + 2] = guideway.start_rotation_rad(k);
-                row[4 * k + 3] = guideway.end_rotation_rad(k);
-            }
+            recorder.record_state(guideway, &mut row);
         }
         guideway.advance();
         if record {
@@ -384,9 +362,7 @@ fn passage_loop(
                     ),
                 });
             }
-            for k in 0..spans {
-                row[4 * k + 1] = guideway.mid_acceleration_m_s2(k);
-            }
+            recorder.record_acceleration(guideway, &mut row);
         }
         // the unloaded guideway's remaining steps of a coarse vehicle step (none record)
         for _ in 1..h {

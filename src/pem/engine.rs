@@ -261,6 +261,6 @@ pub fn pseudo_excitation(
         progress(1);
         Ok(())
     };
-    crate::tasks::run::ordered::for_each_in_order(0..lines.len() as u64, || (), work, consume)?;
+    crate::ordered::for_each_in_order(0..lines.len() as u64, || (), work, consume)?;
     Ok(out)
 }

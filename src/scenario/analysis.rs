@@ -86,6 +86,10 @@ pub struct AnalysisConfig {
     /// vehicle accelerations 30 Hz.
     #[serde(default)]
     pub lowpass_hz: std::collections::BTreeMap<String, f64>,
+    /// The comfort point (`centre`, `front`, `rear`) of each analysed channel that is one,
+    /// resolved by `maglev run` from the roles the vehicle gives its channels (analysis.md §12.1).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub comfort_points: std::collections::BTreeMap<String, String>,
 }
 
 /// Default PSD bin spacing of `maglev run` [Hz]: fine enough to separate the car's body modes
@@ -107,6 +111,7 @@ impl Default for AnalysisConfig {
             psd_resolution_hz: DEFAULT_PSD_RESOLUTION_HZ,
             barriers: Default::default(),
             lowpass_hz: Default::default(),
+            comfort_points: Default::default(),
         }
     }
 }
@@ -198,6 +203,7 @@ impl RawAnalysis {
             },
             barriers: self.barriers,
             lowpass_hz: Default::default(),
+            comfort_points: Default::default(),
         })
     }
 }

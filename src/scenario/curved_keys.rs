@@ -2,21 +2,7 @@
 //! unit as written in the file (converted to SI once, conventions.md §1.2), default. "Table 1" is
 //! paper 003's Table 1. A `<axis>` segment stands for `lateral` or `vertical`.
 
-use super::docs::KeyDoc;
-
-const fn k(
-    key: &'static str,
-    meaning: &'static str,
-    unit: &'static str,
-    default: &'static str,
-) -> KeyDoc {
-    KeyDoc {
-        key,
-        meaning,
-        unit,
-        default,
-    }
-}
+use super::docs::{KeyDoc, k};
 
 /// All keys of a curved-track scenario.
 pub const CURVED_KEYS: &[KeyDoc] = &[

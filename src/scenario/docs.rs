@@ -15,7 +15,8 @@ pub struct KeyDoc {
     pub default: &'static str,
 }
 
-const fn k(
+/// A key's documentation (for the key tables).
+pub(super) const fn k(
     key: &'static str,
     meaning: &'static str,
     unit: &'static str,

@@ -237,7 +237,7 @@ impl Scenario {
 
     /// Names and units of the channels a passage of this scenario records, guideway first.
     pub fn channels(&self) -> Result<Vec<crate::vehicle::ChannelSpec>> {
-        let mut c = crate::coupled::guideway_channels(self.guideway.spans);
+        let mut c = crate::coupled::GuidewayRecorder::new(self.guideway.spans).channels();
         c.extend(self.build_vehicle()?.channels());
         Ok(c)
     }

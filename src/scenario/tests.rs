@@ -12,6 +12,46 @@ const SHIPPED: [&str; 3] = [
     "validation-sprung-mass-1span.toml",
 ];
 
+/// The default analysis set comes from the roles the guideway and the vehicle give their
+/// channels: the middle span's mid-span channels and the car's headline channels, then its
+/// comfort points; a sprung mass has only the span's.
+#[test]
+fn default_channels_and_comfort_points_come_from_channel_roles() {
+    use crate::vehicle::default_analysis_channels;
+    let car = Scenario::load(&shipped("lowspeed-tongji-5span.toml")).unwrap();
+    let specs = car.channels().unwrap();
+    assert_eq!(
+        default_analysis_channels(&specs),
+        [
+            "span3_mid_disp_m",
+            "span3_mid_accel_m_s2",
+            "car_disp_m",
+            "car_accel_m_s2",
+            "magnet1_gap_dev_m",
+            "magnet1_force_n",
+            "car_front_accel_m_s2",
+            "car_rear_accel_m_s2",
+        ]
+    );
+    let points: Vec<(&str, &str)> = specs
+        .iter()
+        .filter_map(|c| Some((c.name.as_str(), c.role.comfort_point?)))
+        .collect();
+    assert_eq!(
+        points,
+        [
+            ("car_accel_m_s2", "centre"),
+            ("car_front_accel_m_s2", "front"),
+            ("car_rear_accel_m_s2", "rear")
+        ]
+    );
+    let sprung = Scenario::load(&shipped("validation-sprung-mass-1span.toml")).unwrap();
+    assert_eq!(
+        default_analysis_channels(&sprung.channels().unwrap()),
+        ["span1_mid_disp_m", "span1_mid_accel_m_s2"]
+    );
+}
+
 #[test]
 fn shipped_scenarios_load() {
     for name in SHIPPED {

@@ -456,17 +456,27 @@ impl Vehicle for MaglevCar {
 
     fn channels(&self) -> Vec<ChannelSpec> {
         let mut c = vec![
-            ChannelSpec::new("car_disp_m", unit::M),
+            ChannelSpec::new("car_disp_m", unit::M).analysed_by_default(),
             ChannelSpec::new("car_pitch_rad", unit::RAD),
-            ChannelSpec::new("car_accel_m_s2", unit::M_PER_S2),
+            ChannelSpec::new("car_accel_m_s2", unit::M_PER_S2)
+                .analysed_by_default()
+                .comfort_point("centre"),
             ChannelSpec::new("car_pitch_accel_rad_s2", unit::RAD_PER_S2),
-            ChannelSpec::new("car_front_accel_m_s2", unit::M_PER_S2),
-            ChannelSpec::new("car_rear_accel_m_s2", unit::M_PER_S2),
+            ChannelSpec::new("car_front_accel_m_s2", unit::M_PER_S2).comfort_point("front"),
+            ChannelSpec::new("car_rear_accel_m_s2", unit::M_PER_S2).comfort_point("rear"),
         ];
         for m in 1..=self.offsets_m.len() {
-            c.push(ChannelSpec::new(format!("magnet{m}_gap_dev_m"), unit::M));
+            // the leading magnet stands for all of them by default
+            let headline = |c: ChannelSpec| if m == 1 { c.analysed_by_default() } else { c };
+            c.push(headline(ChannelSpec::new(
+                format!("magnet{m}_gap_dev_m"),
+                unit::M,
+            )));
             c.push(ChannelSpec::new(format!("magnet{m}_current_a"), unit::A));
-            c.push(ChannelSpec::new(format!("magnet{m}_force_n"), unit::N));
+            c.push(headline(ChannelSpec::new(
+                format!("magnet{m}_force_n"),
+                unit::N,
+            )));
         }
         c
     }

@@ -37,23 +37,61 @@ pub struct RailSample {
     pub r_slope: f64,
 }
 
-/// An output channel: name (conventions: unit suffix) and unit string.
+/// An output channel: name (conventions: unit suffix), unit string and role.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ChannelSpec {
     /// Channel name, e.g. `magnet1_force_n`.
     pub name: String,
     /// Unit string (conventions.md §1.4).
     pub unit: &'static str,
+    /// What the channel is for beyond being recorded, declared by the model that owns it.
+    pub role: ChannelRole,
+}
+
+/// What a channel is for beyond being recorded, declared by the model that owns it (the
+/// guideway, the vehicle), so that the analyses need no list of channel names.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ChannelRole {
+    /// A headline channel, analysed by `maglev run` and `maglev sweep` when the scenario names
+    /// none (the comfort points follow these; analysis.md §16).
+    pub analysed_by_default: bool,
+    /// The carriage-floor ride-comfort point this vertical acceleration is (`centre`, `front`,
+    /// `rear`; analysis.md §12.1): its Sperling and ISO 2631 indices are reported, and it is
+    /// analysed by default.
+    pub comfort_point: Option<&'static str>,
 }
 
 impl ChannelSpec {
-    /// A channel.
+    /// A channel with no role beyond being recorded.
     pub fn new(name: impl Into<String>, unit: &'static str) -> Self {
         Self {
             name: name.into(),
             unit,
+            role: ChannelRole::default(),
         }
     }
+
+    /// The same channel, analysed by default.
+    pub fn analysed_by_default(mut self) -> Self {
+        self.role.analysed_by_default = true;
+        self
+    }
+
+    /// The same channel as the comfort point `point`.
+    pub fn comfort_point(mut self, point: &'static str) -> Self {
+        self.role.comfort_point = Some(point);
+        self
+    }
+}
+
+/// The channels analysed when a scenario names none: the headline channels, then the comfort
+/// points that are not among them, each group in the order of `channels`.
+pub fn default_analysis_channels(channels: &[ChannelSpec]) -> Vec<String> {
+    let headline = channels.iter().filter(|c| c.role.analysed_by_default);
+    let comfort = channels
+        .iter()
+        .filter(|c| c.role.comfort_point.is_some() && !c.role.analysed_by_default);
+    headline.chain(comfort).map(|c| c.name.clone()).collect()
 }
 
 /// Kind of a non-fatal event counted during a passage.

@@ -1,5 +1,6 @@
 //! Helpers shared by integration tests (`mod common;`): the `maglev` binary run in a temporary
-//! folder and readers of its tables (the end-to-end tests of each command), synthetic records
+//! folder or the package root, the paths of the bundled scenarios, argument lists several tests
+//! share, and readers of its tables (the end-to-end tests of each command), synthetic records
 //! with known modes for the modal identification tests, and the pinned Python environment of the
 //! cross-checks ([`python`]).
 
@@ -14,14 +15,51 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
 use arrow_array::{Array, RecordBatch};
 
+/// The package root: the working directory of `cargo test`, holding the bundled `scenarios/`.
+pub fn package_root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The path of the bundled scenario `scenarios/<name>`, as an argument.
+pub fn scenario_path(name: &str) -> String {
+    package_root()
+        .join("scenarios")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Every bundled scenario (`scenarios/*.toml`), sorted.
+pub fn bundled_scenarios() -> Vec<PathBuf> {
+    let dir = package_root().join("scenarios");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("scenarios/ exists")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The `maglev` binary to be run in `dir`, ignoring any `MAGLEV_SPECTRA_DIR` of the caller (for a
+/// test that sets more of its environment; else [`maglev`]).
+pub fn maglev_command(dir: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_maglev"));
+    c.current_dir(dir).env_remove("MAGLEV_SPECTRA_DIR");
+    c
+}
+
 /// Runs the `maglev` binary with `args` in `dir`, ignoring any `MAGLEV_SPECTRA_DIR` of the caller.
 pub fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
+    maglev_command(dir)
         .args(args)
-        .current_dir(dir)
-        .env_remove("MAGLEV_SPECTRA_DIR")
         .output()
         .expect("the binary runs")
+}
+
+/// [`maglev`] in the [`package_root`], for arguments that are absolute paths.
+pub fn maglev_in_root(args: &[&str]) -> Output {
+    maglev(args, package_root())
 }
 
 /// The standard error of a finished command, as text.
@@ -58,6 +96,21 @@ pub fn irregularity_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
     a
 }
 
+/// `maglev psd` of the profile `p.parquet` (as [`irregularity_args`] writes it) along `x_m`, into
+/// `out`.
+pub fn profile_psd_args(out: &str) -> [&str; 8] {
+    [
+        "psd",
+        "p.parquet",
+        "--column",
+        "irregularity_m",
+        "--x-column",
+        "x_m",
+        "--out",
+        out,
+    ]
+}
+
 /// `maglev run small.toml` over `count` realisations from `first`, into `out`.
 pub fn small_run(dir: &Path, threads: &str, first: u64, count: u64, out: &str) -> String {
     let o = maglev(
@@ -86,6 +139,21 @@ pub const STEEL_FRAME: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/tests/data/steel-frame-weimar/measurement_1.parquet"
 );
+
+/// `maglev frequency` on the steel-frame record, all channels but `ref_z` (as the source), then
+/// `extra`.
+pub fn steel_frame_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "frequency",
+        STEEL_FRAME,
+        "--columns",
+        "vib_l,vib_r,vib_t,ref_x,ref_y",
+        "--time-column",
+        "t_s",
+    ];
+    a.extend_from_slice(extra);
+    a
+}
 
 /// The vendored steel-frame record must be there: a test that skips is a defect (§13.6).
 pub fn require_steel_frame() {
@@ -135,11 +203,7 @@ pub const RUN_TABLES: [&str; 6] = [
 /// The bundled scenario made small (2 spans, 2 m elements, one speed, 4–20 m waves) plus `extra`
 /// TOML, written to `dir/small.toml` (returned).
 pub fn small_scenario(dir: &std::path::Path, extra: &str) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/lowspeed-tongji-5span.toml"
-    ))
-    .unwrap();
+    let text = std::fs::read_to_string(scenario_path("lowspeed-tongji-5span.toml")).unwrap();
     let small = text
         .replace("spans = 5", "spans = 2")
         .replace("element_length_m = 1.0", "element_length_m = 2.0")

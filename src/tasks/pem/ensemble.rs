@@ -129,7 +129,7 @@ pub fn monte_carlo_sigma(
             .sum::<u64>();
         Ok(())
     };
-    crate::tasks::run::ordered::for_each_in_order(indices, || (), work, consume)?;
+    crate::ordered::for_each_in_order(indices, || (), work, consume)?;
     let a = acc.expect("at least two passages");
     let (t_s, channels) = spec.expect("set with the accumulator");
     let scale = 1.0 / (a.n - 1) as f64;

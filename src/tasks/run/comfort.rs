@@ -1,7 +1,7 @@
 //! The rows of `comfort.parquet` (written by `tables`): ride comfort at the carriage floor points (analysis.md §12, §16), per
 //! passage and as the ensemble mean with a Student-t interval.
 
-use super::reduce::{ChannelReduction, SpeedResult, comfort_point};
+use super::reduce::{ChannelReduction, SpeedResult};
 
 /// Mean of per-passage values with its Student-t interval at `confidence` (`None` bounds for
 /// fewer than two values): (mean, low, high).
@@ -45,7 +45,7 @@ pub struct ComfortRow {
     /// Speed, m/s.
     pub speed_m_s: f64,
     /// Comfort point (centre, front, rear).
-    pub point: &'static str,
+    pub point: String,
     /// Its acceleration channel.
     pub channel: String,
     /// The passage, or `None` for the ensemble row.
@@ -65,13 +65,13 @@ pub(super) fn comfort_rows(results: &[SpeedResult], confidence: f64) -> Vec<Comf
     for s in results {
         for c in &s.channels {
             let (Some(point), Some([wz, aw])) =
-                (comfort_point(&c.name), comfort_summary(c, confidence))
+                (c.comfort_point.clone(), comfort_summary(c, confidence))
             else {
                 continue;
             };
             let row = |realization, sperling_wz, iso_aw_m_s2| ComfortRow {
                 speed_m_s: s.speed_m_s,
-                point,
+                point: point.clone(),
                 channel: c.name.clone(),
                 realization,
                 n_realizations: c.comfort.len() as u64,

@@ -4,7 +4,7 @@
 //!
 //! Realisation i of seed S draws its profile (and any mass excitation) from
 //! `realization_rng(S, i)` at every speed (common random numbers). Passages run in parallel and
-//! are added in index order ([`ordered`]); every reduction is keyed by realisation index
+//! are added in index order ([`crate::ordered`]); every reduction is keyed by realisation index
 //! ([`reduce`]), so every output is
 //! identical for any thread count, and the merge of runs over [0, N) and [N, 2N) is bit-identical
 //! to the run over [0, 2N). A passage that ends in magnet contact or divergence is recorded with
@@ -14,7 +14,6 @@ mod comfort;
 mod context;
 mod estimates;
 mod exceedance;
-pub(crate) mod ordered;
 pub mod parts;
 mod reduce;
 mod state;
@@ -37,6 +36,7 @@ use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{AnalysisConfig, Scenario};
 use crate::spectra::Catalogue;
 use crate::units::speed_label_km_h;
+use crate::vehicle::default_analysis_channels;
 
 pub use context::RunContext;
 pub use reduce::{ChannelReduction, PassageDigest, PassageEnd, PassageStatus, Pilot, SpeedResult};
@@ -90,27 +90,6 @@ struct Resolved<'a> {
     channels: &'a [String],
 }
 
-/// Channels analysed by default: the middle span's mid-span displacement and acceleration, the
-/// carriage displacement and acceleration, the leading magnet's gap deviation and force, and the
-/// carriage floor accelerations over the front and rear secondary suspension (comfort points) —
-/// those of them the scenario's vehicle has.
-fn default_channels(scenario: &Scenario, available: &[String]) -> Vec<String> {
-    let mid = scenario.guideway.spans.div_ceil(2);
-    [
-        format!("span{mid}_mid_disp_m"),
-        format!("span{mid}_mid_accel_m_s2"),
-        "car_disp_m".into(),
-        "car_accel_m_s2".into(),
-        "magnet1_gap_dev_m".into(),
-        "magnet1_force_n".into(),
-        "car_front_accel_m_s2".into(),
-        "car_rear_accel_m_s2".into(),
-    ]
-    .into_iter()
-    .filter(|c| available.contains(c))
-    .collect()
-}
-
 /// Cut-off of the zero-phase low-pass an acceleration channel's statistics are taken after
 /// (analysis.md §1.1): the deck at max(30 Hz, 1.5 f₁, f₃) of the bare span (closed form), the
 /// vehicle at 30 Hz; `None` for channels that are not accelerations.
@@ -130,14 +109,15 @@ pub(crate) fn acceleration_cutoff_hz(scenario: &Scenario, channel: &str) -> Opti
 /// The analysis settings with the channel list resolved: the scenario's (or the default set),
 /// then any channel a limit names; every name checked against the scenario's channels.
 pub(crate) fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
-    let available: Vec<String> = scenario.channels()?.into_iter().map(|c| c.name).collect();
+    let specs = scenario.channels()?;
+    let available: Vec<String> = specs.iter().map(|c| c.name.clone()).collect();
     let a = &scenario.analysis;
     a.check_channels(&available)
         .map_err(|e| crate::scenario::in_file(&scenario.path, e))?;
     let mut channels = a
         .channels
         .clone()
-        .unwrap_or_else(|| default_channels(scenario, &available));
+        .unwrap_or_else(|| default_analysis_channels(&specs));
     for l in &a.limits {
         if !channels.contains(&l.channel) {
             channels.push(l.channel.clone());
@@ -147,9 +127,15 @@ pub(crate) fn resolve_analysis(scenario: &Scenario) -> Result<AnalysisConfig> {
         .iter()
         .filter_map(|c| Some((c.clone(), acceleration_cutoff_hz(scenario, c)?)))
         .collect();
+    let comfort_points = specs
+        .iter()
+        .filter(|c| channels.contains(&c.name))
+        .filter_map(|c| Some((c.name.clone(), c.role.comfort_point?.to_string())))
+        .collect();
     Ok(AnalysisConfig {
         channels: Some(channels),
         lowpass_hz,
+        comfort_points,
         ..a.clone()
     })
 }
@@ -444,15 +430,7 @@ impl RunRequest {
             .irregularity
             .as_ref()
             .map_or(0.0, |c| c.window_start_s(v));
-        let mut s = SpeedResult::new(
-            v,
-            analysis.channels.as_deref().expect("resolved"),
-            &analysis.limits,
-            window_start_s,
-            analysis.psd_resolution_hz,
-            &analysis.lowpass_hz,
-            pilot.anchor(),
-        )?;
+        let mut s = SpeedResult::new(v, analysis, window_start_s, pilot.anchor())?;
         let pilot: BTreeMap<u64, PassageResult> = pilot.complete.into_iter().collect();
         // workers digest with the empty reduction's settings while `s` takes the digests
         let shape = s.clone();
@@ -460,7 +438,7 @@ impl RunRequest {
         // pilot passages inside the range are reused (and then dropped), not simulated twice
         let pilot = std::sync::Mutex::new(pilot);
         let first = self.first_realization;
-        ordered::for_each_in_order(
+        crate::ordered::for_each_in_order(
             first..first + self.realizations,
             || WelchPlan::new(cfg),
             |plan, i| {

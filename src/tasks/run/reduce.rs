@@ -16,7 +16,7 @@ use crate::analysis::filter::ZeroPhase;
 use crate::analysis::{Average, Detrend, WelchConfig, WelchPlan, Window};
 use crate::coupled::PassageResult;
 use crate::error::{Error, Result};
-use crate::scenario::{Barrier, Limit};
+use crate::scenario::{AnalysisConfig, Barrier, Limit};
 use crate::vehicle::{Event, EventKind};
 
 /// Grid levels per pilot σ₀ (spacing h = σ₀/20: log-linear interpolation of a Gaussian crossing
@@ -140,13 +140,6 @@ pub fn welch_config_with(n_samples: usize, nperseg: usize) -> Result<WelchConfig
     )
 }
 
-/// Carriage floor points of the comfort evaluation (analysis.md §12.1): (channel, point).
-pub const COMFORT_POINTS: [(&str, &str); 3] = [
-    ("car_accel_m_s2", "centre"),
-    ("car_front_accel_m_s2", "front"),
-    ("car_rear_accel_m_s2", "rear"),
-];
-
 /// Sperling band [Hz] (analysis.md §12.2).
 pub const SPERLING_BAND_HZ: (f64, f64) = (0.5, 30.0);
 
@@ -169,14 +162,6 @@ impl ComfortIndices {
             iso_aw_m_s2: iso2631_aw(frequency_hz, psd, Direction::Vertical),
         }
     }
-}
-
-/// The comfort point a channel stands for, if any.
-pub fn comfort_point(channel: &str) -> Option<&'static str> {
-    COMFORT_POINTS
-        .iter()
-        .find(|(c, _)| *c == channel)
-        .map(|(_, p)| *p)
 }
 
 /// Counted crossings at the exact levels of a channel's limits: b for upper and lower, ±b for abs.
@@ -207,6 +192,8 @@ pub struct ChannelReduction {
     pub grid: LevelCrossings,
     /// Counted crossings of the limit levels.
     pub limits: LevelCrossings,
+    /// The comfort point this channel is ([`crate::vehicle::ChannelRole`]), if any.
+    pub comfort_point: Option<String>,
     /// Per-passage comfort indices (realisation order) if the channel is a comfort point.
     pub comfort: Vec<(u64, ComfortIndices)>,
     /// Cut-off [Hz] of the zero-phase low-pass applied to the window record before every
@@ -306,22 +293,22 @@ impl Pilot<'_> {
 }
 
 impl SpeedResult {
-    /// An empty reduction of `channels` at `speed_m_s`, shaped by the pilot (see the module doc).
+    /// An empty reduction at `speed_m_s` of the resolved analysis' channels (with their limits,
+    /// low-pass cut-offs and comfort points) over the window from `window_start_s`, shaped by the
+    /// pilot (see the module doc).
     pub fn new(
         speed_m_s: f64,
-        channels: &[String],
-        limits: &[Limit],
+        analysis: &AnalysisConfig,
         window_start_s: f64,
-        psd_resolution_hz: f64,
-        lowpass_hz: &std::collections::BTreeMap<String, f64>,
         pilot: Pilot<'_>,
     ) -> Result<Self> {
+        let channels = analysis.channels.as_deref().unwrap_or_default();
         let reference = pilot.reference();
         let k0 = reference.t_s.partition_point(|&t| t < window_start_s);
         let n = reference.t_s.len() - k0;
         // the true sampling rate of the record, not the nominal output interval
         let fs = 1.0 / reference.sample_interval_s();
-        let cfg = run_welch_config(n, fs, psd_resolution_hz)?;
+        let cfg = run_welch_config(n, fs, analysis.psd_resolution_hz)?;
         let mut reductions = Vec::with_capacity(channels.len());
         for name in channels {
             let unit = reference
@@ -346,9 +333,10 @@ impl SpeedResult {
                     sigma0 / GRID_PER_SIGMA as f64,
                     GRID_PER_SIGMA * GRID_HALF_SIGMA,
                 )?,
-                limits: LevelCrossings::new(limit_levels(limits, name))?,
+                limits: LevelCrossings::new(limit_levels(&analysis.limits, name))?,
+                comfort_point: analysis.comfort_points.get(name).cloned(),
                 comfort: Vec::new(),
-                lowpass_hz: lowpass_hz.get(name).copied(),
+                lowpass_hz: analysis.lowpass_hz.get(name).copied(),
             });
         }
         Ok(Self {
@@ -375,7 +363,9 @@ impl SpeedResult {
                 let raw = window(r, &c.name, k0)?;
                 let fs = self.welch.1;
                 // the comfort weightings apply to the raw record (analysis.md §12)
-                let comfort = comfort_point(&c.name)
+                let comfort = c
+                    .comfort_point
+                    .as_ref()
                     .map(|_| -> Result<ComfortIndices> {
                         Ok(ComfortIndices::of(&f, &plan.estimate(raw, fs)?.psd))
                     })
@@ -564,13 +554,16 @@ mod tests {
             threshold: 4.5,
         }];
         let build = |range: std::ops::Range<u64>| {
+            let analysis = AnalysisConfig {
+                channels: Some(names.to_vec()),
+                limits: limits.to_vec(),
+                psd_resolution_hz: 0.5,
+                ..AnalysisConfig::default()
+            };
             let mut s = SpeedResult::new(
                 10.0,
-                &names,
-                &limits,
+                &analysis,
                 0.0,
-                0.5,
-                &Default::default(),
                 Pilot::Pair(&passages[0], &passages[1]),
             )
             .unwrap();

@@ -282,10 +282,10 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
     if t.meta("file_kind")? != "run_state" {
         return Err(bad(&path, "file_kind is not run_state"));
     }
-    // the low-pass cut-offs the passages were digested with
-    let lowpass = serde_json::from_str::<crate::scenario::AnalysisConfig>(t.meta("analysis_json")?)
-        .map_err(|e| bad(&path, &format!("analysis_json unreadable: {e}")))?
-        .lowpass_hz;
+    // the low-pass cut-offs and comfort points the passages were digested with
+    let analysis =
+        serde_json::from_str::<crate::scenario::AnalysisConfig>(t.meta("analysis_json")?)
+            .map_err(|e| bad(&path, &format!("analysis_json unreadable: {e}")))?;
     let (speed, channel, cunit, part) = (
         t.f64("speed_m_s")?,
         t.utf8("channel")?,
@@ -362,14 +362,26 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
                 .iter()
                 .filter_map(|p| p.2.map(|s| (p.0, s)))
                 .collect();
+            let comfort_point = analysis.comfort_points.get(name).cloned();
+            let comfort = read_comfort(&parts, v, name);
+            if comfort_point.is_none() && !comfort.is_empty() {
+                return Err(bad(
+                    &path,
+                    &format!(
+                        "comfort indices of {name} without its comfort point in analysis_json \
+                         (written by an earlier version: run the parts again)"
+                    ),
+                ));
+            }
             reductions.push(ChannelReduction {
                 name: name.clone(),
                 unit: unit_s.clone(),
                 ensemble: EnsembleChannel::from_parts(n, sums, ok)?,
                 grid: read_counter(&parts, &path, v, name, "grid")?,
                 limits: read_counter(&parts, &path, v, name, "limit")?,
-                comfort: read_comfort(&parts, v, name),
-                lowpass_hz: lowpass.get(name).copied(),
+                comfort_point,
+                comfort,
+                lowpass_hz: analysis.lowpass_hz.get(name).copied(),
             });
         }
         results.push(SpeedResult {

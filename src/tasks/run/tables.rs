@@ -433,7 +433,7 @@ fn write_comfort(path: &Path, rows: &[ComfortRow], ctx: &RunContext, force: bool
         );
     let (f1, f2) = SPERLING_BAND_HZ;
     let table = with_speed(|r: &ComfortRow| r.speed_m_s)
-        .text("point", |r| r.point.to_string())
+        .text("point", |r| r.point.clone())
         .text("channel", |r| r.channel.clone())
         .text("direction", |_| "vertical".into())
         .i64_opt("realization", |r| r.realization)
