@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{maglev_in_root, scenario_path};
+use common::{maglev_in_root, numbers, scenario_path};
 
 #[test]
 fn sweep_is_identical_for_any_thread_count() {
@@ -55,6 +55,46 @@ fn sweep_is_identical_for_any_thread_count() {
         std::fs::read(dir.path().join(sub).join("sweep.parquet")).unwrap()
     };
     assert_eq!(run_rough("1", "c"), run_rough("2", "d"));
+}
+
+/// The speeds a user reads in `sweep.parquet` are the grid as written (242 km/h, not
+/// 241.99999999999997: km/h → m/s → km/h does not round-trip), like every other table's.
+#[test]
+fn sweep_speeds_are_the_grid_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let s = scenario_path("validation-moving-force-1span.toml");
+    let o = maglev_in_root(&[
+        "sweep",
+        &s,
+        "--speeds",
+        "20:500:37",
+        "--smooth",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = std::fs::File::open(out.join("sweep.parquet")).unwrap();
+    let batch = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .unwrap()
+        .build()
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap();
+    let mut speeds: Vec<f64> = numbers(&batch, "speed_km_h")
+        .into_iter()
+        .flatten()
+        .collect();
+    speeds.dedup();
+    let grid: Vec<f64> = (0..13).map(|k| 20.0 + 37.0 * k as f64).collect();
+    assert_eq!(speeds, grid);
+    for (kmh, ms) in numbers(&batch, "speed_km_h")
+        .iter()
+        .zip(numbers(&batch, "speed_m_s"))
+    {
+        assert!((kmh.unwrap() / 3.6 - ms.unwrap()).abs() < 1e-12);
+    }
 }
 
 #[test]

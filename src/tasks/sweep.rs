@@ -24,7 +24,7 @@ use crate::output::{Metadata, PER_ROW, RowTable, RunInfo};
 use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{Barrier, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
-use crate::units::{km_h_to_m_s, m_s_to_km_h, unit};
+use crate::units::{km_h_to_m_s, m_s_to_km_h, speed_label_km_h, unit};
 use crate::vehicle::RailSample;
 
 /// Most speeds one sweep may hold.
@@ -552,7 +552,7 @@ fn static_forces(scenario: &Scenario) -> Result<Vec<f64>> {
 fn sweep_table() -> RowTable<'static, SweepRow> {
     RowTable::new()
         .f64("speed_km_h", unit::KM_PER_H, |r: &SweepRow| {
-            m_s_to_km_h(r.speed_m_s)
+            speed_label_km_h(r.speed_m_s)
         })
         .f64("speed_m_s", unit::M_PER_S, |r| r.speed_m_s)
         .text("channel", |r| r.channel.clone())

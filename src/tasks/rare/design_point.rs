@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use super::{PassageOfNormals, TargetResult};
 use crate::error::Result;
-use crate::output::{Metadata, RowTable, RunInfo};
+use crate::output::{Metadata, PsdAxis, RowTable, RunInfo};
 use crate::units::unit;
 
 /// One line of the design point's line spectrum: harmonic k at n_k = k/L.
@@ -89,9 +89,7 @@ pub(super) fn write(
     }
     let path = name("spectrum");
     let mut md = common("psd");
-    md.set("psd_convention", "one-sided, per cycle/m")
-        .set("frequency_unit", unit::CYCLE_PER_M)
-        .set("frequency_column", "n_cyc_m")
+    md.set_psd_convention(PsdAxis::PerCycleM, "periodogram")
         .set(
             "quantity",
             "vertical irregularity of the most probable failing guideway (one period, untapered)",
@@ -101,8 +99,6 @@ pub(super) fn write(
             "psd_unit",
             crate::units::psd_unit(unit::M, unit::CYCLE_PER_M),
         )
-        .set("estimator", "periodogram")
-        .set("scaling", "density")
         .set_f64("dx_m", Some(grid.dx_m))
         .set_usize("n_samples", Some(grid.n))
         .set_f64("analysis_x_start_m", Some(grid.x_start_m))
