@@ -3,8 +3,8 @@
 # builds of maglev and compares what they wrote. Parquet files must hold the same schema (names,
 # types, field metadata), the same values bit for bit and the same file metadata apart from
 # git_commit and data_crc32 (which covers the bytes that record the commit); pictures must be
-# byte-identical, printed reports identical apart from wall-clock times. Prints one line per file
-# and exits 1 on any difference.
+# byte-identical, printed reports identical apart from wall-clock times; and no command may take
+# more than 25 % (+ 0.2 s) more CPU time. Prints one line per file and exits 1 on any difference.
 # Needs python3 with pyarrow (PYTHON=...; default target/bench-venv).
 # Usage: bash benches/outputs_identical.sh OLD_MAGLEV NEW_MAGLEV
 #   e.g. git worktree add /tmp/old HEAD~1 && (cd /tmp/old && cargo build --release) &&
@@ -19,42 +19,59 @@ trap 'rm -rf "$work"' EXIT
 scen=$PWD/scenarios
 frame=$PWD/tests/data/steel-frame-weimar/measurement_1.parquet
 
+timed() { # $1 = label, then the command: appends "label user-CPU-seconds" to $times
+    local label=$1
+    shift
+    /usr/bin/time -f "$label %U" -a -o "$times" "$@"
+}
+
 every_command() { # $1 = binary, run in the current folder
     local m=$1
-    "$m" spectra > spectra.txt
+    timed "spectra" "$m" spectra > spectra.txt
     for s in "$scen"/curved_*.toml; do
         b=$(basename "$s" .toml)
-        "$m" stability "$s" --out "stab-$b" > "stab-$b.txt"
-        "$m" curve-response "$s" --speed-km-h 200 --paths 8 --out "resp-$b" > "resp-$b.txt"
+        timed "stab-$b" "$m" stability "$s" --out "stab-$b" > "stab-$b.txt"
+        timed "resp-$b" "$m" curve-response "$s" --speed-km-h 200 --paths 8 --out "resp-$b" > "resp-$b.txt"
     done
     for s in lowspeed-tongji-5span tongji-3span-coarse validation-moving-force-1span \
         validation-sprung-mass-1span rare-sprung-mass-1span; do
-        "$m" modes "$scen/$s.toml" --out "modes-$s.parquet" > "modes-$s.txt"
-        "$m" simulate "$scen/$s.toml" --speed-km-h 60 --smooth --out "sim-$s" > "sim-$s.txt"
-        "$m" sweep "$scen/$s.toml" --speeds 40:80:20 --out "sweep-$s" > "sweep-$s.txt"
+        timed "modes-$s" "$m" modes "$scen/$s.toml" --out "modes-$s.parquet" > "modes-$s.txt"
+        timed "sim-$s" "$m" simulate "$scen/$s.toml" --speed-km-h 60 --smooth --out "sim-$s" > "sim-$s.txt"
+        timed "sweep-$s" "$m" sweep "$scen/$s.toml" --speeds 40:80:20 --out "sweep-$s" > "sweep-$s.txt"
     done
-    "$m" run --realizations 3 --out run > run.txt
-    "$m" run "$scen/rare-sprung-mass-1span.toml" --realizations 4 --out run-sprung > run-sprung.txt
-    "$m" pem "$scen/rare-sprung-mass-1span.toml" --speed-km-h 60 --lines 40 --out pem > pem.txt
-    "$m" pem "$scen/rare-sprung-mass-1span.toml" --speed-km-h 60 --lines 20 --monte-carlo 8 \
+    timed "run" "$m" run --realizations 3 --out run > run.txt
+    timed "run-sprung" "$m" run "$scen/rare-sprung-mass-1span.toml" --realizations 4 --out run-sprung > run-sprung.txt
+    timed "pem" "$m" pem "$scen/rare-sprung-mass-1span.toml" --speed-km-h 60 --lines 40 --out pem > pem.txt
+    timed "pem-mc" "$m" pem "$scen/rare-sprung-mass-1span.toml" --speed-km-h 60 --lines 20 --monte-carlo 8 \
         --out pem-mc > pem-mc.txt
-    "$m" rare "$scen/rare-sprung-mass-1span.toml" --speed-km-h 100 --samples-per-level 40 \
+    timed "rare" "$m" rare "$scen/rare-sprung-mass-1span.toml" --speed-km-h 100 --samples-per-level 40 \
         --seed 3 --out rare > rare.txt
-    "$m" irregularity --spectrum german_low_vertical --length-m 200 --dx-m 0.25 \
+    timed "irr" "$m" irregularity --spectrum german_low_vertical --length-m 200 --dx-m 0.25 \
         --wavelength-min-m 2 --wavelength-max-m 50 --realizations 2 --out irr.parquet > irr.txt
-    "$m" psd irr.parquet --column irregularity_m --x-column x_m --out psd.parquet > psd.txt
-    "$m" frequency "$frame" --columns vib_l,vib_r,vib_t,ref_x,ref_y --time-column t_s \
+    timed "psd" "$m" psd irr.parquet --column irregularity_m --x-column x_m --out psd.parquet > psd.txt
+    timed "freq" "$m" frequency "$frame" --columns vib_l,vib_r,vib_t,ref_x,ref_y --time-column t_s \
         --bootstrap 49 --out freq.parquet > freq.txt
-    "$m" plot run/summary.parquet --out summary-plot.svg > plot.txt
+    timed "plot" "$m" plot run/summary.parquet --out summary-plot.svg > plot.txt
 }
 
 for side in old new; do
     mkdir "$work/$side"
+    times="$work/times-$side.txt"
     (cd "$work/$side" && every_command "${!side}")
 done
 
 "$PYTHON" - "$work/old" "$work/new" <<'PY'
 import re, sys, pathlib
+# CPU time per command, old against new: a refactor must not make a command slower
+times = {}
+for side in ("old", "new"):
+    for line in (pathlib.Path(sys.argv[1]).parent / f"times-{side}.txt").read_text().splitlines():
+        label, t = line.rsplit(" ", 1)
+        times.setdefault(label, {})[side] = float(t)
+slower = [(l, t["old"], t["new"]) for l, t in times.items() if t["new"] > 1.25 * t["old"] + 0.2]
+for l, a, b in slower:
+    print(f"SLOWER  {l}: {a:.2f} s -> {b:.2f} s CPU")
+print(f"{len(times)} commands timed, {len(slower)} slower by > 25 % + 0.2 s")
 import pyarrow.parquet as pq
 old, new = map(pathlib.Path, sys.argv[1:3])
 ignored = {b"git_commit", b"data_crc32"}
@@ -85,5 +102,5 @@ for f in files:
 for f in extra:
     print(f"NEW     {f}"); bad += 1
 print(f"{len(files)} files compared, {bad} differ")
-sys.exit(1 if bad else 0)
+sys.exit(1 if bad or slower else 0)
 PY

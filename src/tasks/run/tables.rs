@@ -89,13 +89,16 @@ fn with_speed<'a, R>(get: impl Fn(&R) -> f64 + Copy + 'a) -> RowTable<'a, R> {
         .f64("speed_m_s", unit::M_PER_S, get)
 }
 
-/// The ensemble PSD of one channel at one speed with its χ² interval.
+/// The ensemble PSD of one channel at one speed with its χ² interval, and what its rows share
+/// (computed once: the ENBW sums the window).
 struct ChannelPsd<'a> {
     speed: &'a SpeedResult,
     channel: &'a ChannelReduction,
     stats: &'a ChannelStats,
     estimate: PsdEstimate,
     interval: (Vec<f64>, Vec<f64>),
+    psd_unit: String,
+    enbw_hz: f64,
 }
 
 /// One row of `psd.parquet`: frequency bin `k` of a channel's PSD.
@@ -159,6 +162,8 @@ fn write_psd(
                 speed: s,
                 channel: c,
                 stats: cs,
+                psd_unit: psd_unit(&c.unit, unit::HZ),
+                enbw_hz: estimate.enbw(),
                 estimate,
                 interval,
             });
@@ -170,7 +175,7 @@ fn write_psd(
         .i64_opt("realization", |_| None)
         .text("quantity", |b| b.0.channel.name.clone())
         .text("quantity_unit", |b| b.0.channel.unit.clone())
-        .text("psd_unit", |b| psd_unit(&b.0.channel.unit, unit::HZ))
+        .text("psd_unit", |b| b.0.psd_unit.clone())
         .text("mean_handling", |b| b.0.stats.mean_handling.to_string())
         .i64("n_realizations", |b| b.0.channel.ensemble.count() as i64)
         .i64("n_samples", |b| b.0.channel.ensemble.n_samples() as i64)
@@ -182,7 +187,7 @@ fn write_psd(
             b.0.estimate.resolution()
         })
         .f64("bin_spacing", unit::HZ, |b| b.0.estimate.bin_spacing())
-        .f64("enbw", unit::HZ, |b| b.0.estimate.enbw())
+        .f64("enbw", unit::HZ, |b| b.0.enbw_hz)
         .f64("edof", unit::ONE, |b| b.0.stats.edof)
         .f64("analysis_t_start_s", unit::S, |b| b.0.speed.window_start_s)
         .f64("frequency_hz", unit::HZ, |b| b.0.estimate.frequency[b.1])
