@@ -199,6 +199,17 @@ fn every_vfife_scenario_runs_through_every_command() {
             for f in ["sigma", "evolutionary_psd", "exceedance"] {
                 let f = dir.join("pem").join(format!("{f}.parquet"));
                 assert!(f.is_file(), "{name}: pem wrote no {}", f.display());
+                // the speed a reader sees is the one asked for (60, not 60.00000000000001)
+                let file = std::fs::File::open(&f).unwrap();
+                let reader =
+                    parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+                        .unwrap();
+                let said = &reader.schema().metadata()["speed_km_h"];
+                assert_eq!(
+                    said.parse::<f64>().unwrap(),
+                    v.parse::<f64>().unwrap(),
+                    "{name}"
+                );
             }
         }
         // a design-level event beyond the run's design value

@@ -14,7 +14,7 @@ use crate::output::{Metadata, PER_ROW, RowTable, RunInfo};
 use crate::pem::gaussian::nu0_plus_hz;
 use crate::scenario::AnalysisConfig;
 use crate::tasks::passage_levels::{Level, nonstationary_estimates, sigma_levels};
-use crate::units::{m_s_to_km_h, unit};
+use crate::units::{speed_label_km_h, unit};
 use crate::vehicle::ChannelSpec;
 
 /// Confidence level of the Monte Carlo band.
@@ -62,7 +62,7 @@ struct EnsembleRow<'a> {
 
 fn common(md: &mut Metadata, r: &PemReport, setup: &PemSetup) {
     md.set_f64("speed_m_s", Some(r.response.speed_m_s))
-        .set_f64("speed_km_h", Some(m_s_to_km_h(r.response.speed_m_s)))
+        .set_f64("speed_km_h", Some(speed_label_km_h(r.response.speed_m_s)))
         .set_f64("time_step_s", Some(setup.system.guideway.dt_s()))
         .set_f64("analysis_t_start_s", Some(r.window_start_s))
         .set_f64("line_spacing_q", Some(r.spacing_q))
