@@ -6,7 +6,7 @@ use super::params::Axis;
 use super::scenario::CurvedScenario;
 use super::state_matrix::AxisBlock;
 use crate::error::Result;
-use crate::units::m_s_to_km_h;
+use crate::units::speed_label_km_h;
 
 /// One eigenvalue of one axis at one grid speed.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,7 +56,7 @@ pub fn stability(scenario: &CurvedScenario) -> Result<StabilityResult> {
                     for (i, l) in block.eigenvalues().as_slice().iter().enumerate() {
                         eigenvalues.push(EigenRow {
                             sweep_value: *value,
-                            speed_km_h: m_s_to_km_h(v),
+                            speed_km_h: speed_label_km_h(v),
                             axis,
                             eig_index: i as i64 + 1,
                             re: l.re,
@@ -75,4 +75,30 @@ pub fn stability(scenario: &CurvedScenario) -> Result<StabilityResult> {
         eigenvalues,
         reports,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curved::scenario::bundled;
+
+    /// The scan speeds a reader sees are the grid k·Δv as written (7 km/h, not
+    /// 7.000000000000001: km/h → m/s → km/h does not round-trip).
+    #[test]
+    fn eigenvalue_speeds_are_the_grid_in_km_h() {
+        let mut s = bundled("curved_lateral_bank_coil.toml");
+        s.grid = crate::curved::critical::SpeedGrid::new(
+            crate::units::km_h_to_m_s(30.0),
+            crate::units::km_h_to_m_s(1.0),
+        )
+        .unwrap();
+        let r = stability(&s).unwrap();
+        let mut speeds: Vec<f64> = r.eigenvalues.iter().map(|e| e.speed_km_h).collect();
+        speeds.sort_by(f64::total_cmp);
+        speeds.dedup();
+        assert!(speeds.len() > 20, "{speeds:?}");
+        for v in speeds {
+            assert_eq!(v.to_bits(), v.round().to_bits(), "{v}");
+        }
+    }
 }
