@@ -1,5 +1,5 @@
-//! The rows of `comfort.parquet` (written by `tables`): ride comfort at the carriage floor points (analysis.md §12, §16), per
-//! passage and as the ensemble mean with a Student-t interval.
+//! The rows of `comfort.parquet` (written by `tables`): ride comfort at the carriage floor
+//! points (analysis.md §12, §16), per passage and as the ensemble mean with a Student-t interval.
 
 use super::reduce::{ChannelReduction, SpeedResult};
 

@@ -1,6 +1,6 @@
-//! The rows of `exceedance.parquet` (written by `tables`): per speed, channel and level, the Monte Carlo exceedance probability
-//! with its intervals beside the counted and Rice crossing rates and the Poisson, Vanmarcke and
-//! GEV estimates (analysis.md §7, §9–11).
+//! The rows of `exceedance.parquet` (written by `tables`): per speed, channel and level, the
+//! Monte Carlo exceedance probability with its intervals beside the counted and Rice crossing
+//! rates and the Poisson, Vanmarcke and GEV estimates (analysis.md §7, §9–11).
 
 use rayon::prelude::*;
 
@@ -326,5 +326,78 @@ mod tests {
         // with a mean, abs is asymmetric: the nearer barrier dominates
         let (ab_shift, _, _) = gaussian_estimates(&at(Barrier::Abs, 2.0), 1.0, &m, t);
         assert!((ab_shift - nu0 * ((-0.5f64).exp() + (-4.5f64).exp())).abs() < 1e-15);
+    }
+
+    /// The rows are plain values, checked here without Parquet against a direct count: 40
+    /// passages of a sinusoid of amplitude 1 + i/40, a limit at 1.5 exceeded by those with
+    /// amplitude > 1.5 (exactly 19), p_mc = k/n inside its Wilson and Clopper–Pearson intervals.
+    #[test]
+    fn limit_rows_count_the_passages_beyond_the_limit() {
+        use crate::analysis::WelchPlan;
+        use crate::coupled::PassageResult;
+        use crate::scenario::Limit;
+        use crate::tasks::run::reduce::Pilot;
+        use crate::vehicle::ChannelSpec;
+        let n = 40;
+        let passage = |i: u64| {
+            let t: Vec<f64> = (0..2000).map(|k| k as f64 / 200.0).collect();
+            let amplitude = 1.0 + i as f64 / n as f64;
+            let x = t
+                .iter()
+                .map(|t| amplitude * (2.0 * std::f64::consts::PI * 1.3 * t).sin())
+                .collect();
+            PassageResult {
+                dt_s: 0.005,
+                steps: 2000,
+                vehicle_steps: 2000,
+                start_position_m: 0.0,
+                t_s: t,
+                channels: vec![ChannelSpec::new("x_m", "m")],
+                data: vec![x],
+                events: Vec::new(),
+            }
+        };
+        let passages: Vec<PassageResult> = (0..n).map(passage).collect();
+        let analysis = AnalysisConfig {
+            channels: Some(vec!["x_m".into()]),
+            limits: vec![Limit {
+                channel: "x_m".into(),
+                barrier: Barrier::Upper,
+                threshold: 1.5,
+            }],
+            psd_resolution_hz: 0.5,
+            ..AnalysisConfig::default()
+        };
+        let mut s = SpeedResult::new(
+            10.0,
+            &analysis,
+            0.0,
+            Pilot::Pair(&passages[0], &passages[1]),
+        )
+        .unwrap();
+        let mut plan = WelchPlan::new(s.welch.0);
+        for (i, p) in passages.iter().enumerate() {
+            s.add_passage(i as u64, p, &mut plan).unwrap();
+        }
+        let stats = vec![vec![ChannelStats::of(&s, &s.channels[0]).unwrap()]];
+        let rows = exceedance_rows(std::slice::from_ref(&s), &stats, &analysis);
+        let limit: Vec<&ExceedanceRow> = rows
+            .iter()
+            .filter(|r| r.level.level_sigma.is_none())
+            .collect();
+        assert_eq!(limit.len(), 1);
+        let r = limit[0];
+        let beyond = passages
+            .iter()
+            .filter(|p| p.data[0].iter().copied().fold(f64::MIN, f64::max) > 1.5)
+            .count() as u64;
+        assert_eq!(beyond, 19);
+        assert_eq!((r.k_exceed, r.n_runs, r.n_failed), (beyond, n, 0));
+        let p = r.p_mc();
+        assert!(r.wilson.0 < p && p < r.wilson.1, "{:?}", r.wilson);
+        assert!(r.clopper_pearson.0 < p && p < r.clopper_pearson.1);
+        assert_eq!(r.completed.map(|c| c.0), Some(p));
+        // the σ-levels are there too, one per configured k, on the channel's design barrier
+        assert_eq!(rows.len() - 1, analysis.levels_sigma.len());
     }
 }
