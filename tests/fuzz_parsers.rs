@@ -103,7 +103,7 @@ fn parse_all(kind: &str, path: &Path, bytes: &[u8]) {
     let start = Instant::now();
     match kind {
         "scenarios" => {
-            let _ = Scenario::parse(&text, path);
+            let _ = Scenario::parse(path, &text);
             let _ = CurvedScenario::parse(path, &text);
         }
         _ => {

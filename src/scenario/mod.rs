@@ -160,11 +160,11 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self> {
         let src = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Self::parse(&src, path)
+        Self::parse(path, &src)
     }
 
-    /// Parses and validates scenario text `src` (errors name `path`).
-    pub fn parse(src: &str, path: &Path) -> Result<Self> {
+    /// Parses and validates scenario text `src` read from `path` (errors name `path`).
+    pub fn parse(path: &Path, src: &str) -> Result<Self> {
         let raw: raw::RawScenario = kind::ScenarioKind::Guideway.parse_toml(path, src)?;
         let s = raw.into_scenario(path).map_err(|e| in_file(path, e))?;
         s.guideway.validate().map_err(|e| in_file(path, e))?;

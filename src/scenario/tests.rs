@@ -72,7 +72,7 @@ fn base() -> String {
 /// Parses `src` as file `bad.toml`; returns the error, which must be a user error (exit 2)
 /// whose message names the file and `key`.
 fn bad(src: &str, key: &str) -> String {
-    let e = Scenario::parse(src, Path::new("bad.toml")).unwrap_err();
+    let e = Scenario::parse(Path::new("bad.toml"), src).unwrap_err();
     assert_eq!(e.exit_code(), 2, "{e}");
     let msg = e.to_string();
     match &e {
@@ -174,7 +174,7 @@ fn time_step_above_the_limit_gives_the_limit() {
         "time_step_safety_factor = 0.8",
         &format!("time_step_s = {}", 0.98 * limit),
     );
-    assert!(Scenario::parse(&ok, Path::new("ok.toml")).is_ok());
+    assert!(Scenario::parse(Path::new("ok.toml"), &ok).is_ok());
 }
 
 #[test]
@@ -211,7 +211,7 @@ fn mass_excitation_levels_convert_to_q_w() {
         + "\n[mass_excitation]\nband_max_hz = 40.0\n\
            carriage = { s0_two_sided = { value = 2.0, unit = \"N^2/(rad/s)\" } }\n\
            bogies = { d_intensity = { value = 3.0, unit = \"N^2*s\" } }\n";
-    let s = Scenario::parse(&src, Path::new("m.toml")).unwrap();
+    let s = Scenario::parse(Path::new("m.toml"), &src).unwrap();
     let m = s.mass_excitation.unwrap();
     // q_w = 2πS0 and q_w = 2D (conventions.md §4.1).
     assert!((m.carriage_q_w_n2_s.unwrap() - 4.0 * std::f64::consts::PI).abs() < 1e-12);
@@ -232,7 +232,7 @@ fn moving_force_layouts_parse_and_bad_ones_are_refused() {
             &format!("type = \"moving_force\"\n{vehicle}"),
         )
     };
-    let parse = |src: &str| Scenario::parse(src, Path::new("l.toml")).unwrap();
+    let parse = |src: &str| Scenario::parse(Path::new("l.toml"), src).unwrap();
     let s = parse(&with(
         "offsets_m = [1.0, 0.0, -2.5]\nforces_n = [1e4, 2e4, 3e4]",
     ));

@@ -582,7 +582,7 @@ mod tests {
             + "\n[mass_excitation]\nband_max_hz = 20.0\n\
                carriage = { d_intensity = { value = 4.0e5, unit = \"N^2*s\" } }\n\
                bogies = { d_intensity = { value = 1.0e5, unit = \"N^2*s\" } }\n";
-        Scenario::parse(&text, std::path::Path::new("one-span-noise.toml")).unwrap()
+        Scenario::parse(std::path::Path::new("one-span-noise.toml"), &text).unwrap()
     }
 
     /// The passage of the d normals that realisation stream i gives is realisation i of

@@ -365,7 +365,7 @@ mod rough_tests {
         let text = crate::tasks::run::DEFAULT_SCENARIO
             .replace("spans = 5", "spans = 2")
             .replace("free_vibration_s = 1.0", "free_vibration_s = 0.3");
-        let mut scenario = Scenario::parse(&text, std::path::Path::new("two-span.toml")).unwrap();
+        let mut scenario = Scenario::parse(std::path::Path::new("two-span.toml"), &text).unwrap();
         let cat = Catalogue::bundled().unwrap();
         let v = 100.0 / 3.6;
         let mut passage = |multirate: bool| {

@@ -672,7 +672,7 @@ mod tests {
     fn daf_of_one_moving_force_matches_frybas_series() {
         let text = scenario_text("validation-moving-force-1span.toml");
         let (report, dir) = sweep(&text, SpeedGrid::new(200.0, 1400.0, 300.0).unwrap());
-        let scenario = Scenario::parse(&text, Path::new("s.toml")).unwrap();
+        let scenario = Scenario::parse(Path::new("s.toml"), &text).unwrap();
         let p = &scenario.guideway;
         let force = 211_405.5;
         let static_mid = force * p.span_length_m.powi(3) / (48.0 * p.ei_n_m2);
@@ -709,7 +709,7 @@ mod tests {
             .replace("count = 1", "count = 20\nspacing_m = 4.8")
             .replace("free_vibration_s = 1.0", "free_vibration_s = 0.3");
         let (report, _dir) = sweep(&text, SpeedGrid::new(113.0, 133.0, 1.0).unwrap());
-        let scenario = Scenario::parse(&text, Path::new("s.toml")).unwrap();
+        let scenario = Scenario::parse(Path::new("s.toml"), &text).unwrap();
         let p = &scenario.guideway;
         let offsets: Vec<f64> = (0..20).map(|k| -4.8 * k as f64).collect();
         let rows = rows(&report, "span1_mid_disp_m");

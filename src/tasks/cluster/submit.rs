@@ -275,7 +275,7 @@ impl SubmitRequest {
             .scenario
             .clone()
             .unwrap_or_else(|| PathBuf::from(DEFAULT_SCENARIO_PATH));
-        let scenario = Scenario::parse(&text, &scenario_path)?;
+        let scenario = Scenario::parse(&scenario_path, &text)?;
         let Some(irregularity) = &scenario.irregularity else {
             return Err(Error::bad_file(
                 &scenario_path,

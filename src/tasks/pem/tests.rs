@@ -33,7 +33,7 @@ lambda_min_m = {lambda_min}
 lambda_max_m = 20.0
 "#
     );
-    Scenario::parse(&text, Path::new("pem-test.toml")).unwrap()
+    Scenario::parse(Path::new("pem-test.toml"), &text).unwrap()
 }
 
 const SPRUNG_MASS: &str = r#"type = "sprung_mass"

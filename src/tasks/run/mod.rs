@@ -328,7 +328,7 @@ impl RunRequest {
     pub fn run(&self, catalogue: &Catalogue, progress: &dyn Progress) -> Result<RunReport> {
         let scenario = match &self.scenario {
             Some(p) => Scenario::load(p)?,
-            None => Scenario::parse(DEFAULT_SCENARIO, Path::new(DEFAULT_SCENARIO_PATH))?,
+            None => Scenario::parse(Path::new(DEFAULT_SCENARIO_PATH), DEFAULT_SCENARIO)?,
         };
         if self.realizations < 2 {
             return Err(Error::invalid(
