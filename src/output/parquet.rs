@@ -231,7 +231,14 @@ impl TableWriter {
             .iter()
             .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
             .collect();
-        let props = WriterProperties::builder()
+        // measured floats almost never repeat: a dictionary only costs hashing (text columns,
+        // channel names and units, keep theirs)
+        let props = columns
+            .iter()
+            .filter(|c| c.data_type == DataType::Float64)
+            .fold(WriterProperties::builder(), |b, c| {
+                b.set_column_dictionary_enabled(c.name.as_str().into(), false)
+            })
             .set_compression(Compression::ZSTD(ZstdLevel::default()))
             .set_key_value_metadata(Some(kv))
             .build();
@@ -378,6 +385,38 @@ mod tests {
         assert!(e.to_string().contains("non-finite"), "{e}");
         assert_eq!(std::fs::read(&p).unwrap(), before);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    /// Float columns are written without a dictionary (their values do not repeat: it only
+    /// cost hashing, and made a passage's time series 25 % larger); text columns keep theirs.
+    #[test]
+    fn only_text_columns_are_dictionary_encoded() {
+        use parquet::basic::Encoding;
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.parquet");
+        let n = 1000;
+        write_table(
+            &p,
+            &[ColumnSpec::f64("x_m", "m"), ColumnSpec::utf8("channel")],
+            vec![
+                ColumnData::F64((0..n).map(|k| (k as f64).sin()).collect()),
+                ColumnData::Utf8(vec!["span1_mid_disp_m".into(); n]),
+            ],
+            &md(),
+            false,
+        )
+        .unwrap();
+        let reader = SerializedFileReader::new(std::fs::File::open(&p).unwrap()).unwrap();
+        let group = reader.metadata().row_group(0);
+        let dictionary = |c: usize| {
+            group
+                .column(c)
+                .encodings()
+                .any(|e| matches!(e, Encoding::RLE_DICTIONARY | Encoding::PLAIN_DICTIONARY))
+        };
+        assert!(!dictionary(0), "x_m");
+        assert!(dictionary(1), "channel");
     }
 
     #[test]

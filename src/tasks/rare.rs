@@ -28,7 +28,7 @@ use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{Barrier, IrregularityConfig, Limit, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
 use crate::tasks::run::acceleration_cutoff_hz;
-use crate::units::{m_s_to_km_h, speed_label_km_h, unit};
+use crate::units::{m_s_to_km_h, unit};
 
 /// The conditional sampler, as written to metadata.
 pub const SAMPLER: &str = "pCN (preconditioned Crank-Nicolson) u' = rho*u + sqrt(1-rho^2)*xi, \
@@ -277,7 +277,7 @@ impl RareRequest {
         if !(self.speed_m_s.is_finite() && self.speed_m_s > 0.0) {
             return Err(Error::invalid(
                 "--speed-km-h",
-                speed_label_km_h(self.speed_m_s),
+                m_s_to_km_h(self.speed_m_s),
                 "must be > 0",
             ));
         }

@@ -13,7 +13,7 @@ use crate::output::{Metadata, OutputDir, PER_ROW, RowTable, RunInfo};
 use crate::scenario::Scenario;
 use crate::scenario::passage::PreparedPassage;
 use crate::spectra::Catalogue;
-use crate::units::{m_s_to_km_h, speed_label_km_h, unit};
+use crate::units::{m_s_to_km_h, unit};
 
 /// A resolved `maglev simulate` request.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,7 +63,7 @@ impl SimulateRequest {
     /// Runs the passage and writes the two files.
     pub fn run(&self, catalogue: &Catalogue) -> Result<SimulateReport> {
         let scenario = Scenario::load(&self.scenario)?;
-        crate::limits::check_speed_km_h("--speed-km-h", speed_label_km_h(self.speed_m_s))?;
+        crate::limits::check_speed_km_h("--speed-km-h", m_s_to_km_h(self.speed_m_s))?;
         let names = [TIMESERIES.to_string(), SUMMARY.to_string()];
         OutputDir::check("--out", &self.out_dir, self.force, &names)?;
         let random = self.irregularity_seed.map(|seed| (seed, self.realization));
