@@ -10,13 +10,13 @@ use std::path::{Path, PathBuf};
 /// Top-level modules that only commands may use: writers and the commands themselves.
 const UPPER: [&str; 4] = ["output", "plot", "tasks", "cli"];
 
-/// Which of [`UPPER`] each upper module may use (the rest may use none of them).
+/// Whether module `from` may use `to`, one of [`UPPER`]: the command line anything, the
+/// commands anything but the command line, plots the writers' files; everything else none.
 fn may_use(from: &str, to: &str) -> bool {
     match from {
         "cli" => true,
         "tasks" => to != "cli",
         "plot" => to == "output",
-        "output" => false,
         _ => false,
     }
 }
