@@ -5,13 +5,13 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use arrow_array::RecordBatch;
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int64Type};
-use arrow_array::{Array, RecordBatch};
+use arrow_array::types::Int64Type;
 
 mod common;
 
-use common::{RUN_TABLES, maglev, scenario_path};
+use common::{RUN_TABLES, maglev, numbers, read_table, scenario_path, strings};
 
 /// The bundled scenario on 2 spans with a rough FRA class-1 spectrum down to 0.5 m waves, at
 /// 60 km/h (every passage completes), 100 km/h (one of the first eight) and 160 km/h (none).
@@ -40,38 +40,9 @@ fn rough_scenario_with(dir: &Path, name: &str, edit: impl Fn(&str) -> String) {
     std::fs::write(dir.join(name), out).unwrap();
 }
 
-fn batch(path: &Path) -> RecordBatch {
-    let file = std::fs::File::open(path).unwrap();
-    let batches: Vec<RecordBatch> =
-        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-            .unwrap()
-            .with_batch_size(1 << 20)
-            .build()
-            .unwrap()
-            .map(|b| b.unwrap())
-            .collect();
-    assert_eq!(batches.len(), 1, "the tables here are far below 2^20 rows");
-    batches.into_iter().next().unwrap()
-}
-
-fn floats(b: &RecordBatch, name: &str) -> Vec<Option<f64>> {
-    let a = b
-        .column_by_name(name)
-        .unwrap()
-        .as_primitive::<Float64Type>();
-    (0..a.len())
-        .map(|i| (!a.is_null(i)).then(|| a.value(i)))
-        .collect()
-}
-
 fn ints(b: &RecordBatch, name: &str) -> Vec<i64> {
     let a = b.column_by_name(name).unwrap().as_primitive::<Int64Type>();
     (0..a.len()).map(|i| a.value(i)).collect()
-}
-
-fn texts(b: &RecordBatch, name: &str) -> Vec<String> {
-    let a = b.column_by_name(name).unwrap().as_string::<i32>();
-    (0..a.len()).map(|i| a.value(i).to_string()).collect()
 }
 
 #[test]
@@ -95,20 +66,20 @@ fn a_speed_where_every_passage_fails_gives_p_failed_1_and_merges_exactly() {
         "{report}"
     );
 
-    let summary = batch(&dir.join("whole/summary.parquet"));
-    let speed = floats(&summary, "speed_km_h");
+    let summary = read_table(&dir.join("whole/summary.parquet"));
+    let speed = numbers(&summary, "speed_km_h");
     let (n_ok, n_failed) = (ints(&summary, "n_ok"), ints(&summary, "n_failed"));
     let (p, p_low, p_high) = (
-        floats(&summary, "p_failed"),
-        floats(&summary, "p_failed_low"),
-        floats(&summary, "p_failed_high"),
+        numbers(&summary, "p_failed"),
+        numbers(&summary, "p_failed_low"),
+        numbers(&summary, "p_failed_high"),
     );
     let (mean, std, design) = (
-        floats(&summary, "mean_extreme"),
-        floats(&summary, "std_extreme"),
-        floats(&summary, "design_value"),
+        numbers(&summary, "mean_extreme"),
+        numbers(&summary, "std_extreme"),
+        numbers(&summary, "design_value"),
     );
-    let method = texts(&summary, "design_method");
+    let method = strings(&summary, "design_method");
     let mut per_speed: BTreeMap<i64, i64> = BTreeMap::new();
     for i in 0..summary.num_rows() {
         let v = speed[i].unwrap();
@@ -138,11 +109,11 @@ fn a_speed_where_every_passage_fails_gives_p_failed_1_and_merges_exactly() {
     );
 
     // every passage at 160 km/h is listed as failed, with no extremes
-    let maxima = batch(&dir.join("whole/maxima.parquet"));
+    let maxima = read_table(&dir.join("whole/maxima.parquet"));
     let (mv, status, max) = (
-        floats(&maxima, "speed_km_h"),
-        texts(&maxima, "status"),
-        floats(&maxima, "max"),
+        numbers(&maxima, "speed_km_h"),
+        strings(&maxima, "status"),
+        numbers(&maxima, "max"),
     );
     let at_160: Vec<usize> = (0..maxima.num_rows())
         .filter(|&i| mv[i] == Some(160.0))
@@ -158,7 +129,8 @@ fn a_speed_where_every_passage_fails_gives_p_failed_1_and_merges_exactly() {
     }
     // PSDs and exceedance exist for the speeds with complete passages only
     for f in ["psd.parquet", "exceedance.parquet"] {
-        let speeds: Vec<Option<f64>> = floats(&batch(&dir.join("whole").join(f)), "speed_km_h");
+        let speeds: Vec<Option<f64>> =
+            numbers(&read_table(&dir.join("whole").join(f)), "speed_km_h");
         assert!(
             speeds.contains(&Some(60.0)) && speeds.contains(&Some(100.0)),
             "{f}"

@@ -2,9 +2,7 @@
 
 mod common;
 
-use std::path::Path;
-
-use common::{maglev, scenario_path};
+use common::{maglev, parquet_reader, read_table, scenario_path};
 
 /// The bundled sprung mass on one span with a limit, as an argument.
 fn scenario() -> String {
@@ -60,9 +58,7 @@ fn rare_writes_levels_and_the_design_point_for_any_thread_count() {
         assert!(dir.join("one").join(f).is_file(), "{f} missing");
     }
     for f in ["rare", "design_point_0_profile", "design_point_0_spectrum"] {
-        let file = std::fs::File::open(dir.join("one").join(format!("{f}.parquet"))).unwrap();
-        let b =
-            parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
+        let b = parquet_reader(&dir.join("one").join(format!("{f}.parquet")));
         maglev_stochastic::output::validate_metadata(b.schema()).unwrap();
         let key = if f == "rare" { "p0" } else { "target_channel" };
         assert!(b.schema().metadata().contains_key(key), "{f}: {key}");
@@ -101,18 +97,6 @@ fn bad_input_names_the_flag() {
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(e.contains(needle), "{extra:?}: {e}");
     }
-}
-
-/// The rows of a Parquet file as one record batch.
-fn batch(path: &Path) -> arrow_array::RecordBatch {
-    let file = std::fs::File::open(path).unwrap();
-    parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .unwrap()
-        .build()
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
 }
 
 fn f64_at(b: &arrow_array::RecordBatch, column: &str, row: usize) -> f64 {
@@ -168,7 +152,7 @@ fn rare_agrees_with_the_crude_monte_carlo_of_maglev_run() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let ex = batch(&dir.join("run/exceedance.parquet"));
+    let ex = read_table(&dir.join("run/exceedance.parquet"));
     let row = (0..ex.num_rows())
         .find(|&i| {
             use arrow_array::Array;
@@ -208,7 +192,7 @@ fn rare_agrees_with_the_crude_monte_carlo_of_maglev_run() {
         "{}",
         String::from_utf8_lossy(&rare.stderr)
     );
-    let r = batch(&dir.join("rare/rare.parquet"));
+    let r = read_table(&dir.join("rare/rare.parquet"));
     let last = r.num_rows() - 1;
     use arrow_array::cast::AsArray;
     assert!(

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{RUN_TABLES, maglev, small_run, small_scenario, stderr, tmp};
+use common::{RUN_TABLES, maglev, read_table, small_run, small_scenario, stderr, strings, tmp};
 
 /// A small Monte Carlo run (coarse mesh, one speed, 3 passages): every output exists and is
 /// byte-identical with 1 and 2 threads.
@@ -109,18 +109,7 @@ fn passages_ending_in_contact_are_recorded_counted_and_merged() {
         assert!(x == y, "{f}: merge differs from the single run");
     }
     use arrow_array::cast::AsArray;
-    let batch = |f: &str| {
-        let file = std::fs::File::open(dir.join("whole").join(f)).unwrap();
-        let batches: Vec<_> =
-            parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-                .unwrap()
-                .build()
-                .unwrap()
-                .map(|b| b.unwrap())
-                .collect();
-        assert_eq!(batches.len(), 1, "{f}: small tables come in one batch");
-        batches.into_iter().next().unwrap()
-    };
+    let batch = |f: &str| read_table(&dir.join("whole").join(f));
     let maxima = batch("maxima.parquet");
     let text_col = |b: &arrow_array::RecordBatch, n: &str| -> Vec<String> {
         let c = b.column_by_name(n).unwrap().as_string::<i32>();
@@ -240,18 +229,11 @@ threshold = 1.0e-5
 "#,
     );
     small_run(&dir, "2", 0, 3, "lim");
-    let file = std::fs::File::open(dir.join("lim/exceedance.parquet")).unwrap();
-    let reader =
-        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
-    let batch = reader.build().unwrap().next().unwrap().unwrap();
+    let batch = read_table(&dir.join("lim/exceedance.parquet"));
     use arrow_array::Array;
     use arrow_array::cast::AsArray;
-    let text = |n: &str| -> Vec<String> {
-        let c = batch.column_by_name(n).unwrap().as_string::<i32>();
-        (0..c.len()).map(|i| c.value(i).to_string()).collect()
-    };
-    let channels = text("channel");
-    let barriers = text("barrier");
+    let channels = strings(&batch, "channel");
+    let barriers = strings(&batch, "barrier");
     // 2 σ-levels for each of the two channels, then the limit
     assert_eq!(channels.len(), 5, "{channels:?}");
     let f = |n: &str| {

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use arrow_array::Array;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Float64Type;
-use common::{bundled_scenarios, maglev_in_root, package_root};
+use common::{bundled_scenarios, maglev_in_root, package_root, parquet_reader, read_table};
 
 /// A short irregularity band for scenarios that have none (a rough, short-wave guideway would
 /// only slow the test down).
@@ -51,14 +51,7 @@ fn ok(args: &[&str]) -> String {
 /// The first row of a run's `summary.parquet`: channel, barrier and a level three standard
 /// deviations of the extreme beyond the signed design value, on the barrier's side.
 fn beyond_design_value(summary: &Path) -> (String, String, f64) {
-    let file = std::fs::File::open(summary).unwrap();
-    let batch = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .unwrap()
-        .build()
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap();
+    let batch = read_table(summary);
     let text = |n: &str| {
         batch
             .column_by_name(n)
@@ -200,11 +193,7 @@ fn every_vfife_scenario_runs_through_every_command() {
                 let f = dir.join("pem").join(format!("{f}.parquet"));
                 assert!(f.is_file(), "{name}: pem wrote no {}", f.display());
                 // the speed a reader sees is the one asked for (60, not 60.00000000000001)
-                let file = std::fs::File::open(&f).unwrap();
-                let reader =
-                    parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-                        .unwrap();
-                let said = &reader.schema().metadata()["speed_km_h"];
+                let said = &parquet_reader(&f).schema().metadata()["speed_km_h"].clone();
                 assert_eq!(
                     said.parse::<f64>().unwrap(),
                     v.parse::<f64>().unwrap(),

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{maglev_in_root, numbers, scenario_path};
+use common::{maglev_in_root, numbers, read_table, scenario_path};
 
 #[test]
 fn sweep_is_identical_for_any_thread_count() {
@@ -74,14 +74,7 @@ fn sweep_speeds_are_the_grid_as_written() {
         &out.display().to_string(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let file = std::fs::File::open(out.join("sweep.parquet")).unwrap();
-    let batch = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .unwrap()
-        .build()
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap();
+    let batch = read_table(&out.join("sweep.parquet"));
     let mut speeds: Vec<f64> = numbers(&batch, "speed_km_h")
         .into_iter()
         .flatten()

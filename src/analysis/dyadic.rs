@@ -326,6 +326,15 @@ mod tests {
     }
 
     /// One accumulator over `items` (index, vector), added in the given order.
+    /// The leaves as realisations start, start + 1, …
+    fn indexed(start: u64, leaves: &[Option<Vec<f64>>]) -> Vec<(u64, Option<Vec<f64>>)> {
+        leaves
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (start + k as u64, v.clone()))
+            .collect()
+    }
+
     fn accumulate(items: &[(u64, Option<Vec<f64>>)]) -> DyadicSum {
         let mut s = DyadicSum::new(W);
         for (i, v) in items {
@@ -345,11 +354,7 @@ mod tests {
             deal in prop::collection::vec(any::<prop::sample::Index>(), 200),
             shuffle in any::<u64>(),
         ) {
-            let items: Vec<(u64, Option<Vec<f64>>)> = leaves
-                .iter()
-                .enumerate()
-                .map(|(k, v)| (start + k as u64, v.clone()))
-                .collect();
+            let items = indexed(start, &leaves);
             let whole = accumulate(&items);
             let mut parts: Vec<Vec<(u64, Option<Vec<f64>>)>> = vec![Vec::new(); runs];
             for (k, item) in items.iter().enumerate() {
@@ -384,11 +389,7 @@ mod tests {
         /// exactly `start..start + n`, and maximal (no two siblings of one level both present).
         #[test]
         fn blocks_are_the_maximal_aligned_tiling((start, leaves) in realisations()) {
-            let items: Vec<(u64, Option<Vec<f64>>)> = leaves
-                .iter()
-                .enumerate()
-                .map(|(k, v)| (start + k as u64, v.clone()))
-                .collect();
+            let items = indexed(start, &leaves);
             let s = accumulate(&items);
             let mut next = start;
             for b in s.blocks() {
@@ -413,11 +414,7 @@ mod tests {
         /// covered by a further 4ε Σ|x|.
         #[test]
         fn total_is_the_sum_within_the_pairwise_rounding_bound((start, leaves) in realisations()) {
-            let items: Vec<(u64, Option<Vec<f64>>)> = leaves
-                .iter()
-                .enumerate()
-                .map(|(k, v)| (start + k as u64, v.clone()))
-                .collect();
+            let items = indexed(start, &leaves);
             let s = accumulate(&items);
             let deepest = s.blocks().map(|b| b.level).max().unwrap_or(0);
             let d = f64::from(deepest) + s.blocks().count() as f64;

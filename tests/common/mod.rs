@@ -163,14 +163,37 @@ pub fn require_steel_frame() {
     );
 }
 
-/// The first batch of a `modal` table, its metadata validated.
+/// A reader of the Parquet file `path` (the parquet crate's own, not ours): schema, metadata.
+pub fn parquet_reader(
+    path: &Path,
+) -> parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder<std::fs::File> {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap()
+}
+
+/// Every row of the (small) Parquet file `path` as one record batch.
+pub fn read_table(path: &Path) -> RecordBatch {
+    let batches: Vec<RecordBatch> = parquet_reader(path)
+        .with_batch_size(1 << 20)
+        .build()
+        .unwrap()
+        .map(|b| b.unwrap())
+        .collect();
+    assert_eq!(
+        batches.len(),
+        1,
+        "{}: the tables here are far below 2^20 rows",
+        path.display()
+    );
+    batches.into_iter().next().unwrap()
+}
+
+/// A `modal` table, its metadata validated.
 pub fn read_modal(path: &Path) -> RecordBatch {
-    let file = std::fs::File::open(path).unwrap();
-    let reader =
-        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
+    let reader = parquet_reader(path);
     maglev_stochastic::output::validate_metadata(reader.schema()).unwrap();
     assert_eq!(reader.schema().metadata()["file_kind"], "modal");
-    reader.build().unwrap().next().unwrap().unwrap()
+    read_table(path)
 }
 
 /// A utf8 column.

@@ -333,31 +333,12 @@ mod tests {
     /// amplitude > 1.5 (exactly 19), p_mc = k/n inside its Wilson and Clopper–Pearson intervals.
     #[test]
     fn limit_rows_count_the_passages_beyond_the_limit() {
-        use crate::analysis::WelchPlan;
         use crate::coupled::PassageResult;
         use crate::scenario::Limit;
-        use crate::tasks::run::reduce::Pilot;
-        use crate::vehicle::ChannelSpec;
         let n = 40;
-        let passage = |i: u64| {
-            let t: Vec<f64> = (0..2000).map(|k| k as f64 / 200.0).collect();
-            let amplitude = 1.0 + i as f64 / n as f64;
-            let x = t
-                .iter()
-                .map(|t| amplitude * (2.0 * std::f64::consts::PI * 1.3 * t).sin())
-                .collect();
-            PassageResult {
-                dt_s: 0.005,
-                steps: 2000,
-                vehicle_steps: 2000,
-                start_position_m: 0.0,
-                t_s: t,
-                channels: vec![ChannelSpec::new("x_m", "m")],
-                data: vec![x],
-                events: Vec::new(),
-            }
-        };
-        let passages: Vec<PassageResult> = (0..n).map(passage).collect();
+        let passages: Vec<PassageResult> = (0..n)
+            .map(|i| crate::tasks::run::reduce::sine_passage("x_m", "m", 1.0 + i as f64 / n as f64))
+            .collect();
         let analysis = AnalysisConfig {
             channels: Some(vec!["x_m".into()]),
             limits: vec![Limit {
@@ -368,17 +349,7 @@ mod tests {
             psd_resolution_hz: 0.5,
             ..AnalysisConfig::default()
         };
-        let mut s = SpeedResult::new(
-            10.0,
-            &analysis,
-            0.0,
-            Pilot::Pair(&passages[0], &passages[1]),
-        )
-        .unwrap();
-        let mut plan = WelchPlan::new(s.welch.0);
-        for (i, p) in passages.iter().enumerate() {
-            s.add_passage(i as u64, p, &mut plan).unwrap();
-        }
+        let s = SpeedResult::of_passages(&analysis, &passages, 0..n);
         let stats = vec![vec![ChannelStats::of(&s, &s.channels[0]).unwrap()]];
         let rows = exceedance_rows(std::slice::from_ref(&s), &stats, &analysis);
         let limit: Vec<&ExceedanceRow> = rows

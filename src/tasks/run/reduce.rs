@@ -489,6 +489,45 @@ impl SpeedResult {
     }
 }
 
+/// Test support: a 10 s record at 200 Hz of one channel, a 1.3 Hz sine of `amplitude`.
+#[cfg(test)]
+pub(super) fn sine_passage(channel: &str, unit: &'static str, amplitude: f64) -> PassageResult {
+    let t: Vec<f64> = (0..2000).map(|k| k as f64 / 200.0).collect();
+    let x = t
+        .iter()
+        .map(|t| amplitude * (2.0 * std::f64::consts::PI * 1.3 * t).sin())
+        .collect();
+    PassageResult {
+        dt_s: 0.005,
+        steps: 2000,
+        vehicle_steps: 2000,
+        start_position_m: 0.0,
+        t_s: t,
+        channels: vec![crate::vehicle::ChannelSpec::new(channel, unit)],
+        data: vec![x],
+        events: Vec::new(),
+    }
+}
+
+/// Test support: the reduction at 10 m/s of `passages[range]` (window from t = 0), its pilot
+/// the first two passages.
+#[cfg(test)]
+impl SpeedResult {
+    pub(super) fn of_passages(
+        analysis: &AnalysisConfig,
+        passages: &[PassageResult],
+        range: std::ops::Range<u64>,
+    ) -> Self {
+        let pilot = Pilot::Pair(&passages[0], &passages[1]);
+        let mut s = SpeedResult::new(10.0, analysis, 0.0, pilot).unwrap();
+        let mut plan = WelchPlan::new(s.welch.0);
+        for i in range {
+            s.add_passage(i, &passages[i as usize], &mut plan).unwrap();
+        }
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -553,26 +592,13 @@ mod tests {
             barrier: Barrier::Abs,
             threshold: 4.5,
         }];
-        let build = |range: std::ops::Range<u64>| {
-            let analysis = AnalysisConfig {
-                channels: Some(names.to_vec()),
-                limits: limits.to_vec(),
-                psd_resolution_hz: 0.5,
-                ..AnalysisConfig::default()
-            };
-            let mut s = SpeedResult::new(
-                10.0,
-                &analysis,
-                0.0,
-                Pilot::Pair(&passages[0], &passages[1]),
-            )
-            .unwrap();
-            let mut plan = WelchPlan::new(s.welch.0);
-            for i in range {
-                s.add_passage(i, &passages[i as usize], &mut plan).unwrap();
-            }
-            s
+        let analysis = AnalysisConfig {
+            channels: Some(names.to_vec()),
+            limits: limits.to_vec(),
+            psd_resolution_hz: 0.5,
+            ..AnalysisConfig::default()
         };
+        let build = |range| SpeedResult::of_passages(&analysis, &passages, range);
         let whole = build(0..r);
         let mut merged = build(0..11);
         merged.merge(&build(11..r)).unwrap();
