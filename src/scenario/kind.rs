@@ -29,14 +29,6 @@ impl ScenarioKind {
     /// Both kinds.
     pub const ALL: [ScenarioKind; 2] = [ScenarioKind::Guideway, ScenarioKind::CurvedTrack];
 
-    /// The name of the kind on the command line (`maglev scenario keys KIND`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Guideway => "guideway",
-            Self::CurvedTrack => "curved-track",
-        }
-    }
-
     /// Every key of this kind's scenarios as text, under a heading (`maglev scenario keys`).
     pub fn render_keys(self) -> String {
         format!(
@@ -170,9 +162,8 @@ mod tests {
             for k in keys {
                 assert!(
                     describe_in(kind.keys(), &k).is_some(),
-                    "{}: key {k} is not documented for {}",
+                    "{}: key {k} is not documented for {kind:?}",
                     path.display(),
-                    kind.name()
                 );
                 checked[kind as usize] += 1;
             }
