@@ -395,3 +395,69 @@ pub fn read_run(dir: &Path) -> Result<(Vec<SpeedResult>, BTreeMap<String, String
     }
     Ok((results, t.metadata().clone()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::context::RunContext;
+    use super::super::reduce::sine_passage;
+    use super::super::tables::{RunFiles, write_all};
+    use super::*;
+    use crate::output::RunInfo;
+    use crate::scenario::AnalysisConfig;
+
+    /// The comfort point of a channel travels in the state's `analysis_json`; a state whose
+    /// comfort indices have none there (written before it was recorded) is refused, naming the
+    /// channel, instead of merging without its comfort rows.
+    #[test]
+    fn comfort_indices_need_their_comfort_point() {
+        let channel = "car_accel_m_s2";
+        let passages: Vec<_> = (0..4)
+            .map(|i| sine_passage(channel, "m/s^2", 1.0 + i as f64))
+            .collect();
+        let mut analysis = AnalysisConfig {
+            channels: Some(vec![channel.into()]),
+            psd_resolution_hz: 0.5,
+            ..AnalysisConfig::default()
+        };
+        analysis
+            .comfort_points
+            .insert(channel.into(), "centre".into());
+        let s = SpeedResult::of_passages(&analysis, &passages, 0..4);
+        assert_eq!(s.channels[0].comfort.len(), 4);
+        let dir = tempfile::tempdir().unwrap();
+        let write = |a: &AnalysisConfig| {
+            let ctx = RunContext {
+                info: RunInfo::new("t", &serde_json::json!({}), Some(1), 4),
+                analysis: a.clone(),
+                extra: Vec::new(),
+            };
+            let results = std::slice::from_ref(&s);
+            write_all(
+                &RunFiles::named(|n| dir.path().join(n)),
+                results,
+                &ctx,
+                true,
+            )?;
+            let mut md = ctx.metadata("run_state");
+            md.set("analysis_json", serde_json::to_string(a).unwrap());
+            write_state(&dir.path().join("state.parquet"), results, &md, true)
+        };
+        write(&analysis).unwrap();
+        let (back, _) = read_run(dir.path()).unwrap();
+        assert_eq!(back[0].channels[0].comfort_point.as_deref(), Some("centre"));
+        assert_eq!(back[0].channels[0].comfort, s.channels[0].comfort);
+        let earlier = AnalysisConfig {
+            comfort_points: Default::default(),
+            ..analysis.clone()
+        };
+        write(&earlier).unwrap();
+        let e = read_run(dir.path()).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains(channel) && msg.contains("earlier version"),
+            "{msg}"
+        );
+        assert!(msg.contains("state.parquet"), "{msg}");
+    }
+}
