@@ -317,6 +317,21 @@ for r in [r for r in pq.read_table(work / "pem" / "exceedance.parquet").to_pylis
 check(any(r["barrier"] == "lower" for r in pq.read_table(work / "pem" / "exceedance.parquet").to_pylist()),
       "pem: the span deflection on its lower barrier")
 
+# --- speed labels: what a reader sees is the speed asked for (km/h -> m/s -> km/h does not
+# round-trip: 60/3.6*3.6 = 60.00000000000001, 242/3.6*3.6 = 241.99999999999997) ---
+run("pem", "small.toml", "--speed-km-h", "60", "--lines", "6", "--out", "pem60")
+for f in ("sigma", "evolutionary_psd", "exceedance"):
+    said = pq.read_metadata(work / "pem60" / f"{f}.parquet").metadata[b"speed_km_h"].decode()
+    check(float(said) == 60.0, f"pem {f}: speed_km_h {said!r}")
+run("sweep", str(repo / "scenarios" / "validation-moving-force-1span.toml"), "--speeds", "20:500:37",
+    "--smooth", "--out", "sweep")
+swept = sorted(set(pq.read_table(work / "sweep" / "sweep.parquet").column("speed_km_h").to_pylist()))
+check(swept == [20.0 + 37.0 * k for k in range(13)], f"sweep speeds {swept}")
+run("stability", str(repo / "scenarios" / "curved_lateral_bank_coil.toml"), "--out", "stab")
+scanned = set(pq.read_table(work / "stab" / "eigenvalues.parquet").column("speed_km_h").to_pylist())
+check(len(scanned) > 100 and all(v == round(v) for v in scanned),
+      f"stability scan speeds are whole km/h (dv = 1): {sorted(v for v in scanned if v != round(v))[:3]}")
+
 if failures:
     print("\n".join(failures))
     raise SystemExit(1)
