@@ -24,8 +24,8 @@ use super::irregularity::GuidewayIrregularity;
 use super::recorder::GuidewayRecorder;
 use super::stats::ChannelSummary;
 use crate::error::{Error, Result};
-use crate::guideway::{Guideway, GuidewayParams, critical_time_step_s};
-use crate::vehicle::{ChannelSpec, Event, RailSample, Vehicle};
+use crate::guideway::{Guideway, GuidewayParams, PointLocations, critical_time_step_s};
+use crate::vehicle::{ChannelSpec, Event, Rail, Vehicle};
 
 /// Kinematics and output of a passage.
 #[derive(Debug, Clone, PartialEq)]
@@ -287,10 +287,10 @@ fn passage_loop(
     let mut data: Vec<Vec<f64>> = (0..n_kept).map(|_| Vec::with_capacity(n_samples)).collect();
     let mut t_rec = Vec::with_capacity(n_samples);
     let mut row = vec![0.0; channels.len()];
-    let mut rail = vec![RailSample::default(); offsets.len()];
+    let mut rail = Rail::zeros(offsets.len());
     let mut force = vec![0.0; offsets.len()];
     // Where each point is on the mesh this step (located once, used for rail and load).
-    let mut mesh = vec![None; offsets.len()];
+    let mut mesh = PointLocations::new(offsets.len());
 
     // the slopes ∂w/∂x and r′ are interpolated only for a vehicle that reads them
     let slopes = vehicle.needs_rail_slopes();
@@ -306,39 +306,34 @@ fn passage_loop(
             vehicle.change_time_step(h as f64 * dt)?;
             substeps = h;
         }
-        for i in 0..rail.len() {
-            let x = x_ref + offsets[i];
-            mesh[i] = guideway.locate(x);
-            let (w, slope) = match mesh[i] {
-                Some(mp) if slopes => guideway.deflection_and_slope_at(mp),
-                Some(mp) => (guideway.deflection_at(mp), 0.0),
-                None => (0.0, 0.0),
-            };
-            if !(w.is_finite() && slope.is_finite()) {
-                // Points ahead of this one that are off the profile are reported first.
-                irr.sample_rail(&mut rail[..i])?;
-                return Err(Error::Diverged {
-                    t_s: t,
-                    detail: format!(
-                        "guideway deflection non-finite under point {} at x = {x:.3} m; \
-                         Δt = {dt:.4e} s",
-                        i + 1
-                    ),
-                });
-            }
-            (rail[i].x_m, rail[i].w_m, rail[i].slope) = (x, w, slope);
+        for (x, s) in rail.x_m.iter_mut().zip(&offsets) {
+            *x = x_ref + s;
+        }
+        guideway.locate_points(&rail.x_m, &mut mesh);
+        if slopes {
+            guideway.deflections_and_slopes_at(&mesh, &mut rail.w_m, &mut rail.slope);
+        } else {
+            guideway.deflections_at(&mesh, &mut rail.w_m);
+        }
+        if let Some(i) = (0..rail.len()).find(|&i| !finite_rail(&rail, i)) {
+            // Points ahead of this one that are off the profile are reported first.
+            irr.sample_rail_values(&rail.x_m[..i], &mut rail.r_m[..i])?;
+            return Err(Error::Diverged {
+                t_s: t,
+                detail: format!(
+                    "guideway deflection non-finite under point {} at x = {:.3} m; Δt = {dt:.4e} s",
+                    i + 1,
+                    rail.x_m[i]
+                ),
+            });
         }
         if slopes {
-            irr.sample_rail(&mut rail)?;
+            irr.sample_rail(&rail.x_m, &mut rail.r_m, &mut rail.r_slope)?;
         } else {
-            irr.sample_rail_values(&mut rail)?;
+            irr.sample_rail_values(&rail.x_m, &mut rail.r_m)?;
         }
         vehicle.compute_forces(t, &rail, &mut force)?;
-        for (mp, f) in mesh.iter().zip(&force) {
-            if let Some(mp) = *mp {
-                guideway.add_point_load_at(mp, -f);
-            }
-        }
+        guideway.add_downward_forces(&mesh, &force);
         while let Some(&k) = stoppable.first() {
             if x_ref + rear < (k + 1) as f64 * span_length {
                 break;
@@ -394,6 +389,12 @@ fn passage_loop(
         data,
         events: vehicle.events().to_vec(),
     })
+}
+
+/// Whether the deflection and slope under point `i` are finite.
+#[inline(always)]
+fn finite_rail(rail: &Rail, i: usize) -> bool {
+    rail.w_m[i].is_finite() && rail.slope[i].is_finite()
 }
 
 /// Which of `channels` are recorded: all, or those named in `recorded` (each must exist).
@@ -493,6 +494,7 @@ fn coarse_factor(every: u64, limit_s: Option<f64>, dt_s: f64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::coupled::Smooth;
     use crate::vehicle::{ChannelSpec, Event, MaglevCar, MaglevCarParams};
 
     /// The car, but asking for the rail slopes.
@@ -505,9 +507,9 @@ mod tests {
         fn prepare(&mut self, dt_s: f64) -> Result<()> {
             self.0.prepare(dt_s)
         }
-        fn compute_forces(&mut self, t_s: f64, rail: &[RailSample], f: &mut [f64]) -> Result<()> {
+        fn compute_forces(&mut self, t_s: f64, rail: &Rail, f: &mut [f64]) -> Result<()> {
             assert!(
-                rail.iter().any(|s| s.r_slope != 0.0),
+                rail.r_slope.iter().any(|&s| s != 0.0),
                 "slopes are interpolated"
             );
             self.0.compute_forces(t_s, rail, f)
@@ -674,6 +676,42 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("span9_mid_disp_m"), "{e}");
+    }
+
+    /// A guideway state that turns non-finite between two recorded samples ends the passage when
+    /// a point next reads it: a divergence naming that point and its station, not a NaN handed
+    /// to the vehicle (a load that turns NaN at t = 0.5 s, between samples 20 steps apart).
+    #[test]
+    fn non_finite_deflection_is_a_divergence_naming_the_point() {
+        struct NanAfterHalfSecond([f64; 2]);
+        impl Vehicle for NanAfterHalfSecond {
+            fn point_offsets_m(&self) -> &[f64] {
+                &self.0
+            }
+            fn compute_forces(&mut self, t_s: f64, _: &Rail, f: &mut [f64]) -> Result<()> {
+                f.fill(if t_s < 0.5 { 1e5 } else { f64::NAN });
+                Ok(())
+            }
+        }
+        let p = crate::guideway::GuidewayParams {
+            spans: 1,
+            ..crate::guideway::GuidewayParams::paper002(1.0)
+        };
+        let dt = choose_time_step_s(&p, None, 0.8).unwrap();
+        let mut g = Guideway::new(p, dt).unwrap();
+        let cfg = PassageConfig::standard(80.0 / 3.6, 1e-3);
+        let mut v = NanAfterHalfSecond([2.0, 0.0]);
+        let e = run_passage(&mut g, &mut v, &Smooth, &cfg).unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, Error::Diverged { .. }), "{msg}");
+        // step 9814 is the first at t ≥ 0.5 s: its NaN load reaches the state of step 9815,
+        // where point 1 (2 m ahead of the reference, which starts at −2.05 m) reads it
+        let n = (0.5 / dt).ceil() + 1.0;
+        let x = -0.05 + 80.0 / 3.6 * (n * dt);
+        assert!(
+            msg.contains(&format!("non-finite under point 1 at x = {x:.3} m")),
+            "{msg}"
+        );
     }
 
     /// The bundled car: limit 8.85e-4 s, Δt = 5.095e-5 s, 20 steps per sample → k = 5 (8 of the

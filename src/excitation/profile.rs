@@ -20,7 +20,8 @@ use realfft::{ComplexToReal, RealFftPlanner};
 
 use crate::error::{Error, Result};
 use crate::numerics::quadrature::gauss_legendre_8;
-use crate::numerics::{Divisor, next_5_smooth};
+use crate::numerics::simd::{Simd, multiversioned};
+use crate::numerics::{Divisor, next_5_smooth, small_index};
 use crate::spectra::{Spectrum, WavelengthBand};
 
 /// How the harmonic amplitudes are drawn (spectra.md §5.1; metadata `srm_amplitudes`).
@@ -348,6 +349,34 @@ pub struct Profile {
     /// The cubic Hermite interpolant on cell j (from x_j to x_{j+1}, periodic) in monomial form,
     /// [`hermite_cells`]: one load of four coefficients and a Horner evaluation per point.
     cells: Vec<[f64; 4]>,
+    /// The index N − 1 of the last cell, as f64.
+    last_cell: f64,
+}
+
+/// r = ((a₃t + a₂)t + a₁)t + a₀ of a cell at t.
+#[inline(always)]
+fn cubic([a0, a1, a2, a3]: [f64; 4], t: f64) -> f64 {
+    ((a3 * t + a2) * t + a1) * t + a0
+}
+
+multiversioned! {
+    /// [`Profile::values_at`] for a [`Simd`] level (every station inside the domain).
+    fn values_all(p: &Profile, x_m: &[f64], r_m: &mut [f64]) {
+        for (&x, r) in x_m.iter().zip(r_m) {
+            let (cell, t) = p.cell_in_domain(x);
+            *r = cubic(cell, t);
+        }
+    }
+}
+
+multiversioned! {
+    /// [`Profile::values_and_slopes_at`] for a [`Simd`] level (every station inside the domain).
+    fn values_and_slopes_all(p: &Profile, x_m: &[f64], r_m: &mut [f64], r_slope: &mut [f64]) {
+        for ((&x, r), dr) in x_m.iter().zip(r_m).zip(r_slope) {
+            let (cell, t) = p.cell_in_domain(x);
+            (*r, *dr) = (cubic(cell, t), p.cubic_slope(cell, t));
+        }
+    }
 }
 
 /// Cell j of samples (r_j, r′_j) at spacing Δx = `h`: with t = (x − x_j)/Δx, m_j = Δx r′_j and
@@ -374,6 +403,7 @@ impl Profile {
         Self {
             dx: Divisor::new(grid.dx_m),
             cells: hermite_cells(&values, &slopes, grid.dx_m),
+            last_cell: (grid.n - 1) as f64,
             grid,
             values,
             slopes,
@@ -428,17 +458,64 @@ impl Profile {
     /// evaluates it for every point and step, and a call returns the pair through memory.
     #[inline(always)]
     pub fn value_and_slope(&self, x_m: f64) -> Result<(f64, f64)> {
-        let ([a0, a1, a2, a3], t) = self.cell_at(x_m)?;
-        let value = ((a3 * t + a2) * t + a1) * t + a0;
-        let dvalue = (3.0 * a3 * t + 2.0 * a2) * t + a1;
-        Ok((value, dvalue / self.dx))
+        let (cell, t) = self.cell_at(x_m)?;
+        Ok((cubic(cell, t), self.cubic_slope(cell, t)))
     }
 
     /// r(x) alone: the value of [`value_and_slope`](Self::value_and_slope), bit for bit.
     #[inline(always)]
     pub fn value(&self, x_m: f64) -> Result<f64> {
-        let ([a0, a1, a2, a3], t) = self.cell_at(x_m)?;
-        Ok(((a3 * t + a2) * t + a1) * t + a0)
+        let (cell, t) = self.cell_at(x_m)?;
+        Ok(cubic(cell, t))
+    }
+
+    /// r at every station of `x_m` into `r_m` (equal lengths): [`value`](Self::value) point by
+    /// point, bit for bit, in one pass compiled for the widest vector level; the first station
+    /// off the profile is the error (and `r_m` is then left as it was).
+    pub fn values_at(&self, x_m: &[f64], r_m: &mut [f64]) -> Result<()> {
+        self.values_at_with(Simd::detect(), x_m, r_m)
+    }
+
+    /// [`values_at`](Self::values_at) with vector level `simd` (one this CPU offers).
+    pub(crate) fn values_at_with(&self, simd: Simd, x_m: &[f64], r_m: &mut [f64]) -> Result<()> {
+        self.check_stations(x_m)?;
+        values_all(simd, self, x_m, r_m);
+        Ok(())
+    }
+
+    /// r and r′ at every station of `x_m` into `r_m` and `r_slope`:
+    /// [`value_and_slope`](Self::value_and_slope) point by point, bit for bit, as
+    /// [`values_at`](Self::values_at) does it.
+    pub fn values_and_slopes_at(
+        &self,
+        x_m: &[f64],
+        r_m: &mut [f64],
+        r_slope: &mut [f64],
+    ) -> Result<()> {
+        self.values_and_slopes_at_with(Simd::detect(), x_m, r_m, r_slope)
+    }
+
+    /// [`values_and_slopes_at`](Self::values_and_slopes_at) with vector level `simd`.
+    pub(crate) fn values_and_slopes_at_with(
+        &self,
+        simd: Simd,
+        x_m: &[f64],
+        r_m: &mut [f64],
+        r_slope: &mut [f64],
+    ) -> Result<()> {
+        self.check_stations(x_m)?;
+        values_and_slopes_all(simd, self, x_m, r_m, r_slope);
+        Ok(())
+    }
+
+    /// The error of the first station of `x_m` outside the domain, if any.
+    #[inline]
+    fn check_stations(&self, x_m: &[f64]) -> Result<()> {
+        let (x0, x1) = self.domain_m();
+        match x_m.iter().find(|&&x| !(x >= x0 && x < x1)) {
+            Some(&x) => Err(self.off_profile(x)),
+            None => Ok(()),
+        }
     }
 
     /// The cell containing `x_m` and t = (x − x_j)/Δx ∈ [0, 1); an error outside the domain.
@@ -448,10 +525,22 @@ impl Profile {
         if !(x_m >= x0 && x_m < x1) {
             return Err(self.off_profile(x_m));
         }
-        let u = (x_m - x0) / self.dx;
-        // u ≥ 0 here, so the truncating cast is ⌊u⌋ (without a libm call).
-        let j = (u as usize).min(self.cells.len() - 1);
-        Ok((self.cells[j], u - j as f64))
+        Ok(self.cell_in_domain(x_m))
+    }
+
+    /// [`cell_at`](Self::cell_at) for a station inside the domain.
+    #[inline(always)]
+    fn cell_in_domain(&self, x_m: f64) -> ([f64; 4], f64) {
+        let u = (x_m - self.grid.x_start_m) / self.dx;
+        // u ≥ 0 here, so trunc is ⌊u⌋ (one instruction from SSE4.1 on, and it vectorises)
+        let j = u.trunc().min(self.last_cell);
+        (self.cells[small_index(j)], u - j)
+    }
+
+    /// r′ = (dr/dt)/Δx of a cell at t.
+    #[inline(always)]
+    fn cubic_slope(&self, [_, a1, a2, a3]: [f64; 4], t: f64) -> f64 {
+        ((3.0 * a3 * t + 2.0 * a2) * t + a1) / self.dx
     }
 
     /// The error for a station outside the domain (kept out of line: the hot path stays small).

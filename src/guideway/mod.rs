@@ -17,14 +17,17 @@ pub mod hermite;
 pub mod linear;
 pub mod moving_load_series;
 pub mod params;
+pub mod points;
 
 pub use linear::{BareMode, BareModeKind, SpanModel, critical_time_step_s};
 pub use params::{GuidewayParams, RotaryInertia};
+pub use points::PointLocations;
 
 use std::ops::Range;
 
 use crate::error::{Error, Result};
-use crate::numerics::Divisor;
+use crate::numerics::simd::{Simd, multiversioned};
+use crate::numerics::{Divisor, small_index};
 use element::Section;
 
 /// Where a track position falls on the mesh (§2.10).
@@ -46,6 +49,8 @@ pub struct Guideway {
     params: GuidewayParams,
     section: Section,
     n_e: usize,
+    /// The mesh's counts as f64, for the index arithmetic of [`Guideway::locate`].
+    mesh_counts: MeshCounts,
     /// l_e as a divisor (a multiplication for the power-of-two lengths 1 m, 0.5 m, …).
     element_length: Divisor,
     dt_s: f64,
@@ -72,35 +77,12 @@ pub struct Guideway {
     simd: Simd,
 }
 
-/// The widest vector instruction set the span update runs with, detected at run time. The update
-/// is the same source compiled once per level; Rust never contracts a multiply and an add into
-/// an FMA on its own, and vector lanes round like scalars, so every level gives the same bits
-/// (tested).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Simd {
-    /// The target's baseline (SSE2 on x86_64).
-    Baseline,
-    /// AVX2 (4 lanes).
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-    /// AVX-512F (8 lanes).
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
-}
-
-impl Simd {
-    fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                return Simd::Avx512;
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                return Simd::Avx2;
-            }
-        }
-        Simd::Baseline
-    }
+/// The last span index N_s − 1, the last element index N_e − 1 and N_e + 1, as f64.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MeshCounts {
+    last_span: f64,
+    last_element: f64,
+    particles_per_span: f64,
 }
 
 impl Guideway {
@@ -134,6 +116,11 @@ impl Guideway {
         Ok(Self {
             section: linear::section(&params),
             n_e,
+            mesh_counts: MeshCounts {
+                last_span: (params.spans - 1) as f64,
+                last_element: (n_e - 1) as f64,
+                particles_per_span: (n_e + 1) as f64,
+            },
             element_length: Divisor::new(params.element_length_m),
             dt_s,
             c1,
@@ -184,20 +171,33 @@ impl Guideway {
     /// (a round-off x_l < 0 gives e = 0 either way) and without a libm call.
     #[inline]
     pub fn locate(&self, x_m: f64) -> Option<MeshPoint> {
-        if !(x_m >= 0.0 && x_m < self.length_m()) {
-            return None;
-        }
-        let span = ((x_m / self.params.span_length_m) as usize).min(self.params.spans - 1);
-        let xl = x_m - span as f64 * self.params.span_length_m;
+        self.is_on_mesh(x_m).then(|| self.locate_on_mesh(x_m))
+    }
+
+    /// Whether track position `x_m` lies on the guideway, 0 ≤ x < N_s L (else rigid ground).
+    #[inline(always)]
+    fn is_on_mesh(&self, x_m: f64) -> bool {
+        x_m >= 0.0 && x_m < self.length_m()
+    }
+
+    /// [`locate`](Self::locate) for a position on the guideway.
+    #[inline(always)]
+    fn locate_on_mesh(&self, x_m: f64) -> MeshPoint {
+        let (l, p) = (self.params.span_length_m, &self.mesh_counts);
+        // ⌊·⌋ of a quotient ≥ 0 by trunc, the index arithmetic in f64 (exact for integers
+        // below 2⁵³): the same values as the integer casts, and it vectorises.
+        let span = (x_m / l).trunc().min(p.last_span);
+        let xl = x_m - span * l;
         let s = xl / self.element_length;
-        let e = (s as usize).min(self.n_e - 1);
-        let xi = s - e as f64;
-        Some(MeshPoint {
-            span,
-            particle: span * (self.n_e + 1) + e,
+        // a round-off x_l < 0 gives s ∈ (−1, 0) and e = −0 (element 0, ξ = s as before)
+        let e = s.trunc().min(p.last_element);
+        let xi = s - e;
+        MeshPoint {
+            span: small_index(span),
+            particle: small_index(span * p.particles_per_span + e),
             xi,
             shape: hermite::shape(xi, self.params.element_length_m),
-        })
+        }
     }
 
     /// Deflection w = u_y and slope ∂w/∂x at `x_m` by Hermite interpolation of X_n (§2.10);
@@ -276,36 +276,16 @@ impl Guideway {
         std::mem::swap(&mut self.beta, &mut self.beta_prev);
     }
 
-    /// [`advance_span_passes`](Self::advance_span_passes) with the widest [`Simd`] level.
+    /// [`advance_span_passes`](Self::advance_span_passes) compiled for the widest [`Simd`] level.
     #[inline]
     fn advance_span(&mut self, r: Range<usize>) {
-        match self.simd {
-            // SAFETY: `Simd::detect` found the feature on this CPU.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.advance_span_avx512(r) },
-            // SAFETY: as above.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => unsafe { self.advance_span_avx2(r) },
-            Simd::Baseline => self.advance_span_passes(r),
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn advance_span_avx512(&mut self, r: Range<usize>) {
-        self.advance_span_passes(r)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn advance_span_avx2(&mut self, r: Range<usize>) {
-        self.advance_span_passes(r)
+        advance_span_with(self.simd, self, r)
     }
 
     /// One span (particles `r`): element pass, then the particle pass of each DOF into the
     /// `*_prev` vectors (which then hold X_{n+1}), loads cleared; supports (§2.7): u_x = u_y = 0
     /// at the pin, u_y = 0 at the roller. Allocates nothing. Always inlined, so that each
-    /// [`Simd`] entry compiles it (and the passes it inlines) for its instruction set.
+    /// [`Simd`] level compiles it (and the passes it inlines) for its instruction set.
     #[inline(always)]
     fn advance_span_passes(&mut self, r: Range<usize>) {
         let f = &mut self.span_forces;
@@ -470,6 +450,13 @@ impl Guideway {
             e += 0.5 * (m * (vx * vx + vy * vy) + j * vb * vb);
         }
         e
+    }
+}
+
+multiversioned! {
+    /// [`Guideway::advance_span_passes`] for a [`Simd`] level.
+    fn advance_span_with(g: &mut Guideway, r: Range<usize>) {
+        g.advance_span_passes(r)
     }
 }
 

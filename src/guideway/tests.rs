@@ -273,19 +273,11 @@ fn every_simd_level_gives_the_same_bits() {
     }
     base.active.fill(true);
     base.simd = Simd::Baseline;
-    let mut levels = vec![];
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            levels.push(Simd::Avx2);
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            levels.push(Simd::Avx512);
-        }
-    }
-    assert!(levels.contains(&Simd::detect()) || Simd::detect() == Simd::Baseline);
+    let levels = Simd::available();
+    assert!(levels.contains(&Simd::detect()));
     let mut others: Vec<Guideway> = levels
         .into_iter()
+        .skip(1)
         .map(|simd| Guideway {
             simd,
             ..base.clone()

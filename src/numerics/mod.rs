@@ -1,11 +1,12 @@
-//! Small numerical building blocks shared by the physics: quadrature, Levenberg–Marquardt and
-//! FFT-friendly sizes.
+//! Small numerical building blocks shared by the physics: quadrature, Levenberg–Marquardt,
+//! FFT-friendly sizes and the run-time choice of vector instructions.
 
 pub mod eigen;
 pub mod linear_sde;
 pub mod lm;
 pub mod optimize;
 pub mod quadrature;
+pub mod simd;
 
 /// The smallest 5-smooth integer (2^a·3^b·5^c) ≥ `n` (spectra.md §5.2, analysis.md §15).
 ///
@@ -24,6 +25,16 @@ pub fn next_5_smooth(n: usize) -> usize {
         }
         m += 1;
     }
+}
+
+/// The integer-valued `v` ∈ [−0, 2⁵²) as usize, exactly: adding 2⁵² puts the integer in the
+/// mantissa bits. Unlike `as`, it has no saturation or NaN to handle, so a loop of it
+/// vectorises (an index computed in f64, e.g. from `trunc`).
+#[inline(always)]
+pub(crate) fn small_index(v: f64) -> usize {
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    debug_assert!((0.0..TWO_52).contains(&v) && v.fract() == 0.0, "{v}");
+    ((v + TWO_52).to_bits() - TWO_52.to_bits()) as usize
 }
 
 /// Division by a fixed divisor d, as x·(1/d) when d is a power of two, else as x/d.
@@ -101,6 +112,14 @@ mod tests {
                 assert_eq!((x / q).to_bits(), (x / d).to_bits(), "{x:e} / {d:e}");
             }
         }
+    }
+
+    #[test]
+    fn small_index_is_the_integer() {
+        for v in [0usize, 1, 2, 7, 24, 1 << 20, 20_001_000, (1 << 52) - 1] {
+            assert_eq!(small_index(v as f64), v);
+        }
+        assert_eq!(small_index(-0.0), 0);
     }
 
     #[test]

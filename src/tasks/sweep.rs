@@ -25,7 +25,7 @@ use crate::scenario::passage::PreparedPassage;
 use crate::scenario::{Barrier, Scenario, VehicleConfig};
 use crate::spectra::Catalogue;
 use crate::units::{km_h_to_m_s, m_s_to_km_h, speed_label_km_h, unit};
-use crate::vehicle::RailSample;
+use crate::vehicle::Rail;
 
 /// Most speeds one sweep may hold.
 const MAX_SPEEDS: usize = 100_000;
@@ -535,14 +535,10 @@ fn static_forces(scenario: &Scenario) -> Result<Vec<f64>> {
     let mut v = scenario.build_vehicle()?;
     v.prepare(scenario.time_step_s()?)?;
     let n = v.point_offsets_m().len();
-    let rail: Vec<RailSample> = v
-        .point_offsets_m()
-        .iter()
-        .map(|s| RailSample {
-            x_m: s - 1e6,
-            ..RailSample::default()
-        })
-        .collect();
+    let mut rail = Rail::zeros(n);
+    for (x, s) in rail.x_m.iter_mut().zip(v.point_offsets_m()) {
+        *x = s - 1e6;
+    }
     let mut f = vec![0.0; n];
     v.compute_forces(0.0, &rail, &mut f)?;
     Ok(f)

@@ -12,9 +12,10 @@
 //! undamped central difference y_{n+1} = 2y_n − y_{n−1} + Δt²Q_n/M; δ̇ and ḣ are backward
 //! differences (§3.6).
 
-use super::magnet::{MagnetParams, PdMagnet, TangentMagnet};
-use super::{BodyForces, ChannelSpec, Event, EventLog, RailSample, Vehicle};
+use super::magnet::{MagnetLaw, MagnetOutput, MagnetParams, PdMagnet, TangentMagnet};
+use super::{BodyForces, ChannelSpec, Event, EventLog, Rail, Vehicle};
 use crate::error::{Error, Result};
+use crate::numerics::simd::{Simd, multiversioned};
 use crate::units::unit;
 
 /// Car parameters (defaults: model-vfife.md §3.2–3.3).
@@ -184,9 +185,8 @@ impl MaglevCarParams {
 /// The car and its state.
 pub struct MaglevCar {
     p: MaglevCarParams,
-    magnet: PdMagnet,
-    /// The tangent magnet law instead of the PD law ([`MaglevCar::linearised`]).
-    tangent: Option<TangentMagnet>,
+    /// The magnets' law: PD, or its tangent ([`MaglevCar::linearised`]).
+    law: Law,
     bogie_s_m: Vec<f64>,
     magnet_d_m: [f64; 4],
     offsets_m: Vec<f64>,
@@ -201,10 +201,7 @@ pub struct MaglevCar {
     y: Vec<f64>,
     y_prev: Vec<f64>,
     q: Vec<f64>,
-    gap_m: Vec<f64>,
-    gap_prev_m: Vec<f64>,
-    current_a: Vec<f64>,
-    force_n: Vec<f64>,
+    magnets: MagnetStates,
     body_forces: Option<Box<dyn BodyForces + Send + Sync>>,
     body_buf: Vec<f64>,
     events: EventLog,
@@ -212,6 +209,116 @@ pub struct MaglevCar {
     car_pitch_accel_rad_s2: f64,
     /// Offsets of the comfort points over the front and rear secondary suspension [m].
     comfort_s_m: [f64; 2],
+    /// Vector instructions the magnet pass runs with.
+    simd: Simd,
+}
+
+/// The state of every magnet, structure of arrays: entry m is magnet m + 1 in travel order
+/// (magnet j of bogie i at m = 4i + j).
+#[derive(Debug, Clone)]
+struct MagnetStates {
+    /// Height z_m = z_b + d_j θ_b of the magnet at step n [m].
+    height_m: Vec<f64>,
+    /// Gap h at step n [m].
+    gap_m: Vec<f64>,
+    /// Gap at step n − 1 [m] (NaN before the first step: no rate yet).
+    gap_prev_m: Vec<f64>,
+    /// Applied current at step n [A].
+    current_a: Vec<f64>,
+    /// Attraction at step n [N].
+    force_n: Vec<f64>,
+}
+
+/// What the magnet pass found: every gap open and finite, and whether any current clamped.
+#[derive(Debug, Clone, Copy)]
+struct MagnetPass {
+    gaps_open: bool,
+    clamped: bool,
+}
+
+/// The backward-difference gap rate ḣ = (h − h_prev)/Δt (§3.5), 0 at the first step (no
+/// previous gap: NaN).
+#[inline(always)]
+fn gap_rate(h: f64, h_prev: f64, inv_dt: f64) -> f64 {
+    if h_prev.is_nan() {
+        0.0
+    } else {
+        (h - h_prev) * inv_dt
+    }
+}
+
+/// The law of a car's magnets.
+#[derive(Debug, Clone, Copy)]
+enum Law {
+    /// The PD-controlled magnet (§3.5).
+    Pd(PdMagnet),
+    /// Its tangent at the levitation equilibrium (methods.md §2).
+    Tangent(TangentMagnet),
+}
+
+impl MagnetLaw for Law {
+    #[inline(always)]
+    fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput {
+        match self {
+            Law::Pd(l) => l.evaluate(gap_m, gap_rate_m_s),
+            Law::Tangent(l) => l.evaluate(gap_m, gap_rate_m_s),
+        }
+    }
+}
+
+multiversioned! {
+    /// [`MagnetStates::update`] with the car's law for a [`Simd`] level (the law chosen outside
+    /// the loop over the magnets).
+    fn update_magnets(
+        mg: &mut MagnetStates,
+        law: &Law,
+        gap_eq_m: f64,
+        inv_dt: f64,
+        rail: &Rail,
+        force_out: &mut [f64],
+    ) -> MagnetPass {
+        match law {
+            Law::Pd(l) => mg.update(l, gap_eq_m, inv_dt, rail, force_out),
+            Law::Tangent(l) => mg.update(l, gap_eq_m, inv_dt, rail, force_out),
+        }
+    }
+}
+
+impl MagnetStates {
+    /// Gaps h = h_eq + w + r − z_m, backward-difference rates (0 at the first step) and the
+    /// magnet law, for all magnets in one pass without branches on the data (it vectorises);
+    /// the attractions also into `force_out`. A gap that is closed or non-finite is only
+    /// flagged: [`MaglevCar::gap_error`] names the first.
+    #[inline(always)]
+    fn update<L: MagnetLaw>(
+        &mut self,
+        law: &L,
+        gap_eq_m: f64,
+        inv_dt: f64,
+        rail: &Rail,
+        force_out: &mut [f64],
+    ) -> MagnetPass {
+        let n = self.gap_m.len();
+        let (w, r, z) = (&rail.w_m[..n], &rail.r_m[..n], &self.height_m[..n]);
+        let (gap, gap_prev) = (&mut self.gap_m[..n], &self.gap_prev_m[..n]);
+        let (current, force, out) = (
+            &mut self.current_a[..n],
+            &mut self.force_n[..n],
+            &mut force_out[..n],
+        );
+        let (mut gaps_open, mut clamped) = (true, false);
+        for m in 0..n {
+            let h = gap_eq_m + w[m] + r[m] - z[m];
+            gaps_open &= h.is_finite() & (h > 0.0);
+            let o = law.evaluate(h, gap_rate(h, gap_prev[m], inv_dt));
+            clamped |= o.clamp.is_some();
+            gap[m] = h;
+            current[m] = o.current_a;
+            force[m] = o.force_n;
+            out[m] = o.force_n;
+        }
+        MagnetPass { gaps_open, clamped }
+    }
 }
 
 impl std::fmt::Debug for MaglevCar {
@@ -236,8 +343,7 @@ impl MaglevCar {
         let n_dof = mass.len();
         let n_mag = 4 * n;
         Ok(Self {
-            magnet: PdMagnet { params: p.magnet },
-            tangent: None,
+            law: Law::Pd(PdMagnet { params: p.magnet }),
             bogie_s_m: p.bogie_offsets_m(),
             magnet_d_m: p.magnet_offsets_in_bogie_m(),
             offsets_m: p.magnet_offsets_m(),
@@ -250,16 +356,20 @@ impl MaglevCar {
             y: vec![0.0; n_dof],
             y_prev: vec![0.0; n_dof],
             q: vec![0.0; n_dof],
-            gap_m: vec![gap_eq_m; n_mag],
-            gap_prev_m: vec![f64::NAN; n_mag],
-            current_a: vec![p.magnet.commanded_current_a(gap_eq_m, 0.0); n_mag],
-            force_n: vec![f_s_n; n_mag],
+            magnets: MagnetStates {
+                height_m: vec![0.0; n_mag],
+                gap_m: vec![gap_eq_m; n_mag],
+                gap_prev_m: vec![f64::NAN; n_mag],
+                current_a: vec![p.magnet.commanded_current_a(gap_eq_m, 0.0); n_mag],
+                force_n: vec![f_s_n; n_mag],
+            },
             body_forces: None,
             body_buf: vec![0.0; n + 1],
             events: EventLog::default(),
             car_accel_m_s2: 0.0,
             car_pitch_accel_rad_s2: 0.0,
             comfort_s_m: p.comfort_point_offsets_m(),
+            simd: Simd::detect(),
             p,
         })
     }
@@ -269,13 +379,13 @@ impl MaglevCar {
     /// springs and the rigid bodies are linear already. Used by the pseudo-excitation method.
     pub fn linearised(p: MaglevCarParams) -> Result<Self> {
         let mut car = Self::new(p)?;
-        car.tangent = Some(TangentMagnet::new(&car.p.magnet, car.gap_eq_m, car.f_s_n));
+        car.law = Law::Tangent(TangentMagnet::new(&car.p.magnet, car.gap_eq_m, car.f_s_n));
         Ok(car)
     }
 
     /// Whether the magnets follow the tangent law ([`MaglevCar::linearised`]).
     pub fn is_linearised(&self) -> bool {
-        self.tangent.is_some()
+        matches!(self.law, Law::Tangent(_))
     }
 
     /// Adds white-noise mass excitation (§3.8): forces on carriage, bogie 1…n.
@@ -317,26 +427,59 @@ impl MaglevCar {
     }
 }
 
-impl Vehicle for MaglevCar {
-    fn point_offsets_m(&self) -> &[f64] {
-        &self.offsets_m
+impl MaglevCar {
+    /// The error of the first magnet (in travel order) whose gap the pass flagged: a divergence
+    /// if no motion within one step explains it (non-finite, or through the rail by more than
+    /// the equilibrium gap), else a contact.
+    #[cold]
+    fn gap_error(&self, t_s: f64, rail: &Rail) -> Error {
+        let (m, h) = self
+            .magnets
+            .gap_m
+            .iter()
+            .copied()
+            .enumerate()
+            .find(|&(_, h)| !(h.is_finite() && h > 0.0))
+            .expect("the pass flagged a gap");
+        let station_m = rail.x_m[m];
+        if !h.is_finite() || h < -self.gap_eq_m {
+            Error::Diverged {
+                t_s,
+                detail: format!(
+                    "magnet {} gap {h:.3e} m at station x = {station_m:.3} m (beyond −{:.3e} m, \
+                     the equilibrium gap); reduce simulation.time_step_s or check the guideway \
+                     and vehicle parameters",
+                    m + 1,
+                    self.gap_eq_m
+                ),
+            }
+        } else {
+            Error::Contact {
+                magnet: m + 1,
+                t_s,
+                station_m,
+                gap_m: h,
+            }
+        }
     }
 
-    fn prepare(&mut self, dt_s: f64) -> Result<()> {
-        self.dt_s = super::check_time_step(dt_s)?;
-        self.dt_next_s = dt_s;
-        self.y.fill(0.0);
-        self.y_prev.fill(0.0);
-        self.gap_m.fill(self.gap_eq_m);
-        self.gap_prev_m.fill(f64::NAN);
-        self.force_n.fill(self.f_s_n);
-        self.events.clear();
-        self.car_accel_m_s2 = 0.0;
-        self.car_pitch_accel_rad_s2 = 0.0;
-        Ok(())
+    /// Counts the clamping of this step, magnet by magnet in travel order (the law again, on
+    /// the gaps and rates of the pass; only the PD law clamps).
+    #[cold]
+    fn record_clamping(&mut self, t_s: f64, rail: &Rail, inv_dt: f64) {
+        let mg = &self.magnets;
+        for m in 0..mg.gap_m.len() {
+            let (h, h_prev) = (mg.gap_m[m], mg.gap_prev_m[m]);
+            if let Some(kind) = self.law.evaluate(h, gap_rate(h, h_prev, inv_dt)).clamp {
+                self.events.record(kind, m + 1, t_s, rail.x_m[m]);
+            }
+        }
     }
 
-    fn compute_forces(&mut self, t_s: f64, rail: &[RailSample], force_n: &mut [f64]) -> Result<()> {
+    /// The generalised forces Q_n of §3.4 from the air springs (at y_n, rates over the last
+    /// step), the magnet attractions of the pass and the body forces, summed in the order of the
+    /// equations. The sums are kept in locals, so they stay in registers.
+    fn sum_generalised_forces(&mut self, t_s: f64) {
         let g = self.p.gravity_m_s2;
         let a = self.p.air_spring_offset_m;
         let (kc, cc) = (
@@ -344,13 +487,9 @@ impl Vehicle for MaglevCar {
             self.p.air_spring_damping_n_s_m,
         );
         let inv_dt = 1.0 / self.dt_s;
-        // The generalised forces are summed in locals (in the order of the equations), so the
-        // sums stay in registers: the stores to the per-magnet outputs could alias `q`.
         let mut q0 = -self.p.carriage_mass_kg * g;
         let mut q1 = 0.0;
-        for i in 0..self.p.bogies {
-            let (zi, ti) = (2 + 2 * i, 3 + 2 * i);
-            let (z_b, theta_b) = (self.y[zi], self.y[ti]);
+        for (i, f_mag) in self.magnets.force_n.chunks_exact(4).enumerate() {
             let mut qz = -self.p.bogie_mass_kg * g;
             let mut qt = 0.0;
             for r in [a, -a] {
@@ -362,56 +501,12 @@ impl Vehicle for MaglevCar {
                 qz -= f;
                 qt -= r * f;
             }
-            for (j, dj) in self.magnet_d_m.iter().enumerate() {
-                let m = 4 * i + j;
-                let s = &rail[m];
-                let z_m = z_b + dj * theta_b;
-                let h = self.gap_eq_m + s.w_m + s.r_m - z_m;
-                if !h.is_finite() || h < -self.gap_eq_m {
-                    // No motion takes a magnet through the rail by more than its whole air gap
-                    // within one step: the state has blown up.
-                    return Err(Error::Diverged {
-                        t_s,
-                        detail: format!(
-                            "magnet {} gap {h:.3e} m at station x = {:.3} m (beyond −{:.3e} m, \
-                             the equilibrium gap); reduce simulation.time_step_s or check the \
-                             guideway and vehicle parameters",
-                            m + 1,
-                            s.x_m,
-                            self.gap_eq_m
-                        ),
-                    });
-                }
-                if h <= 0.0 {
-                    return Err(Error::Contact {
-                        magnet: m + 1,
-                        t_s,
-                        station_m: s.x_m,
-                        gap_m: h,
-                    });
-                }
-                let h_prev = self.gap_prev_m[m];
-                let rate = if h_prev.is_nan() {
-                    0.0
-                } else {
-                    (h - h_prev) * inv_dt
-                };
-                let out = match &self.tangent {
-                    None => self.magnet.evaluate(h, rate),
-                    Some(t) => t.evaluate(h, rate),
-                };
-                if let Some(kind) = out.clamp {
-                    self.events.record(kind, m + 1, t_s, s.x_m);
-                }
-                self.gap_m[m] = h;
-                self.current_a[m] = out.current_a;
-                self.force_n[m] = out.force_n;
-                force_n[m] = out.force_n;
-                qz += out.force_n;
-                qt += dj * out.force_n;
+            for (dj, f) in self.magnet_d_m.iter().zip(f_mag) {
+                qz += f;
+                qt += dj * f;
             }
-            self.q[zi] = qz;
-            self.q[ti] = qt;
+            self.q[2 + 2 * i] = qz;
+            self.q[3 + 2 * i] = qt;
         }
         self.q[0] = q0;
         self.q[1] = q1;
@@ -422,6 +517,45 @@ impl Vehicle for MaglevCar {
                 self.q[2 + 2 * i] += self.body_buf[1 + i];
             }
         }
+    }
+}
+
+impl Vehicle for MaglevCar {
+    fn point_offsets_m(&self) -> &[f64] {
+        &self.offsets_m
+    }
+
+    fn prepare(&mut self, dt_s: f64) -> Result<()> {
+        self.dt_s = super::check_time_step(dt_s)?;
+        self.dt_next_s = dt_s;
+        self.y.fill(0.0);
+        self.y_prev.fill(0.0);
+        self.magnets.gap_m.fill(self.gap_eq_m);
+        self.magnets.gap_prev_m.fill(f64::NAN);
+        self.magnets.force_n.fill(self.f_s_n);
+        self.events.clear();
+        self.car_accel_m_s2 = 0.0;
+        self.car_pitch_accel_rad_s2 = 0.0;
+        Ok(())
+    }
+
+    fn compute_forces(&mut self, t_s: f64, rail: &Rail, force_n: &mut [f64]) -> Result<()> {
+        let inv_dt = 1.0 / self.dt_s;
+        for (i, z) in self.magnets.height_m.chunks_exact_mut(4).enumerate() {
+            let (z_b, theta_b) = (self.y[2 + 2 * i], self.y[3 + 2 * i]);
+            for (z, dj) in z.iter_mut().zip(self.magnet_d_m) {
+                *z = z_b + dj * theta_b;
+            }
+        }
+        let (mg, gap_eq) = (&mut self.magnets, self.gap_eq_m);
+        let pass = update_magnets(self.simd, mg, &self.law, gap_eq, inv_dt, rail, force_n);
+        if !pass.gaps_open {
+            return Err(self.gap_error(t_s, rail));
+        }
+        if pass.clamped {
+            self.record_clamping(t_s, rail, inv_dt);
+        }
+        self.sum_generalised_forces(t_s);
         Ok(())
     }
 
@@ -447,7 +581,8 @@ impl Vehicle for MaglevCar {
             self.y_prev[k] = self.y[k];
             self.y[k] = next;
         }
-        self.gap_prev_m.copy_from_slice(&self.gap_m);
+        let mg = &mut self.magnets;
+        mg.gap_prev_m.copy_from_slice(&mg.gap_m);
         self.dt_s = dt_next;
         self.car_accel_m_s2 = self.q[0] / self.mass[0];
         self.car_pitch_accel_rad_s2 = self.q[1] / self.mass[1];
@@ -492,9 +627,9 @@ impl Vehicle for MaglevCar {
             *o = self.car_accel_m_s2 + s * self.car_pitch_accel_rad_s2;
         }
         for m in 0..self.offsets_m.len() {
-            out[6 + 3 * m] = self.gap_m[m] - self.gap_eq_m;
-            out[7 + 3 * m] = self.current_a[m];
-            out[8 + 3 * m] = self.force_n[m];
+            out[6 + 3 * m] = self.magnets.gap_m[m] - self.gap_eq_m;
+            out[7 + 3 * m] = self.magnets.current_a[m];
+            out[8 + 3 * m] = self.magnets.force_n[m];
         }
     }
 

@@ -127,7 +127,7 @@ impl TangentMagnet {
     }
 
     /// Linear current and force at gap `gap_m` and rate `gap_rate_m_s` (never clamped).
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput {
         let dh = gap_m - self.gap_eq_m;
         MagnetOutput {
@@ -157,27 +157,46 @@ pub struct PdMagnet {
 }
 
 impl PdMagnet {
-    /// I = clamp(K_p(h − h₀) + K_d ḣ + I₀, 0, I_max), F = K_e(I/h)²; requires h > 0.
-    #[inline]
+    /// I = clamp(K_p(h − h₀) + K_d ḣ + I₀, 0, I_max), F = K_e(I/h)²; requires h > 0. Written
+    /// without branches on the data (selects), so that a loop over magnets vectorises.
+    #[inline(always)]
     pub fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput {
         let p = &self.params;
-        let mut i = p.commanded_current_a(gap_m, gap_rate_m_s);
-        let mut clamp = None;
-        if i < 0.0 {
-            i = 0.0;
-            clamp = Some(EventKind::CurrentClampedAtZero);
-        } else if let Some(max) = p.max_current_a
-            && i > max
-        {
-            i = max;
-            clamp = Some(EventKind::CurrentClampedAtMax);
-        }
+        let commanded = p.commanded_current_a(gap_m, gap_rate_m_s);
+        let max = p.max_current_a.unwrap_or(f64::INFINITY);
+        let (i, clamp) = if commanded < 0.0 {
+            (0.0, Some(EventKind::CurrentClampedAtZero))
+        } else if commanded > max {
+            (max, Some(EventKind::CurrentClampedAtMax))
+        } else {
+            (commanded, None)
+        };
         let ratio = i / gap_m;
         MagnetOutput {
             current_a: i,
             force_n: p.ke_n_m2_a2 * ratio * ratio,
             clamp,
         }
+    }
+}
+
+/// A magnet law: current and force from the gap and its rate (the PD law or its tangent).
+pub trait MagnetLaw {
+    /// Current, force and clamping at gap `gap_m` [m] and rate `gap_rate_m_s` [m/s].
+    fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput;
+}
+
+impl MagnetLaw for PdMagnet {
+    #[inline(always)]
+    fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput {
+        PdMagnet::evaluate(self, gap_m, gap_rate_m_s)
+    }
+}
+
+impl MagnetLaw for TangentMagnet {
+    #[inline(always)]
+    fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput {
+        TangentMagnet::evaluate(self, gap_m, gap_rate_m_s)
     }
 }
 

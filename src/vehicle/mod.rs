@@ -14,7 +14,7 @@ pub mod moving_force;
 pub mod sprung_mass;
 
 pub use maglev_car::{MaglevCar, MaglevCarParams};
-pub use magnet::{MagnetParams, PdMagnet, TangentMagnet};
+pub use magnet::{MagnetLaw, MagnetParams, PdMagnet, TangentMagnet};
 pub use mass_excitation::{BodyForces, SampledBodyForces, band_limited_white_noise};
 pub use moving_force::MovingForces;
 pub use sprung_mass::{SprungMass, SprungMassParams};
@@ -35,6 +35,71 @@ pub struct RailSample {
     pub r_m: f64,
     /// Irregularity slope r′ [1] (0 unless the vehicle asks for slopes).
     pub r_slope: f64,
+}
+
+/// The rail at every force point at step n, structure of arrays: entry i of each field is point
+/// i, in the order of [`Vehicle::point_offsets_m`] (the fields of [`RailSample`]). The passage
+/// fills each field for all points in one vectorised pass, and a vehicle reads them the same way.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rail {
+    /// Track positions x [m].
+    pub x_m: Vec<f64>,
+    /// Guideway deflections w = u_y [m] (upward positive; 0 on rigid ground).
+    pub w_m: Vec<f64>,
+    /// Guideway slopes ∂w/∂x [1] (0 for a vehicle that does not ask for slopes).
+    pub slope: Vec<f64>,
+    /// Irregularity r [m] (upward positive).
+    pub r_m: Vec<f64>,
+    /// Irregularity slopes r′ [1] (0 unless the vehicle asks for slopes).
+    pub r_slope: Vec<f64>,
+}
+
+impl Rail {
+    /// `points` points, all fields 0.
+    pub fn zeros(points: usize) -> Self {
+        let z = || vec![0.0; points];
+        Self {
+            x_m: z(),
+            w_m: z(),
+            slope: z(),
+            r_m: z(),
+            r_slope: z(),
+        }
+    }
+
+    /// The rail of `samples`, point by point.
+    pub fn from_samples(samples: &[RailSample]) -> Self {
+        let field = |f: fn(&RailSample) -> f64| samples.iter().map(f).collect();
+        Self {
+            x_m: field(|s| s.x_m),
+            w_m: field(|s| s.w_m),
+            slope: field(|s| s.slope),
+            r_m: field(|s| s.r_m),
+            r_slope: field(|s| s.r_slope),
+        }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.x_m.len()
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.x_m.is_empty()
+    }
+
+    /// Point `i`.
+    #[inline]
+    pub fn at(&self, i: usize) -> RailSample {
+        RailSample {
+            x_m: self.x_m[i],
+            w_m: self.w_m[i],
+            slope: self.slope[i],
+            r_m: self.r_m[i],
+            r_slope: self.r_slope[i],
+        }
+    }
 }
 
 /// An output channel: name (conventions: unit suffix), unit string and role.
@@ -181,7 +246,7 @@ pub trait Vehicle {
 
     /// From the state at step n (time `t_s`) and the rail at the points, writes the downward force
     /// magnitudes on the guideway into `force_n`. Errors on magnet contact.
-    fn compute_forces(&mut self, t_s: f64, rail: &[RailSample], force_n: &mut [f64]) -> Result<()>;
+    fn compute_forces(&mut self, t_s: f64, rail: &Rail, force_n: &mut [f64]) -> Result<()>;
 
     /// Resets the vehicle to its initial state (static equilibrium on rigid ground, at rest) for
     /// a run with time step `dt_s`. Default: checks the step (no state).

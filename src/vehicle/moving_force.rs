@@ -2,7 +2,7 @@
 //! spacing, or any layout of offsets and magnitudes (a car's levitation forces, a train, a load
 //! model such as the HSLM-A trains of EN 1991-2).
 
-use super::{RailSample, Vehicle};
+use super::{Rail, Vehicle};
 use crate::error::{Error, Result};
 
 /// Downward forces P_i at x_ref(t) + s_i (front first, forward positive); no internal state.
@@ -118,12 +118,7 @@ impl Vehicle for MovingForces {
         &self.offsets_m
     }
 
-    fn compute_forces(
-        &mut self,
-        _t_s: f64,
-        _rail: &[RailSample],
-        force_n: &mut [f64],
-    ) -> Result<()> {
+    fn compute_forces(&mut self, _t_s: f64, _rail: &Rail, force_n: &mut [f64]) -> Result<()> {
         force_n.copy_from_slice(&self.forces_n);
         Ok(())
     }

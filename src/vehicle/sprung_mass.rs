@@ -4,7 +4,7 @@
 //! positive), P_c = m_v g − k_v(z_v − u_c) − c_v(ż_v − u̇_c) the downward force on the guideway.
 //! ż_v and u̇_c are backward differences; z_v from static equilibrium, starting at rest.
 
-use super::{ChannelSpec, Event, EventKind, EventLog, RailSample, Vehicle};
+use super::{ChannelSpec, Event, EventKind, EventLog, Rail, Vehicle};
 use crate::error::{Error, Result};
 use crate::units::unit;
 
@@ -91,8 +91,8 @@ impl Vehicle for SprungMass {
         Ok(())
     }
 
-    fn compute_forces(&mut self, t_s: f64, rail: &[RailSample], force_n: &mut [f64]) -> Result<()> {
-        let s = &rail[0];
+    fn compute_forces(&mut self, t_s: f64, rail: &Rail, force_n: &mut [f64]) -> Result<()> {
+        let s = rail.at(0);
         let u_c = s.w_m + s.r_m;
         let u_c_rate = self.u_c_prev.map_or(0.0, |prev| (u_c - prev) / self.dt_s);
         let z_rate = (self.z - self.z_prev) / self.dt_s;

@@ -1,15 +1,12 @@
 use super::*;
-use crate::vehicle::SampledBodyForces;
+use crate::vehicle::{EventKind, SampledBodyForces};
 
-fn rigid_rail(offsets: &[f64], x_ref: f64, r_m: f64) -> Vec<RailSample> {
-    offsets
-        .iter()
-        .map(|s| RailSample {
-            x_m: x_ref + s,
-            r_m,
-            ..RailSample::default()
-        })
-        .collect()
+fn rigid_rail(offsets: &[f64], x_ref: f64, r_m: f64) -> Rail {
+    let mut rail = Rail::zeros(offsets.len());
+    for (i, s) in offsets.iter().enumerate() {
+        (rail.x_m[i], rail.r_m[i]) = (x_ref + s, r_m);
+    }
+    rail
 }
 
 /// Runs the car on rigid ground with a uniform irregularity `r_m` for `steps` steps; returns the
@@ -112,7 +109,7 @@ fn contact_is_an_error_naming_time_magnet_and_station() {
     let mut car = MaglevCar::new(MaglevCarParams::paper002()).unwrap();
     car.prepare(1e-4).unwrap();
     let mut rail = rigid_rail(car.point_offsets_m(), 50.0, 0.0);
-    rail[6].w_m = -9e-3; // magnet 7 sees the rail sag by more than the gap
+    rail.w_m[6] = -9e-3; // magnet 7 sees the rail sag by more than the gap
     let mut f = vec![0.0; 20];
     let err = car.compute_forces(1.25, &rail, &mut f).unwrap_err();
     assert!(
@@ -185,4 +182,51 @@ fn rigid_ground_step_limit_holds_for_the_nonlinear_car() {
     // measured: 9e-12 (the carriage still settling) at 0.95, 3e-7 at 1.0, 4.9e-6 at 1.05
     assert!(period2_amplitude(0.95 * limit) < 1e-10);
     assert!(period2_amplitude(1.05 * limit) > 1e-6);
+}
+
+/// The magnet pass gives the same bits at every vector level the CPU offers, for the PD law
+/// (with a maximum current, over a rail wave that makes it clamp at 0 A and at the maximum) and
+/// for the tangent law: every force, every recorded channel and the counted events over 3000
+/// steps; and the events are counted (the wave does clamp).
+#[test]
+fn every_simd_level_gives_the_same_bits() {
+    let dt = 5e-5;
+    let run = |linearised: bool, simd: Simd| {
+        let mut p = MaglevCarParams::paper002();
+        p.magnet.max_current_a = Some(40.0);
+        let mut car = if linearised {
+            MaglevCar::linearised(p).unwrap()
+        } else {
+            MaglevCar::new(p).unwrap()
+        };
+        car.simd = simd;
+        car.prepare(dt).unwrap();
+        let mut rail = rigid_rail(car.point_offsets_m(), -100.0, 0.0);
+        let (mut f, mut out) = (vec![0.0; rail.len()], vec![0.0; car.channels().len()]);
+        let mut bits = Vec::new();
+        for n in 0..3000 {
+            let t = n as f64 * dt;
+            for (m, r) in rail.r_m.iter_mut().enumerate() {
+                *r = 1e-3 * (2.0 * std::f64::consts::PI * 30.0 * t + 0.4 * m as f64).sin();
+            }
+            car.compute_forces(t, &rail, &mut f).unwrap();
+            car.advance(t).unwrap();
+            car.record(&mut out);
+            bits.extend(f.iter().chain(&out).map(|v| v.to_bits()));
+        }
+        (bits, car.events().to_vec())
+    };
+    for linearised in [false, true] {
+        let (base, events) = run(linearised, Simd::Baseline);
+        let clamped = |kind| events.iter().any(|e| e.kind == kind);
+        assert_eq!(clamped(EventKind::CurrentClampedAtZero), !linearised);
+        assert_eq!(clamped(EventKind::CurrentClampedAtMax), !linearised);
+        for simd in Simd::available() {
+            assert_eq!(
+                run(linearised, simd),
+                (base.clone(), events.clone()),
+                "{simd:?}"
+            );
+        }
+    }
 }
