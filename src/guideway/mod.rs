@@ -71,7 +71,9 @@ pub struct Guideway {
     active: Vec<bool>,
     span_updates: u64,
     mid_accel_m_s2: Vec<f64>,
-    // Element end forces of the span being advanced (scratch).
+    /// Mid-span u_y at n − 1 of each span, saved before an update overwrites it (scratch).
+    mid_prev_m: Vec<f64>,
+    // Element end forces of the spans being advanced (scratch).
     span_forces: SpanForces,
     /// Vector instructions the span update is compiled for, detected once.
     simd: Simd,
@@ -139,7 +141,8 @@ impl Guideway {
             active: vec![false; params.spans],
             span_updates: 0,
             mid_accel_m_s2: vec![0.0; params.spans],
-            span_forces: SpanForces::new(n_e),
+            span_forces: SpanForces::new(n_p),
+            mid_prev_m: vec![0.0; params.spans],
             simd: Simd::detect(),
             params,
         })
@@ -261,33 +264,51 @@ impl Guideway {
     pub fn advance(&mut self) {
         let n_p = self.n_e + 1;
         let dt2 = self.dt_s * self.dt_s;
-        for span in 0..self.params.spans {
+        let half = self.n_e / 2;
+        let mid = move |span: usize| span * n_p + half;
+        let mut span = 0;
+        while span < self.params.spans {
             if !self.active[span] {
+                span += 1;
                 continue;
             }
-            self.span_updates += 1;
-            let i = span * n_p + self.n_e / 2;
-            let uy_mid_prev = self.uy_prev[i];
-            self.advance_span(span * n_p..(span + 1) * n_p);
-            self.mid_accel_m_s2[span] = (self.uy_prev[i] - 2.0 * self.uy[i] + uy_mid_prev) / dt2;
+            // a run of consecutive active spans, advanced in one call
+            let first = span;
+            while span < self.params.spans && self.active[span] {
+                self.mid_prev_m[span] = self.uy_prev[mid(span)];
+                span += 1;
+            }
+            self.span_updates += (span - first) as u64;
+            self.advance_spans(first..span);
+            for k in first..span {
+                let i = mid(k);
+                self.mid_accel_m_s2[k] =
+                    (self.uy_prev[i] - 2.0 * self.uy[i] + self.mid_prev_m[k]) / dt2;
+            }
         }
         std::mem::swap(&mut self.ux, &mut self.ux_prev);
         std::mem::swap(&mut self.uy, &mut self.uy_prev);
         std::mem::swap(&mut self.beta, &mut self.beta_prev);
     }
 
-    /// [`advance_span_passes`](Self::advance_span_passes) compiled for the widest [`Simd`] level.
+    /// [`advance_spans_passes`](Self::advance_spans_passes) compiled for the widest [`Simd`]
+    /// level.
     #[inline]
-    fn advance_span(&mut self, r: Range<usize>) {
-        advance_span_with(self.simd, self, r)
+    fn advance_spans(&mut self, spans: Range<usize>) {
+        advance_spans_with(self.simd, self, spans)
     }
 
-    /// One span (particles `r`): element pass, then the particle pass of each DOF into the
-    /// `*_prev` vectors (which then hold X_{n+1}), loads cleared; supports (§2.7): u_x = u_y = 0
-    /// at the pin, u_y = 0 at the roller. Allocates nothing. Always inlined, so that each
-    /// [`Simd`] level compiles it (and the passes it inlines) for its instruction set.
+    /// Consecutive spans `spans` as one chain of particles: element pass over the chain, the
+    /// end forces of the joints between spans (no element) set to zero, so that every particle
+    /// gets the forces it gets span by span, bit for bit; then the particle pass of each DOF
+    /// into the `*_prev` vectors (which then hold X_{n+1}), loads cleared; supports (§2.7):
+    /// u_x = u_y = 0 at each pin, u_y = 0 at each roller. Allocates nothing. Always inlined, so
+    /// that each [`Simd`] level compiles it (and the passes it inlines) for its instruction set.
     #[inline(always)]
-    fn advance_span_passes(&mut self, r: Range<usize>) {
+    fn advance_spans_passes(&mut self, spans: Range<usize>) {
+        let n_p = self.n_e + 1;
+        let r = spans.start * n_p..spans.end * n_p;
+        let n = r.len();
         let f = &mut self.span_forces;
         let x = [
             &self.ux[r.clone()],
@@ -295,15 +316,18 @@ impl Guideway {
             &self.beta[r.clone()],
         ];
         element_pass(&self.section, x, f);
+        f.cut_at_joints(n_p, n);
         let c = (self.c1, self.c2);
         let (m, j) = (&self.dt2_over_m[r.clone()], &self.dt2_over_j[r.clone()]);
         let ux_next = &mut self.ux_prev[r.clone()];
         update_dof(c, x[0], ux_next, &mut self.fx[r.clone()], m, &f.fx, &f.fx);
-        ux_next[0] = 0.0;
         let uy_next = &mut self.uy_prev[r.clone()];
         update_dof(c, x[1], uy_next, &mut self.fy[r.clone()], m, &f.fy, &f.fy);
-        uy_next[0] = 0.0;
-        uy_next[r.len() - 1] = 0.0;
+        for start in (0..n).step_by(n_p) {
+            ux_next[start] = 0.0;
+            uy_next[start] = 0.0;
+            uy_next[start + n_p - 1] = 0.0;
+        }
         let (beta_next, mz) = (&mut self.beta_prev[r.clone()], &mut self.mz[r]);
         update_dof(c, x[2], beta_next, mz, j, &f.neg_m1, &f.m2);
     }
@@ -454,16 +478,16 @@ impl Guideway {
 }
 
 multiversioned! {
-    /// [`Guideway::advance_span_passes`] for a [`Simd`] level.
-    fn advance_span_with(g: &mut Guideway, r: Range<usize>) {
-        g.advance_span_passes(r)
+    /// [`Guideway::advance_spans_passes`] for a [`Simd`] level.
+    fn advance_spans_with(g: &mut Guideway, spans: Range<usize>) {
+        g.advance_spans_passes(spans)
     }
 }
 
-/// End forces of the elements of one span, structure-of-arrays (§2.5 step 4): element e at
-/// index e + 1, indices 0 and N_e + 1 stay zero. Particle i then receives (§2.6)
-/// F_x = fx[i + 1] − fx[i], F_y = fy[i + 1] − fy[i], M = neg_m1[i + 1] − m2[i], span ends
-/// included.
+/// End forces of the elements of a chain of particles (one span, or consecutive spans),
+/// structure-of-arrays (§2.5 step 4): element e at index e + 1, index 0 and the index after the
+/// last element zero. Particle i then receives (§2.6) F_x = fx[i + 1] − fx[i],
+/// F_y = fy[i + 1] − fy[i], M = neg_m1[i + 1] − m2[i], span ends included.
 #[derive(Debug, Clone)]
 struct SpanForces {
     fx: Vec<f64>,
@@ -473,12 +497,25 @@ struct SpanForces {
 }
 
 impl SpanForces {
-    fn new(n_e: usize) -> Self {
+    /// Room for chains of up to `particles` particles.
+    fn new(particles: usize) -> Self {
         Self {
-            fx: vec![0.0; n_e + 2],
-            fy: vec![0.0; n_e + 2],
-            neg_m1: vec![0.0; n_e + 2],
-            m2: vec![0.0; n_e + 2],
+            fx: vec![0.0; particles + 1],
+            fy: vec![0.0; particles + 1],
+            neg_m1: vec![0.0; particles + 1],
+            m2: vec![0.0; particles + 1],
+        }
+    }
+
+    /// For a chain of `n` particles made of spans of `n_p` particles: zero end forces at the
+    /// joints between spans (the element pass computed a fictitious element there) and after the
+    /// last particle (a longer chain may have written there before).
+    #[inline(always)]
+    fn cut_at_joints(&mut self, n_p: usize, n: usize) {
+        for joint in (n_p..=n).step_by(n_p) {
+            for v in [&mut self.fx, &mut self.fy, &mut self.neg_m1, &mut self.m2] {
+                v[joint] = 0.0;
+            }
         }
     }
 }

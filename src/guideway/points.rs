@@ -54,6 +54,41 @@ impl PointLocations {
     /// Point `i` as located (the point at x = 0 for a point on rigid ground).
     #[inline(always)]
     fn mesh_point(&self, i: usize) -> MeshPoint {
+        self.first(self.len()).mesh_point(i)
+    }
+
+    /// The first `n` entries of every buffer, as slices of that length: a loop over i < n
+    /// indexes them without bounds checks.
+    #[inline(always)]
+    fn first(&self, n: usize) -> Located<'_> {
+        Located {
+            on_mesh: &self.on_mesh[..n],
+            span: &self.span[..n],
+            particle: &self.particle[..n],
+            xi: &self.xi[..n],
+            shape: [
+                &self.shape[0][..n],
+                &self.shape[1][..n],
+                &self.shape[2][..n],
+                &self.shape[3][..n],
+            ],
+        }
+    }
+}
+
+/// [`PointLocations`] cut to a common length ([`PointLocations::first`]).
+struct Located<'a> {
+    on_mesh: &'a [bool],
+    span: &'a [usize],
+    particle: &'a [usize],
+    xi: &'a [f64],
+    shape: [&'a [f64]; 4],
+}
+
+impl Located<'_> {
+    /// Point `i` as located.
+    #[inline(always)]
+    fn mesh_point(&self, i: usize) -> MeshPoint {
         MeshPoint {
             span: self.span[i],
             particle: self.particle[i],
@@ -98,8 +133,9 @@ impl Guideway {
     /// load P_y = −F ([`add_point_load_at`](Self::add_point_load_at)), in the order of the points
     /// (the order of the sums on a shared particle); points on rigid ground load nothing.
     pub fn add_downward_forces(&mut self, at: &PointLocations, force_n: &[f64]) {
-        for (i, &f) in force_n.iter().enumerate().take(at.len()) {
-            if at.on_mesh[i] {
+        let at = at.first(at.len().min(force_n.len()));
+        for (i, (&on, f)) in at.on_mesh.iter().zip(force_n).enumerate() {
+            if on {
                 self.add_point_load_at(at.mesh_point(i), -f);
             }
         }
@@ -109,15 +145,19 @@ impl Guideway {
 multiversioned! {
     /// [`Guideway::locate_points`] for a [`Simd`](crate::numerics::simd::Simd) level.
     fn locate_all(g: &Guideway, x_m: &[f64], at: &mut PointLocations) {
-        for (i, &x) in x_m.iter().enumerate().take(at.len()) {
-            let on = g.is_on_mesh(x);
-            let mp = g.locate_on_mesh(if on { x } else { 0.0 });
-            at.on_mesh[i] = on;
-            at.span[i] = mp.span;
-            at.particle[i] = mp.particle;
-            at.xi[i] = mp.xi;
-            for (n, v) in at.shape.iter_mut().zip(mp.shape) {
-                n[i] = v;
+        // every buffer cut to n entries: the loop indexes them without bounds checks
+        let n = x_m.len().min(at.len());
+        let x_m = &x_m[..n];
+        let (on_mesh, span) = (&mut at.on_mesh[..n], &mut at.span[..n]);
+        let (particle, xi) = (&mut at.particle[..n], &mut at.xi[..n]);
+        let [n1, n2, n3, n4] = &mut at.shape;
+        let mut shape = [&mut n1[..n], &mut n2[..n], &mut n3[..n], &mut n4[..n]];
+        for i in 0..n {
+            let on = g.is_on_mesh(x_m[i]);
+            let mp = g.locate_on_mesh(if on { x_m[i] } else { 0.0 });
+            (on_mesh[i], span[i], particle[i], xi[i]) = (on, mp.span, mp.particle, mp.xi);
+            for (n_k, v) in shape.iter_mut().zip(mp.shape) {
+                n_k[i] = v;
             }
         }
     }
@@ -126,9 +166,10 @@ multiversioned! {
 multiversioned! {
     /// [`Guideway::deflections_at`] for a [`Simd`](crate::numerics::simd::Simd) level.
     fn deflections_all(g: &Guideway, at: &PointLocations, w_m: &mut [f64]) {
-        for (i, w) in w_m.iter_mut().enumerate().take(at.len()) {
+        let at = at.first(at.len().min(w_m.len()));
+        for (i, (w, &on)) in w_m.iter_mut().zip(at.on_mesh).enumerate() {
             let v = g.deflection_at(at.mesh_point(i));
-            *w = if at.on_mesh[i] { v } else { 0.0 };
+            *w = if on { v } else { 0.0 };
         }
     }
 }
@@ -141,9 +182,10 @@ multiversioned! {
         w_m: &mut [f64],
         slope: &mut [f64],
     ) {
-        for (i, (w, s)) in w_m.iter_mut().zip(slope).enumerate().take(at.len()) {
+        let at = at.first(at.len().min(w_m.len()).min(slope.len()));
+        for (i, ((w, s), &on)) in w_m.iter_mut().zip(slope).zip(at.on_mesh).enumerate() {
             let (v, dv) = g.deflection_and_slope_at(at.mesh_point(i));
-            (*w, *s) = if at.on_mesh[i] { (v, dv) } else { (0.0, 0.0) };
+            (*w, *s) = if on { (v, dv) } else { (0.0, 0.0) };
         }
     }
 }

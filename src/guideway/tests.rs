@@ -173,7 +173,7 @@ fn element_pass_matches_per_element_forces() {
         .filter(|&e| !sec.deformation_fast(&dofs(e)).1)
         .count();
     assert!(outside >= 4 && outside < n_e, "{outside} of {n_e} outside");
-    let mut f = SpanForces::new(n_e);
+    let mut f = SpanForces::new(n_e + 1);
     element_pass(&sec, [&x[0], &x[1], &x[2]], &mut f);
     let (pad, last) = (0, n_e + 1);
     for v in [&f.fx, &f.fy, &f.neg_m1, &f.m2] {
