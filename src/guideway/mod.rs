@@ -7,10 +7,13 @@
 //!
 //! X_{n+1} = c₁(2X_n + Δt² F_n/M) − c₂X_{n−1},  c₁ = 1/(1 + a₀Δt/2),  c₂ = c₁(1 − a₀Δt/2).
 //!
-//! The state is stored as structure-of-arrays over all particles of all spans. Each span is
-//! advanced in two branch-free, vectorising passes: element end forces into scratch arrays
-//! allocated once, then the particle update of each DOF; the update allocates nothing. A span that is unloaded and at rest stays at rest exactly (spans share no
-//! force), so it is skipped until the first point load lands on it.
+//! The state is stored as structure-of-arrays over all particles of all spans. Each run of
+//! consecutive active spans is advanced as one chain in two branch-free, vectorising passes
+//! (compiled per [`Simd`] level): element end forces into scratch arrays allocated once (zero at
+//! the joints between spans), then the particle update of each DOF; the update allocates
+//! nothing. A span that is unloaded and at rest stays at rest exactly (spans share no force), so
+//! it is skipped until the first point load lands on it. The force points of a vehicle are
+//! located, interpolated and loaded all at once ([`points`]).
 
 pub mod element;
 pub mod hermite;
