@@ -67,18 +67,6 @@ impl Rail {
         }
     }
 
-    /// The rail of `samples`, point by point.
-    pub fn from_samples(samples: &[RailSample]) -> Self {
-        let field = |f: fn(&RailSample) -> f64| samples.iter().map(f).collect();
-        Self {
-            x_m: field(|s| s.x_m),
-            w_m: field(|s| s.w_m),
-            slope: field(|s| s.slope),
-            r_m: field(|s| s.r_m),
-            r_slope: field(|s| s.r_slope),
-        }
-    }
-
     /// Number of points.
     pub fn len(&self) -> usize {
         self.x_m.len()
