@@ -532,8 +532,9 @@ impl Profile {
     #[inline(always)]
     fn cell_in_domain(&self, x_m: f64) -> ([f64; 4], f64) {
         let u = (x_m - self.grid.x_start_m) / self.dx;
-        // u ≥ 0 here, so trunc is ⌊u⌋ (one instruction from SSE4.1 on, and it vectorises)
-        let j = u.trunc().min(self.last_cell);
+        // u ≥ 0 here, so trunc is ⌊u⌋ (one instruction from SSE4.1 on, and it vectorises);
+        // `abs` makes the −0 of u = −0 the +0 of an integer index
+        let j = u.trunc().min(self.last_cell).abs();
         (self.cells[small_index(j)], u - j)
     }
 

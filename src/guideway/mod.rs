@@ -78,7 +78,7 @@ pub struct Guideway {
     mid_prev_m: Vec<f64>,
     // Element end forces of the spans being advanced (scratch).
     span_forces: SpanForces,
-    /// Vector instructions the span update is compiled for, detected once.
+    /// Vector instructions the span update and the point passes run with, detected once.
     simd: Simd,
 }
 
@@ -173,8 +173,9 @@ impl Guideway {
 
     /// Locates track position `x_m`: span k = ⌊x/L⌋ (half-open), element
     /// e = min(⌊x_l/l_e⌋, N_e − 1), ξ = x_l/l_e − e. `None` on rigid ground (x < 0 or x ≥ N_s L).
-    /// ⌊·⌋ is the saturating cast `as usize`, equal to `floor()` then the cast for every input
-    /// (a round-off x_l < 0 gives e = 0 either way) and without a libm call.
+    /// ⌊·⌋ is `trunc` in f64 (the quotients are ≥ 0 but for a round-off x_l < 0, which gives
+    /// e = 0 and ξ = x_l/l_e slightly below 0, as the saturating cast `as usize` did), the index
+    /// arithmetic exact in f64.
     #[inline]
     pub fn locate(&self, x_m: f64) -> Option<MeshPoint> {
         self.is_on_mesh(x_m).then(|| self.locate_on_mesh(x_m))
@@ -191,12 +192,12 @@ impl Guideway {
     fn locate_on_mesh(&self, x_m: f64) -> MeshPoint {
         let (l, p) = (self.params.span_length_m, &self.mesh_counts);
         // ⌊·⌋ of a quotient ≥ 0 by trunc, the index arithmetic in f64 (exact for integers
-        // below 2⁵³): the same values as the integer casts, and it vectorises.
-        let span = (x_m / l).trunc().min(p.last_span);
+        // below 2⁵³): the same values as the integer casts, and it vectorises; `abs` makes a
+        // −0 index (x = −0, or a round-off x_l < 0 with s ∈ (−1, 0)) the +0 the casts gave.
+        let span = (x_m / l).trunc().min(p.last_span).abs();
         let xl = x_m - span * l;
         let s = xl / self.element_length;
-        // a round-off x_l < 0 gives s ∈ (−1, 0) and e = −0 (element 0, ξ = s as before)
-        let e = s.trunc().min(p.last_element);
+        let e = s.trunc().min(p.last_element).abs();
         let xi = s - e;
         MeshPoint {
             span: small_index(span),

@@ -111,13 +111,14 @@ impl Guideway {
         locate_all(self.simd, self, x_m, at)
     }
 
-    /// The deflection under every located point into `w_m`: entry i is
+    /// The deflection under every located point into `w_m` (one entry per point): entry i is
     /// [`deflection_at`](Self::deflection_at) of point i, 0 on rigid ground.
     pub fn deflections_at(&self, at: &PointLocations, w_m: &mut [f64]) {
+        assert_eq!(w_m.len(), at.len(), "one deflection per point");
         deflections_all(self.simd, self, at, w_m)
     }
 
-    /// Deflection and slope under every located point: entry i is
+    /// Deflection and slope under every located point (one entry per point): entry i is
     /// [`deflection_and_slope_at`](Self::deflection_and_slope_at) of point i, (0, 0) on rigid
     /// ground.
     pub fn deflections_and_slopes_at(
@@ -126,13 +127,17 @@ impl Guideway {
         w_m: &mut [f64],
         slope: &mut [f64],
     ) {
+        assert_eq!(w_m.len(), at.len(), "one deflection per point");
+        assert_eq!(slope.len(), at.len(), "one slope per point");
         deflections_and_slopes_all(self.simd, self, at, w_m, slope)
     }
 
     /// Applies the downward force `force_n[i]` of every located point on the mesh as the point
     /// load P_y = −F ([`add_point_load_at`](Self::add_point_load_at)), in the order of the points
-    /// (the order of the sums on a shared particle); points on rigid ground load nothing.
+    /// (the order of the sums on a shared particle); points on rigid ground load nothing. One
+    /// force per point.
     pub fn add_downward_forces(&mut self, at: &PointLocations, force_n: &[f64]) {
+        assert_eq!(force_n.len(), at.len(), "one force per point");
         let at = at.first(at.len().min(force_n.len()));
         for (i, (&on, f)) in at.on_mesh.iter().zip(force_n).enumerate() {
             if on {
@@ -236,7 +241,9 @@ mod tests {
             for (&x, f) in xs.iter().zip(&forces) {
                 one_by_one.add_point_load(x, -f);
             }
-            assert_eq!((&g.fy, &g.mz), (&one_by_one.fy, &one_by_one.mz));
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&g.fy), bits(&one_by_one.fy), "{simd:?}");
+            assert_eq!(bits(&g.mz), bits(&one_by_one.mz), "{simd:?}");
             assert_eq!(g.active, one_by_one.active);
             assert!(g.fy.iter().any(|&f| f != 0.0));
             g.fy.fill(0.0);

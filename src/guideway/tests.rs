@@ -133,6 +133,92 @@ fn joints_belong_to_the_next_span() {
     assert!(g.locate(120.0).is_none() && g.locate(-1e-12).is_none());
 }
 
+/// `locate` gives the span, particle and ξ of the saturating-cast formula it replaced
+/// (span = ⌊x/L⌋ as usize, e = ⌊x_l/l_e⌋ as usize, both capped), bit for bit: at every joint and
+/// element end, one ulp either side, at ±0 and just inside both ends, with 1 m and 0.3 m elements
+/// (whose quotients round).
+#[test]
+fn locate_equals_the_cast_formula_at_every_mesh_boundary() {
+    for le in [1.0, 0.3] {
+        let g = Guideway::new(GuidewayParams::paper002(le), 1e-6).unwrap();
+        let (l, spans, n_e) = (g.params.span_length_m, g.params.spans, g.n_e);
+        let by_casts = |x: f64| -> Option<(usize, usize, u64)> {
+            if !(x >= 0.0 && x < g.length_m()) {
+                return None;
+            }
+            let span = ((x / l) as usize).min(spans - 1);
+            let s = (x - span as f64 * l) / g.element_length;
+            let e = (s as usize).min(n_e - 1);
+            Some((span, span * (n_e + 1) + e, (s - e as f64).to_bits()))
+        };
+        let mut xs = vec![
+            -0.0,
+            0.0,
+            f64::MIN_POSITIVE,
+            g.length_m().next_down(),
+            g.length_m(),
+        ];
+        for k in 0..spans {
+            for e in 0..=n_e {
+                let x = k as f64 * l + e as f64 * g.params.element_length_m;
+                xs.extend([x.next_down(), x, x.next_up()]);
+            }
+        }
+        for x in xs {
+            let got = g
+                .locate(x)
+                .map(|mp| (mp.span, mp.particle, mp.xi.to_bits()));
+            assert_eq!(got, by_casts(x), "l_e = {le}, x = {x:e}");
+        }
+    }
+}
+
+/// Consecutive active spans advanced as one chain give every particle the bits of advancing
+/// each span alone: spans 1, 2, 4, 5 active (two chains), loaded near the joints, 50 steps.
+#[test]
+fn chained_spans_advance_as_each_span_alone() {
+    let p = GuidewayParams::paper002(1.0);
+    let dt = 0.8 * critical_time_step_s(&p).unwrap();
+    let mut chained = Guideway::new(p, dt).unwrap();
+    let n_p = chained.elements_per_span() + 1;
+    deform_every_span(&mut chained, 70);
+    chained.active = vec![true, true, false, true, true];
+    let mut alone = chained.clone();
+    let start = chained.clone();
+    for n in 0..50 {
+        for g in [&mut chained, &mut alone] {
+            g.add_point_load(47.9 - 0.01 * n as f64, -2e5);
+            g.add_point_load(72.0 + 0.01 * n as f64, -1e5);
+        }
+        chained.advance();
+        for k in [0, 1, 3, 4] {
+            alone.advance_spans(k..k + 1);
+        }
+        std::mem::swap(&mut alone.ux, &mut alone.ux_prev);
+        std::mem::swap(&mut alone.uy, &mut alone.uy_prev);
+        std::mem::swap(&mut alone.beta, &mut alone.beta_prev);
+    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (a, b) in [
+        (&chained.ux, &alone.ux),
+        (&chained.uy, &alone.uy),
+        (&chained.beta, &alone.beta),
+    ] {
+        assert_eq!(bits(a), bits(b));
+    }
+    assert_eq!(chained.span_updates(), 4 * 50);
+    for k in [0, 1, 3, 4] {
+        let span = k * n_p..(k + 1) * n_p;
+        assert!(chained.uy[span.clone()] != start.uy[span], "span {k} moves");
+    }
+    let span3 = 2 * n_p..3 * n_p;
+    assert_eq!(
+        bits(&chained.uy[span3.clone()]),
+        bits(&start.uy_prev[span3]),
+        "span 3 stays"
+    );
+}
+
 /// Random span state X of `n_p` particles: small displacements (inside the fast path's range)
 /// plus, at two particles, a large vertical and a large axial offset (outside it).
 fn random_deformed_span(n_p: usize, seed: u64) -> [Vec<f64>; 3] {
@@ -149,6 +235,25 @@ fn random_deformed_span(n_p: usize, seed: u64) -> [Vec<f64>; 3] {
     uy[5] += 0.3;
     ux[12] += 0.05;
     [ux, uy, beta]
+}
+
+/// Every span of `g` in a [`random_deformed_span`] state (seeds `seed`, `seed` + 1, …), at
+/// rest: X_{n−1} = X_n.
+fn deform_every_span(g: &mut Guideway, seed: u64) {
+    let n_p = g.elements_per_span() + 1;
+    let spans: Vec<_> = (0..g.params.spans)
+        .map(|k| random_deformed_span(n_p, seed + k as u64))
+        .collect();
+    for d in 0..3 {
+        let all: Vec<f64> = spans.iter().flat_map(|s| s[d].clone()).collect();
+        let (x, x_prev) = match d {
+            0 => (&mut g.ux, &mut g.ux_prev),
+            1 => (&mut g.uy, &mut g.uy_prev),
+            _ => (&mut g.beta, &mut g.beta_prev),
+        };
+        x.copy_from_slice(&all);
+        x_prev.copy_from_slice(&all);
+    }
 }
 
 /// The vectorised element pass equals the per-element `Section::particle_forces` (fast series
@@ -256,23 +361,10 @@ fn advance_matches_per_element_assembly() {
 fn every_simd_level_gives_the_same_bits() {
     let p = GuidewayParams::paper002(1.0);
     let dt = 0.8 * critical_time_step_s(&p).unwrap();
-    let mut base = Guideway::new(p.clone(), dt).unwrap();
-    let n_p = base.elements_per_span() + 1;
-    let spans: Vec<_> = (0..p.spans)
-        .map(|k| random_deformed_span(n_p, 40 + k as u64))
-        .collect();
-    for d in 0..3 {
-        let all: Vec<f64> = spans.iter().flat_map(|s| s[d].clone()).collect();
-        let (x, x_prev) = match d {
-            0 => (&mut base.ux, &mut base.ux_prev),
-            1 => (&mut base.uy, &mut base.uy_prev),
-            _ => (&mut base.beta, &mut base.beta_prev),
-        };
-        x.copy_from_slice(&all);
-        x_prev.copy_from_slice(&all);
-    }
+    let mut base = Guideway::new(p, dt).unwrap();
+    deform_every_span(&mut base, 40);
     base.active.fill(true);
-    base.simd = Simd::Baseline;
+    base.simd = Simd::baseline();
     let levels = Simd::available();
     assert!(levels.contains(&Simd::detect()));
     let mut others: Vec<Guideway> = levels

@@ -464,8 +464,8 @@ impl MaglevCar {
     }
 
     /// Counts the clamping of this step, magnet by magnet in travel order (the law again, on
-    /// the gaps and rates of the pass; only the PD law clamps).
-    #[cold]
+    /// the gaps and rates of the pass; only the PD law clamps). Called only on a step on which
+    /// the pass flagged a clamp.
     fn record_clamping(&mut self, t_s: f64, rail: &Rail, inv_dt: f64) {
         let mg = &self.magnets;
         for m in 0..mg.gap_m.len() {

@@ -157,8 +157,9 @@ pub struct PdMagnet {
 }
 
 impl PdMagnet {
-    /// I = clamp(K_p(h − h₀) + K_d ḣ + I₀, 0, I_max), F = K_e(I/h)²; requires h > 0. Written
-    /// without branches on the data (selects), so that a loop over magnets vectorises.
+    /// I = clamp(K_p(h − h₀) + K_d ḣ + I₀, 0, I_max), F = K_e(I/h)²; requires h > 0. The
+    /// branches on the data are written as selects of computed values, which the compiler can
+    /// make branch-free, so that a loop over magnets vectorises.
     #[inline(always)]
     pub fn evaluate(&self, gap_m: f64, gap_rate_m_s: f64) -> MagnetOutput {
         let p = &self.params;

@@ -233,7 +233,9 @@ pub trait Vehicle {
     fn point_offsets_m(&self) -> &[f64];
 
     /// From the state at step n (time `t_s`) and the rail at the points, writes the downward force
-    /// magnitudes on the guideway into `force_n`. Errors on magnet contact.
+    /// magnitudes on the guideway into `force_n`. Errors on magnet contact (or a non-finite
+    /// state); after an error the vehicle's state and `force_n` are unspecified, and the passage
+    /// ends.
     fn compute_forces(&mut self, t_s: f64, rail: &Rail, force_n: &mut [f64]) -> Result<()>;
 
     /// Resets the vehicle to its initial state (static equilibrium on rigid ground, at rest) for

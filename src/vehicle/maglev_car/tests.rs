@@ -217,7 +217,7 @@ fn every_simd_level_gives_the_same_bits() {
         (bits, car.events().to_vec())
     };
     for linearised in [false, true] {
-        let (base, events) = run(linearised, Simd::Baseline);
+        let (base, events) = run(linearised, Simd::baseline());
         let clamped = |kind| events.iter().any(|e| e.kind == kind);
         assert_eq!(clamped(EventKind::CurrentClampedAtZero), !linearised);
         assert_eq!(clamped(EventKind::CurrentClampedAtMax), !linearised);
