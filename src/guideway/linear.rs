@@ -177,13 +177,6 @@ impl SpanModel {
         Ok(modes)
     }
 
-    /// Highest circular frequency ω_max of the span [rad/s] (§2.9).
-    pub fn omega_max_rad_s(&self) -> Result<f64> {
-        let modes = self.bare_modes()?;
-        let f = modes.last().map(|m| m.frequency_hz).unwrap_or(0.0);
-        Ok(2.0 * std::f64::consts::PI * f)
-    }
-
     /// Static displacement of all 3(N_e+1) DOFs under vertical point forces `(x_local_m, P_y_N)`
     /// (upward positive) applied as consistent nodal loads (§2.10); K u = f.
     pub fn static_displacement(&self, loads: &[(f64, f64)]) -> Result<Vec<f64>> {
@@ -220,10 +213,11 @@ impl SpanModel {
     }
 }
 
-/// Critical time step Δt_crit = 2/ω_max of the undamped central-difference scheme (§2.9);
+/// Critical time step Δt_crit = 2/ω_max of the undamped central-difference scheme (§2.9), ω_max
+/// by [`omega_max_rad_s`](super::omega_max::omega_max_rad_s) in O(N_e);
 /// mass-proportional damping treated as in §2.7 leaves it unchanged.
 pub fn critical_time_step_s(p: &GuidewayParams) -> Result<f64> {
-    Ok(2.0 / SpanModel::new(p)?.omega_max_rad_s()?)
+    Ok(2.0 / super::omega_max::omega_max_rad_s(p)?)
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@ pub mod element;
 pub mod hermite;
 pub mod linear;
 pub mod moving_load_series;
+pub mod omega_max;
 pub mod params;
 pub mod points;
 
