@@ -85,3 +85,27 @@ fn modes_prints_the_loaded_first_frequency() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("loaded first frequency: 6.6"), "{text}");
 }
+
+/// A mesh too fine for the dense eigen-solve of the bare modes (one 1000 m span of 0.05 m
+/// elements: 60 003 DOFs) is refused with exit 2 naming the element length and the memory it
+/// would take, not attempted (the critical time step of the same mesh needs no dense solve).
+#[test]
+fn modes_of_a_mesh_too_fine_for_a_dense_solve_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped()
+        .replace("spans = 5", "spans = 1")
+        .replace("span_length_m = 24.0", "span_length_m = 1000.0")
+        .replace("element_length_m = 1.0 ", "element_length_m = 0.05 ");
+    assert!(text.contains("element_length_m = 0.05"), "{text}");
+    let p = write(dir.path(), &text);
+    fails_with(
+        &["modes", p.to_str().unwrap()],
+        &[
+            "bad.toml",
+            "guideway.element_length_m",
+            "0.05",
+            "memory limit",
+            "60003",
+        ],
+    );
+}

@@ -102,6 +102,15 @@ impl SpanModel {
         p.validate()?;
         let n_e = p.elements_per_span();
         let n_dof = 3 * (n_e + 1);
+        // K of all DOFs, K and M^-1/2 K M^-1/2 of the free ones, the eigenvectors: dense
+        crate::limits::check_memory(
+            "guideway.element_length_m",
+            p.element_length_m,
+            4.0 * 8.0 * (n_dof as f64).powi(2),
+            &format!(
+                "4 dense {n_dof}×{n_dof} matrices for the bare modes of a span of {n_e} elements"
+            ),
+        )?;
         let sec = section(p);
         let ke = sec.linear_stiffness();
         let mut k_full = DMatrix::<f64>::zeros(n_dof, n_dof);

@@ -59,7 +59,8 @@ pub fn model_rows(scenario: &Scenario, decay: &DecaySettings) -> Result<ModelCom
 /// First bending eigenvalue of the discretised bare span.
 fn bare_row(scenario: &Scenario, span: usize) -> Result<ModalRow> {
     let gp = &scenario.guideway;
-    let f = SpanModel::new(gp)?
+    let f = SpanModel::new(gp)
+        .map_err(|e| e.in_file(&scenario.path))?
         .bare_modes()?
         .into_iter()
         .find(|m| m.kind == BareModeKind::Bending)

@@ -139,7 +139,9 @@ impl ModesRequest {
             check_output_path(out, self.force)?;
         }
         let gp = &scenario.guideway;
-        let bare = SpanModel::new(gp)?.bare_modes()?;
+        let bare = SpanModel::new(gp)
+            .map_err(|e| e.in_file(&scenario.path))?
+            .bare_modes()?;
         let mut rows = bare_rows(&bare, gp);
         let mut loaded_first = None;
         let position = self
