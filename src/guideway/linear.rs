@@ -1,5 +1,5 @@
-//! The linearised lumped particle model of one span: masses, stiffness, bare modes, the
-//! critical time step and static solves (model-vfife.md §2.3, §2.9, §5).
+//! The linearised lumped particle model of one span: masses, stiffness, bare modes and
+//! static solves (model-vfife.md §2.3, §5; the critical time step of §2.9 is in `omega_max`).
 //!
 //! DOFs of particle p are (u_x, u_y, β) at indices 3p, 3p+1, 3p+2. The supports (pin: u_x = u_y
 //! = 0 at particle 0, roller: u_y = 0 at particle N_e) are removed from the free DOF set.
@@ -222,13 +222,6 @@ impl SpanModel {
     }
 }
 
-/// Critical time step Δt_crit = 2/ω_max of the undamped central-difference scheme (§2.9), ω_max
-/// by [`omega_max_rad_s`](super::omega_max::omega_max_rad_s) in O(N_e);
-/// mass-proportional damping treated as in §2.7 leaves it unchanged.
-pub fn critical_time_step_s(p: &GuidewayParams) -> Result<f64> {
-    Ok(2.0 / super::omega_max::omega_max_rad_s(p)?)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -284,20 +277,6 @@ mod tests {
             "{}",
             axial.frequency_hz
         );
-    }
-
-    /// §2.9 table: Δt_crit = l_e²/(6√(EI/m)) with the default inertia.
-    #[test]
-    fn critical_time_step_matches_estimate() {
-        for (le, want) in [(1.0, 6.37e-5), (0.5, 1.59e-5)] {
-            let dt = critical_time_step_s(&GuidewayParams::paper002(le)).unwrap();
-            // Printed to 3 digits; the estimate is exact for the rotation mode up to ~1 %.
-            assert!((dt - want).abs() / want < 0.01, "{le}: {dt:e}");
-        }
-        let mut p = GuidewayParams::paper002(1.0);
-        p.rotary_inertia = RotaryInertia::Section;
-        let dt = critical_time_step_s(&p).unwrap();
-        assert!((dt - 1.10e-4).abs() / 1.10e-4 < 0.01, "{dt:e}");
     }
 
     /// Static mid-span deflection under a central point load equals −PL³/(48EI) exactly

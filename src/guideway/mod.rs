@@ -23,7 +23,8 @@ pub mod omega_max;
 pub mod params;
 pub mod points;
 
-pub use linear::{BareMode, BareModeKind, SpanModel, critical_time_step_s};
+pub use linear::{BareMode, BareModeKind, SpanModel};
+pub use omega_max::critical_time_step_s;
 pub use params::{GuidewayParams, RotaryInertia};
 pub use points::PointLocations;
 

@@ -16,6 +16,12 @@ use crate::error::{Error, Result};
 /// Half-bandwidth of A: the DOFs of an element's two particles are six consecutive ones.
 const HALF_BANDWIDTH: usize = 5;
 
+/// Critical time step Δt_crit = 2/ω_max of the undamped central-difference scheme (§2.9);
+/// mass-proportional damping treated as in §2.7 leaves it unchanged.
+pub fn critical_time_step_s(p: &GuidewayParams) -> Result<f64> {
+    Ok(2.0 / omega_max_rad_s(p)?)
+}
+
 /// ω_max [rad/s] of one span with its supports (pin: u_x = u_y = 0 at particle 0, roller: u_y =
 /// 0 at particle N_e): √ of the upper end of a bracket of λ_max about ε‖A‖ wide. Errors if the
 /// parameters are invalid or the stiffness is not positive definite.
@@ -222,5 +228,19 @@ mod tests {
             ((w - estimate) / estimate).abs() < 0.01,
             "{w} vs {estimate}"
         );
+    }
+
+    /// §2.9 table: Δt_crit = l_e²/(6√(EI/m)) with the default inertia.
+    #[test]
+    fn critical_time_step_matches_estimate() {
+        for (le, want) in [(1.0, 6.37e-5), (0.5, 1.59e-5)] {
+            let dt = critical_time_step_s(&GuidewayParams::paper002(le)).unwrap();
+            // Printed to 3 digits; the estimate is exact for the rotation mode up to ~1 %.
+            assert!((dt - want).abs() / want < 0.01, "{le}: {dt:e}");
+        }
+        let mut p = GuidewayParams::paper002(1.0);
+        p.rotary_inertia = RotaryInertia::Section;
+        let dt = critical_time_step_s(&p).unwrap();
+        assert!((dt - 1.10e-4).abs() / 1.10e-4 < 0.01, "{dt:e}");
     }
 }
