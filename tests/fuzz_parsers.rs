@@ -15,6 +15,15 @@ use proptest::prelude::*;
 /// Per-input time limit (debug build on a shared machine; a parse takes well under 10 ms).
 const PER_INPUT: Duration = Duration::from_secs(2);
 
+/// Cases per test: 20 000, or `PROPTEST_CASES` (an explicit `cases` in the config would
+/// override proptest's own reading of it).
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000)
+}
+
 /// Values that break naive range checks.
 const HOSTILE: [&str; 12] = [
     "-1", "0", "nan", "inf", "-inf", "1e308", "-1e308", "1e-308", "\"x\"", "1e9", "[]", "{}",
@@ -138,7 +147,7 @@ fn fuzz(kind: &'static str, pick: usize, muts: &[Mutation]) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 20_000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_scenarios_parse_or_fail_cleanly(pick in any::<usize>(), muts in prop::collection::vec(mutation(), 1..6)) {
