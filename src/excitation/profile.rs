@@ -509,7 +509,7 @@ impl Profile {
     }
 
     /// The error of the first station of `x_m` outside the domain, if any.
-    #[inline]
+    #[inline(always)]
     fn check_stations(&self, x_m: &[f64]) -> Result<()> {
         let (x0, x1) = self.domain_m();
         match x_m.iter().find(|&&x| !(x >= x0 && x < x1)) {
@@ -521,10 +521,7 @@ impl Profile {
     /// The cell containing `x_m` and t = (x − x_j)/Δx ∈ [0, 1); an error outside the domain.
     #[inline(always)]
     fn cell_at(&self, x_m: f64) -> Result<([f64; 4], f64)> {
-        let (x0, x1) = self.domain_m();
-        if !(x_m >= x0 && x_m < x1) {
-            return Err(self.off_profile(x_m));
-        }
+        self.check_stations(std::slice::from_ref(&x_m))?;
         Ok(self.cell_in_domain(x_m))
     }
 
