@@ -199,6 +199,10 @@ mod tests {
             // the dense solver's eigenvalues are exact to about n·ε‖A‖; ω = √λ halves it
             let tol = n * f64::EPSILON;
             let rel = (sturm - dense) / dense;
+            eprintln!(
+                "l_e = {} m: ω_max {sturm} rad/s, dense {dense}, rel. difference {rel:e}",
+                p.element_length_m
+            );
             assert!(
                 rel.abs() < tol,
                 "l_e = {}: {sturm} vs {dense} ({rel:e})",
