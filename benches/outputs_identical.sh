@@ -5,7 +5,8 @@
 # git_commit and data_crc32 (which covers the bytes that record the commit); pictures must be
 # byte-identical, printed reports identical apart from wall-clock times; and no command may take
 # more than 25 % (+ 0.2 s) more CPU time. Prints one line per file and exits 1 on any difference.
-# Needs python3 with pyarrow (PYTHON=...; default target/bench-venv).
+# Needs python3 with pyarrow (PYTHON=...; default target/bench-venv). IGNORE_KEYS=a,b also leaves
+# out file metadata keys a and b (a key the new build adds on purpose).
 # Usage: bash benches/outputs_identical.sh OLD_MAGLEV NEW_MAGLEV
 #   e.g. git worktree add /tmp/old HEAD~1 && (cd /tmp/old && cargo build --release) &&
 #        cargo build --release && bash benches/outputs_identical.sh /tmp/old/target/release/maglev target/release/maglev
@@ -61,7 +62,7 @@ for side in old new; do
 done
 
 "$PYTHON" - "$work/old" "$work/new" <<'PY'
-import re, sys, pathlib
+import os, re, sys, pathlib
 # CPU time per command, old against new: a refactor must not make a command slower
 times = {}
 for side in ("old", "new"):
@@ -74,7 +75,7 @@ for l, a, b in slower:
 print(f"{len(times)} commands timed, {len(slower)} slower by > 25 % + 0.2 s")
 import pyarrow.parquet as pq
 old, new = map(pathlib.Path, sys.argv[1:3])
-ignored = {b"git_commit", b"data_crc32"}
+ignored = {b"git_commit", b"data_crc32"} | {k.encode() for k in os.environ.get("IGNORE_KEYS", "").split(",") if k}
 files = sorted(p.relative_to(old) for p in old.rglob("*") if p.is_file())
 extra = sorted(p.relative_to(new) for p in new.rglob("*") if p.is_file() and not (old / p.relative_to(new)).exists())
 bad = 0

@@ -1,5 +1,5 @@
 //! The linearised lumped particle model of one span: masses, stiffness, bare modes and
-//! static solves (model-vfife.md §2.3, §5; the critical time step of §2.9 is in `omega_max`).
+//! static solves (model-vfife.md §2.3, §5; the critical time step of §2.9 is in `span_eigen`).
 //!
 //! DOFs of particle p are (u_x, u_y, β) at indices 3p, 3p+1, 3p+2. The supports (pin: u_x = u_y
 //! = 0 at particle 0, roller: u_y = 0 at particle N_e) are removed from the free DOF set.

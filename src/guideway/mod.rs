@@ -19,14 +19,14 @@ pub mod element;
 pub mod hermite;
 pub mod linear;
 pub mod moving_load_series;
-pub mod omega_max;
 pub mod params;
 pub mod points;
+pub mod span_eigen;
 
 pub use linear::{BareMode, BareModeKind, SpanModel};
-pub use omega_max::critical_time_step_s;
 pub use params::{GuidewayParams, RotaryInertia};
 pub use points::PointLocations;
+pub use span_eigen::{critical_time_step_s, inertia_scale_f1_shift};
 
 use std::ops::Range;
 

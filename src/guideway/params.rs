@@ -33,6 +33,8 @@ pub struct GuidewayParams {
     /// Rotational inertia rule.
     pub rotary_inertia: RotaryInertia,
     /// Factor on the particle rotational inertia (raises Δt_crit, §2.9 saving (2)); default 1.
+    /// It may move the first bending frequency f₁ by at most 0.1 %, which
+    /// [`super::critical_time_step_s`] checks.
     pub rotary_inertia_scale: f64,
 }
 

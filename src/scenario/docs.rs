@@ -90,7 +90,10 @@ pub const KEYS: &[KeyDoc] = &[
     ),
     k(
         "guideway.rotary_inertia_scale",
-        "factor on the particle rotational inertia, > 0",
+        "factor on the particle rotational inertia, > 0; raises Δt_crit (fewer steps) and may \
+         move the first bending frequency f₁ by at most 0.1 % (model-vfife.md §2.9: at most 2.404 \
+         for the bundled 24 m spans of 1 m elements); the shift is printed and stored as \
+         inertia_scale_f1_shift",
         "1",
         "1.0",
     ),

@@ -41,6 +41,8 @@ pub struct SimulateReport {
     pub scenario_name: String,
     /// Speed [m/s].
     pub speed_m_s: f64,
+    /// Relative shift of f₁ caused by `guideway.rotary_inertia_scale` (0 unscaled; §2.9).
+    pub inertia_scale_f1_shift: f64,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -91,6 +93,7 @@ impl SimulateRequest {
             taper_length_m: taper,
         };
         let run = RunInfo::new(&scenario.name, &resolved, self.irregularity_seed, 1);
+        let f1_shift = crate::guideway::inertia_scale_f1_shift(&scenario.guideway)?;
         let fs = if result.t_s.len() > 1 {
             Some(1.0 / (result.t_s[1] - result.t_s[0]))
         } else {
@@ -116,6 +119,7 @@ impl SimulateRequest {
                 .set_f64("time_step_s", Some(result.dt_s))
                 .set_f64("fs_hz", fs)
                 .set_f64("element_length_m", Some(scenario.guideway.element_length_m))
+                .set_f64("inertia_scale_f1_shift", Some(f1_shift))
                 .set_f64("start_position_m", Some(result.start_position_m))
                 .set("irregularity", resolved.irregularity)
                 .set(
@@ -165,6 +169,7 @@ impl SimulateRequest {
             result,
             scenario_name: scenario.name,
             speed_m_s: self.speed_m_s,
+            inertia_scale_f1_shift: f1_shift,
             files,
         })
     }
@@ -183,6 +188,12 @@ impl SimulateReport {
             r.vehicle_steps,
             r.t_s.len()
         );
+        if self.inertia_scale_f1_shift != 0.0 {
+            s.push_str(&format!(
+                "rotary inertia scaled (guideway.rotary_inertia_scale): f₁ moves by {:+.4} %\n",
+                100.0 * self.inertia_scale_f1_shift
+            ));
+        }
         let sum = r.summary();
         let get = |name: &str| sum.iter().find(|c| c.channel == name);
         s.push_str("span  min mid u_y [mm]  max |mid accel| [m/s^2]  max |end rotation| [mrad]\n");
