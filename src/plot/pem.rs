@@ -129,7 +129,7 @@ pub(super) fn epsd_maps(t: &Table) -> Result<Vec<Map>> {
         let hi = log_psd.iter().flatten().copied().fold(f64::MIN, f64::max);
         let unit = t
             .text
-            .get("quantity_unit")
+            .get("psd_unit")
             .map_or(String::new(), |u| u[rows[0]].clone());
         maps.push(Map {
             title: format!("{channel}: evolutionary PSD log10 S(t, f) [{unit}]"),

@@ -338,14 +338,14 @@ pub fn write_curve_response<'a>(
             // an ensemble row belongs to no realisation
             .i64("realization", |_| -1),
     )
-    .f64("psd", PER_ROW, |r| r.a.psd_welch[r.c][r.k]);
+    .per_row("psd", "psd_unit", |r| r.a.psd_welch[r.c][r.k]);
     tables.push(Pending {
         path: out_dir.join("psd.parquet"),
         cols: welch.columns().to_vec(),
         data: welch.batch(&prow),
         md,
     });
-    let analytic = bins(RowTable::new()).f64("psd", PER_ROW, |r| r.a.psd_analytic[r.c][r.k]);
+    let analytic = bins(RowTable::new()).per_row("psd", "psd_unit", |r| r.a.psd_analytic[r.c][r.k]);
     tables.push(Pending {
         path: out_dir.join("target_psd.parquet"),
         cols: analytic.columns().to_vec(),

@@ -316,6 +316,21 @@ for r in [r for r in pq.read_table(work / "pem" / "exceedance.parquet").to_pylis
     check(abs(r["threshold"] - b_ref) <= 1e-9 * abs(b_ref), f"pem {r['channel']} k={r['level_sigma']}: level {r['threshold']} vs {b_ref}")
 check(any(r["barrier"] == "lower" for r in pq.read_table(work / "pem" / "exceedance.parquet").to_pylist()),
       "pem: the span deflection on its lower barrier")
+# the evolutionary PSD's units, as a reader finds them: quantity_unit is the channel's signal unit
+# (as in sigma.parquet), psd_unit that unit squared per Hz, and the psd column points at psd_unit
+epsd = pq.read_table(work / "pem" / "evolutionary_psd.parquet")
+signal_unit = {r["channel"]: r["quantity_unit"] for r in sig_t.select(["channel", "quantity_unit"]).to_pylist()}
+for r in epsd.select(["channel", "quantity_unit", "psd_unit"]).to_pylist():
+    u = signal_unit[r["channel"]]
+    squared = f"({u})^2/Hz" if "/" in u or "*" in u else f"{u}^2/Hz"
+    check(r["quantity_unit"] == u and r["psd_unit"] == squared,
+          f"pem evolutionary_psd {r['channel']}: units {r['quantity_unit']!r}, {r['psd_unit']!r} for a signal in {u!r}")
+field = epsd.schema.field("psd").metadata or {}
+check(field.get(b"unit") == b"per_row" and field.get(b"unit_column") == b"psd_unit",
+      f"pem evolutionary_psd: psd field metadata {field}")
+emd = pq.read_metadata(work / "pem" / "evolutionary_psd.parquet").metadata
+check(emd[b"psd_unit"] == b"per_row" and emd[b"frequency_column"] == b"frequency_hz",
+      f"pem evolutionary_psd metadata: psd_unit {emd.get(b'psd_unit')}, frequency_column {emd.get(b'frequency_column')}")
 
 # --- speed labels: what a reader sees is the speed asked for (km/h -> m/s -> km/h does not
 # round-trip: 60/3.6*3.6 = 60.00000000000001, 242/3.6*3.6 = 241.99999999999997) ---

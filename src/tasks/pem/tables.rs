@@ -140,6 +140,11 @@ pub(super) fn write_all(
     common(&mut md, r, setup);
     md.set("psd_convention", "one-sided, per Hz")
         .set("frequency_unit", unit::HZ)
+        .set("frequency_column", "frequency_hz")
+        .set("quantity_unit", PER_ROW)
+        .set("psd_unit", PER_ROW)
+        .set("estimator", "analytic")
+        .set("scaling", "density")
         .set(
             "psd_definition",
             "S(t, f_k) = sigma_k^2 [h^c(t)^2 + h^s(t)^2] / df_k, line k at f_k = v n_k of width df_k = v dn_k",
@@ -163,12 +168,13 @@ pub(super) fn write_all(
     let table = RowTable::new()
         .f64("t_s", unit::S, |r: &EpsdRow| r.t_s)
         .text("channel", |r| r.channel.name.clone())
-        .text("quantity_unit", |r| {
+        .text("quantity_unit", |r| r.channel.unit.to_string())
+        .text("psd_unit", |r| {
             crate::units::psd_unit(r.channel.unit, unit::HZ)
         })
         .f64("frequency_hz", unit::HZ, |r| r.frequency_hz)
         .f64("bandwidth_hz", unit::HZ, |r| r.bandwidth_hz)
-        .f64("psd", PER_ROW, |r| r.psd);
+        .per_row("psd", "psd_unit", |r| r.psd);
     let path = dir.join("evolutionary_psd.parquet");
     table.write(&path, &rows, &md, force)?;
     files.push(path);
