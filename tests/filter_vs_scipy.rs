@@ -18,8 +18,7 @@ fn run_python(script: &Path, args: &[&Path]) -> String {
         .args(args)
         .output()
         .expect("the venv's python runs");
-    let mut text = String::from_utf8_lossy(&out.stdout).into_owned();
-    text.push_str(&String::from_utf8_lossy(&out.stderr));
+    let text = common::python::printed(&out);
     assert!(out.status.success(), "filter differs from scipy:\n{text}");
     text
 }

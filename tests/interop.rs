@@ -26,11 +26,7 @@ fn python_reads_outputs_and_psd_matches_scipy() {
             .env_remove("MAGLEV_SPECTRA_DIR")
             .output()
             .expect("the venv's python runs");
-        let text = format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let text = common::python::printed(&out);
         assert!(out.status.success(), "interop checks failed:\n{text}");
         assert!(text.contains("all checks passed"), "{script}: {text}");
     }

@@ -1,6 +1,7 @@
 //! Vehicle–guideway coupling: the passage runner (model-vfife.md §3.6–3.7) and the modes of the
 //! frozen linearised system (§5).
 
+pub mod antialias;
 pub mod irregularity;
 pub mod modes;
 pub mod passage;

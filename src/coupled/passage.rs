@@ -20,6 +20,7 @@
 //! fades within the guard (tested against the single-rate run). The run-out after the guideway
 //! keeps Δt: it lies inside the analysis window.
 
+use super::antialias::AntiAliasDecimator;
 use super::irregularity::GuidewayIrregularity;
 use super::recorder::GuidewayRecorder;
 use super::stats::ChannelSummary;
@@ -285,6 +286,22 @@ fn passage_loop(
     )?;
     let n_samples = (steps / every + 1) as usize;
     let mut data: Vec<Vec<f64>> = (0..n_kept).map(|_| Vec::with_capacity(n_samples)).collect();
+    // the kept column of each span's mid-span acceleration, filtered from every step's
+    let accel_columns: Vec<Option<usize>> = (0..spans)
+        .map(|k| {
+            let entry = recorder.acceleration_entry(k);
+            keep[entry].then(|| keep[..entry].iter().filter(|&&c| c).count())
+        })
+        .collect();
+    let mut antialias = accel_columns
+        .iter()
+        .any(Option::is_some)
+        .then(|| AntiAliasDecimator::new(every, spans));
+    // the steps after the last sample that complete its filtered accelerations
+    let tail = antialias
+        .as_ref()
+        .map_or(0, AntiAliasDecimator::delay_steps);
+    let last_step = steps + tail;
     let mut t_rec = Vec::with_capacity(n_samples);
     let mut row = vec![0.0; channels.len()];
     let mut rail = Rail::zeros(offsets.len());
@@ -294,11 +311,11 @@ fn passage_loop(
 
     // the slopes ∂w/∂x and r′ are interpolated only for a vehicle that reads them
     let slopes = vehicle.needs_rail_slopes();
-    let mut coarse = RigidGroundSteps::new(cfg, vehicle, &offsets, &tl, dt, every, steps);
+    let mut coarse = RigidGroundSteps::new(cfg, vehicle, &offsets, &tl, dt, every, last_step);
     let mut substeps = 1;
     let mut vehicle_steps = 0;
     let mut n = 0;
-    while n <= steps {
+    while n <= last_step {
         let t = n as f64 * dt;
         let x_ref = x0 + v * t;
         let h = coarse.substeps(n);
@@ -341,27 +358,36 @@ fn passage_loop(
             guideway.stop_span(k);
             stoppable.remove(0);
         }
-        let record = n % every == 0;
+        let record = n <= steps && n % every == 0;
         if record {
             recorder.record_state(guideway, &mut row);
+            if let Some(a) = antialias.as_mut() {
+                a.request(n, t_rec.len());
+            }
         }
         guideway.advance();
-        if record {
-            if let Some((span, p)) = guideway.first_non_finite() {
-                return Err(Error::Diverged {
-                    t_s: t,
-                    detail: format!(
-                        "guideway state non-finite (span {}, particle {p}); car reference at \
-                         x = {x_ref:.3} m; Δt = {dt:.4e} s",
-                        span + 1
-                    ),
-                });
-            }
-            recorder.record_acceleration(guideway, &mut row);
+        if let Some(a) = antialias.as_mut() {
+            a.push(|k| guideway.mid_acceleration_m_s2(k));
+        }
+        // checked at the recorded steps and as often in the tail
+        if n % every == 0
+            && let Some((span, p)) = guideway.first_non_finite()
+        {
+            return Err(Error::Diverged {
+                t_s: t,
+                detail: format!(
+                    "guideway state non-finite (span {}, particle {p}); car reference at \
+                     x = {x_ref:.3} m; Δt = {dt:.4e} s",
+                    span + 1
+                ),
+            });
         }
         // the unloaded guideway's remaining steps of a coarse vehicle step (none record)
         for _ in 1..h {
             guideway.advance();
+            if let Some(a) = antialias.as_mut() {
+                a.push(|k| guideway.mid_acceleration_m_s2(k));
+            }
         }
         vehicle.advance(t)?;
         vehicle_steps += 1;
@@ -373,11 +399,28 @@ fn passage_loop(
                 d.push(*x);
             }
         }
+        if let Some((sample, values)) = antialias.as_mut().and_then(|a| a.take_ready()) {
+            for (k, (column, y)) in accel_columns.iter().zip(values).enumerate() {
+                if let Some(c) = column {
+                    if !y.is_finite() {
+                        return Err(Error::Diverged {
+                            t_s: t,
+                            detail: format!(
+                                "span {} mid-span acceleration non-finite; Δt = {dt:.4e} s",
+                                k + 1
+                            ),
+                        });
+                    }
+                    data[*c][sample] = *y;
+                }
+            }
+        }
         n += h;
     }
+    debug_assert!(antialias.as_ref().is_none_or(AntiAliasDecimator::is_idle));
     Ok(PassageResult {
         dt_s: dt,
-        steps: steps + 1,
+        steps: last_step + 1,
         vehicle_steps,
         start_position_m: x0,
         t_s: t_rec,

@@ -81,12 +81,11 @@ impl GuidewayRecorder {
         }
     }
 
-    /// Samples what the advance to X_{n+1} gives of step n: the mid-span accelerations
-    /// (X_{n+1} − 2X_n + X_{n−1})/Δt².
-    pub fn record_acceleration(&self, guideway: &Guideway, row: &mut [f64]) {
-        for k in 0..self.spans {
-            row[self.span_entries(k).start + 1] = guideway.mid_acceleration_m_s2(k);
-        }
+    /// The row entry of span `k`'s mid-span acceleration (0-based span). It is not sampled
+    /// at its step but filtered from every step's (X_{n+1} − 2X_n + X_{n−1})/Δt² against
+    /// aliasing ([`super::antialias`]), so the passage loop fills it.
+    pub fn acceleration_entry(&self, k: usize) -> usize {
+        self.span_entries(k).start + 1
     }
 }
 

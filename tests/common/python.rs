@@ -81,3 +81,12 @@ pub fn python() -> PathBuf {
     fs::write(&stamp, &wanted).expect("write the environment stamp");
     interpreter
 }
+
+/// What a finished script printed: its stdout, then its stderr.
+pub fn printed(out: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
