@@ -5,9 +5,11 @@
 //!    from the profile in one call;
 //! 2. vehicle forces from its state at n (air springs, gaps, PD currents, magnet forces);
 //! 3. −F_i as consistent nodal loads on the guideway (rigid ground outside [0, N_sL));
-//! 4. guideway update X_{n+1}, supports; 5. vehicle update; 6. record every k-th step.
+//! 4. guideway update X_{n+1}, supports; 5. vehicle update; 6. record every k-th step, the deck
+//!    accelerations through the anti-alias FIR of every step's ([`super::antialias`]).
 //!
-//! The run lasts until the last point has passed x = N_sL, then `free_vibration_s` more.
+//! The run lasts until the last point has passed x = N_sL, then `free_vibration_s` more, then
+//! the L unrecorded steps that complete the last sample's filtered accelerations.
 //!
 //! **Vehicle alone on rigid ground** ([`PassageConfig::rigid_ground_multirate`], a choice beyond
 //! §3.6): while every point is still ahead of the guideway by more than [`RIGID_GROUND_GUARD_S`]·v
@@ -107,7 +109,8 @@ impl PassageConfig {
 pub struct PassageResult {
     /// Integrator time step [s].
     pub dt_s: f64,
-    /// Steps of Δt on the time grid (the guideway takes every one).
+    /// Steps of Δt on the time grid (the guideway takes every one), the anti-alias tail
+    /// included.
     pub steps: u64,
     /// Steps the vehicle took (fewer than `steps` with coarse steps on rigid ground).
     pub vehicle_steps: u64,
