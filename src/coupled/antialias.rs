@@ -50,6 +50,24 @@ pub fn antialias_taps(every: u64) -> Vec<f64> {
     taps
 }
 
+/// Σ a_i b_i in four interleaved partial sums (a fixed order: the same bits on every run).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let rest: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in a4.zip(b4) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
+}
+
 /// sin(πx)/(πx).
 fn sinc(x: f64) -> f64 {
     if x == 0.0 {
@@ -76,9 +94,11 @@ fn bessel_i0(x: f64) -> f64 {
 #[derive(Debug, Clone)]
 pub struct AntiAliasDecimator {
     taps: Vec<f64>,
-    channels: usize,
-    /// Step-major ring of a: slot s mod (2L + 1) holds step s's values.
+    /// Channel-major rings of a, 2(2L + 1) long each: every value is written at its slot and
+    /// one ring width later, so that the 2L + 1 steps ending at any slot are contiguous.
     ring: Vec<f64>,
+    /// Ring slot of the next step.
+    slot: usize,
     /// Steps pushed so far (the index of the next step).
     pushed: u64,
     /// (step, sample index) requested and not yet complete.
@@ -95,8 +115,8 @@ impl AntiAliasDecimator {
         let width = taps.len();
         Self {
             taps,
-            channels,
-            ring: vec![0.0; width * channels],
+            ring: vec![0.0; 2 * width * channels],
+            slot: 0,
             pushed: 0,
             pending: VecDeque::with_capacity(width / every.max(1) as usize + 2),
             ready: None,
@@ -115,36 +135,32 @@ impl AntiAliasDecimator {
         self.pending.push_back((step, index));
     }
 
-    /// Adds the accelerations of the next step, `value(c)` for channel c. If that completes a
-    /// requested sample, it is filtered and held for [`take_ready`](Self::take_ready).
-    pub fn push(&mut self, value: impl Fn(usize) -> f64) {
+    /// Adds the accelerations of the next step, one per channel. If that completes a requested
+    /// sample, it is filtered and held for [`take_ready`](Self::take_ready).
+    pub fn push(&mut self, values: &[f64]) {
         let width = self.taps.len();
-        let slot = (self.pushed % width as u64) as usize;
-        for (c, a) in self.ring[slot * self.channels..(slot + 1) * self.channels]
-            .iter_mut()
-            .enumerate()
-        {
-            *a = value(c);
+        let s = self.slot;
+        for (ring, &a) in self.ring.chunks_exact_mut(2 * width).zip(values) {
+            ring[s] = a;
+            ring[s + width] = a;
         }
+        self.slot = if s + 1 == width { 0 } else { s + 1 };
         let step = self.pushed;
         self.pushed += 1;
-        match self.pending.front() {
-            Some(&(n, index)) if n + self.delay_steps() == step => {
-                self.pending.pop_front();
-                debug_assert!(self.ready.is_none(), "a filtered sample was not taken");
-                // y_n = Σ_i h_i a_{n−L+i}; step n − L + i sits in slot (n − L + i) mod width,
-                // that is (slot + 1 + i) mod width (step = n + L)
-                self.ready_values.iter_mut().for_each(|y| *y = 0.0);
-                for (i, h) in self.taps.iter().enumerate() {
-                    let s = (slot + 1 + i) % width;
-                    let row = &self.ring[s * self.channels..(s + 1) * self.channels];
-                    for (y, a) in self.ready_values.iter_mut().zip(row) {
-                        *y += h * a;
-                    }
-                }
-                self.ready = Some(index);
+        if let Some(&(n, index)) = self.pending.front()
+            && n + self.delay_steps() == step
+        {
+            self.pending.pop_front();
+            debug_assert!(self.ready.is_none(), "a filtered sample was not taken");
+            // y_n = Σ_i h_i a_{n−L+i}: the steps n − L … n + L (= step) sit at s + 1 … s + width
+            for (y, ring) in self
+                .ready_values
+                .iter_mut()
+                .zip(self.ring.chunks_exact(2 * width))
+            {
+                *y = dot(&self.taps, &ring[s + 1..s + 1 + width]);
             }
-            _ => {}
+            self.ready = Some(index);
         }
     }
 
@@ -226,7 +242,7 @@ mod tests {
                 d.request(step, got.len());
                 got.push(None);
             }
-            d.push(|c| signal(step)[c]);
+            d.push(&signal(step));
             if let Some((i, y)) = d.take_ready() {
                 got[i] = Some((y[0], y[1]));
             }

@@ -370,7 +370,7 @@ fn passage_loop(
         }
         guideway.advance();
         if let Some(a) = antialias.as_mut() {
-            a.push(|k| guideway.mid_acceleration_m_s2(k));
+            a.push(guideway.mid_accelerations_m_s2());
         }
         // checked at the recorded steps and as often in the tail
         if n % every == 0
@@ -389,7 +389,7 @@ fn passage_loop(
         for _ in 1..h {
             guideway.advance();
             if let Some(a) = antialias.as_mut() {
-                a.push(|k| guideway.mid_acceleration_m_s2(k));
+                a.push(guideway.mid_accelerations_m_s2());
             }
         }
         vehicle.advance(t)?;

@@ -355,6 +355,11 @@ impl Guideway {
         self.mid_accel_m_s2[k]
     }
 
+    /// [`mid_acceleration_m_s2`](Self::mid_acceleration_m_s2) of every span, in span order.
+    pub fn mid_accelerations_m_s2(&self) -> &[f64] {
+        &self.mid_accel_m_s2
+    }
+
     /// Rotation β at the start (left support) of span `k` [rad].
     pub fn start_rotation_rad(&self, k: usize) -> f64 {
         self.beta[k * (self.n_e + 1)]
