@@ -368,10 +368,7 @@ fn passage_loop(
                 a.request(n, t_rec.len());
             }
         }
-        guideway.advance();
-        if let Some(a) = antialias.as_mut() {
-            a.push(guideway.mid_accelerations_m_s2());
-        }
+        advance_filtered(guideway, &mut antialias);
         // checked at the recorded steps and as often in the tail
         if n % every == 0
             && let Some((span, p)) = guideway.first_non_finite()
@@ -387,10 +384,7 @@ fn passage_loop(
         }
         // the unloaded guideway's remaining steps of a coarse vehicle step (none record)
         for _ in 1..h {
-            guideway.advance();
-            if let Some(a) = antialias.as_mut() {
-                a.push(guideway.mid_accelerations_m_s2());
-            }
+            advance_filtered(guideway, &mut antialias);
         }
         vehicle.advance(t)?;
         vehicle_steps += 1;
@@ -435,6 +429,15 @@ fn passage_loop(
         data,
         events: vehicle.events().to_vec(),
     })
+}
+
+/// One guideway step, its mid-span accelerations handed to the anti-alias filter (if any).
+#[inline(always)]
+fn advance_filtered(guideway: &mut Guideway, antialias: &mut Option<AntiAliasDecimator>) {
+    guideway.advance();
+    if let Some(a) = antialias {
+        a.push(guideway.mid_accelerations_m_s2());
+    }
 }
 
 /// Whether the deflection and slope under point `i` are finite.

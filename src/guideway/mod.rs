@@ -349,13 +349,8 @@ impl Guideway {
         self.uy[k * (self.n_e + 1) + self.n_e / 2]
     }
 
-    /// Mid-span acceleration (X_{n+1} − 2X_n + X_{n−1})/Δt² of span `k` from the last
-    /// [`advance`](Self::advance) [m/s²].
-    pub fn mid_acceleration_m_s2(&self, k: usize) -> f64 {
-        self.mid_accel_m_s2[k]
-    }
-
-    /// [`mid_acceleration_m_s2`](Self::mid_acceleration_m_s2) of every span, in span order.
+    /// Mid-span accelerations (X_{n+1} − 2X_n + X_{n−1})/Δt² of every span, in span order,
+    /// from the last [`advance`](Self::advance) [m/s²].
     pub fn mid_accelerations_m_s2(&self) -> &[f64] {
         &self.mid_accel_m_s2
     }

@@ -65,11 +65,24 @@ fn f1_shift_unchecked(p: &GuidewayParams) -> Result<f64> {
     if p.rotary_inertia_scale == 1.0 {
         return Ok(0.0);
     }
-    let unscaled = GuidewayParams {
+    f1_shift_of_scale(p, p.rotary_inertia_scale, unscaled_bending_omega(p)?)
+}
+
+/// ω₁ of `p` with the rotational inertia unscaled (s = 1).
+fn unscaled_bending_omega(p: &GuidewayParams) -> Result<f64> {
+    lowest_bending_omega(&GuidewayParams {
         rotary_inertia_scale: 1.0,
         ..p.clone()
+    })
+}
+
+/// f₁(s)/f₁(1) − 1 of `p` with the scale set to `scale`, given ω₁ at s = 1.
+fn f1_shift_of_scale(p: &GuidewayParams, scale: f64, omega_unscaled: f64) -> Result<f64> {
+    let scaled = GuidewayParams {
+        rotary_inertia_scale: scale,
+        ..p.clone()
     };
-    Ok(lowest_bending_omega(p)? / lowest_bending_omega(&unscaled)? - 1.0)
+    Ok(lowest_bending_omega(&scaled)? / omega_unscaled - 1.0)
 }
 
 fn lowest_bending_omega(p: &GuidewayParams) -> Result<f64> {
@@ -88,14 +101,11 @@ pub fn check_inertia_scale(p: &GuidewayParams) -> Result<()> {
     // The shift falls monotonically with s (more inertia, lower Rayleigh quotient); bisect on
     // log s for the allowed end on the side of s.
     let target = -MAX_INERTIA_SCALE_F1_SHIFT.copysign(s - 1.0);
+    let omega_unscaled = unscaled_bending_omega(p)?;
     let (mut inside, mut outside) = (1.0f64, s);
     for _ in 0..40 {
         let mid = (inside * outside).sqrt();
-        let q = GuidewayParams {
-            rotary_inertia_scale: mid,
-            ..p.clone()
-        };
-        if (f1_shift_unchecked(&q)? - target) * (s - 1.0) >= 0.0 {
+        if (f1_shift_of_scale(p, mid, omega_unscaled)? - target) * (s - 1.0) >= 0.0 {
             inside = mid;
         } else {
             outside = mid;
