@@ -51,20 +51,23 @@ fn write_record(dir: &Path, n: usize, nan_at: Option<usize>) {
     std::fs::write(dir.join("r.csv"), csv).unwrap();
 }
 
+/// `--method ssi` on the record of [`write_record`].
+const SSI_ON_RECORD: [&str; 7] = [
+    "r.csv",
+    "--columns",
+    "a,b,c",
+    "--fs",
+    "50",
+    "--method",
+    "ssi",
+];
+
 #[test]
 fn bad_ssi_inputs_exit_2_naming_flag_and_value() {
     let d = tempfile::tempdir().unwrap();
     let dir = d.path();
     write_record(dir, 3000, None);
-    let base = [
-        "r.csv",
-        "--columns",
-        "a,b,c",
-        "--fs",
-        "50",
-        "--method",
-        "ssi",
-    ];
+    let base = SSI_ON_RECORD;
     // too few samples for the block rows: 3000 samples < 20·2·100
     let e = refused(
         &[&base[..], &["--decimate", "1", "--block-rows", "100"]].concat(),
@@ -187,4 +190,36 @@ fn warnings_reach_the_notes() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("does not decay"), "{out}");
+}
+
+/// Issue 25 item 3: with `--decimate Q` and no `--band`, the default band stays below
+/// 0.8·fs/(2Q) (build 1818858 built it before the decimation, from 8× the FDD peak = 16 Hz, and
+/// refused its own band with exit 2, naming a `--band` the user never gave); a band the user gives
+/// that is too wide for Q is still refused.
+#[test]
+fn default_band_follows_the_decimation_in_effect() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    write_record(dir, 30_000, None);
+    let base = [&SSI_ON_RECORD[..], &["--decimate", "4"]].concat();
+    let args = [
+        &["frequency"],
+        &base[..],
+        &["--bootstrap", "99", "--out", "m.parquet"],
+    ]
+    .concat();
+    let o = maglev(&args, dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let batch = common::read_modal(&dir.join("m.parquet"));
+    let first = common::numbers(&batch, "frequency_hz")[0].unwrap();
+    assert!((first / 2.0 - 1.0).abs() < 0.01, "{first}");
+    let md = common::parquet_reader(&dir.join("m.parquet"))
+        .schema()
+        .metadata()
+        .clone();
+    let hi: f64 = md["band_f_max_hz"].parse().unwrap();
+    assert!(hi <= 0.8 * 50.0 / 8.0 + 1e-12, "{hi}");
+    std::fs::remove_file(dir.join("m.parquet")).unwrap();
+    let e = refused(&[&base[..], &["--band", "1,10"]].concat(), dir);
+    assert!(e.contains("--band") && e.contains("6.25 Hz"), "{e}");
 }

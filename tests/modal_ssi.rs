@@ -7,8 +7,7 @@ mod common;
 use std::path::PathBuf;
 
 use maglev_stochastic::analysis::modal::ModalRow;
-use maglev_stochastic::analysis::modal::ssi::StabilityCriteria;
-use maglev_stochastic::tasks::frequency::{FrequencyMethod, FrequencyRequest, SsiOptions};
+use maglev_stochastic::tasks::frequency::{FrequencyMethod, FrequencyRequest};
 use maglev_stochastic::tasks::psd::Sampling;
 use nalgebra::DMatrix;
 use rand::RngExt;
@@ -17,35 +16,15 @@ use rand_distr::StandardNormal;
 const FS: f64 = 20.0;
 
 fn request(columns: usize, n_bootstrap: usize, seed: u64) -> FrequencyRequest {
-    FrequencyRequest {
-        input: PathBuf::from("synthetic"),
-        columns: (0..columns).map(|c| format!("ch{c}")).collect(),
-        sampling: Sampling::RateHz(FS),
-        band_hz: None,
-        method: FrequencyMethod::Auto,
-        t_start_s: None,
-        t_end_s: None,
-        decay_modes: 2,
-        nperseg: None,
-        prominence_db: 3.0,
-        min_peak_share: maglev_stochastic::analysis::modal::estimate::MIN_PEAK_SHARE,
-        confidence_level: 0.95,
-        n_bootstrap,
-        seed,
-        reference_hz: None,
-        ssi: SsiOptions {
-            decimate: None,
-            block_rows: None,
-            max_order: None,
-            criteria: StabilityCriteria::default(),
-            harmonic_damping: 0.001,
-            vertical_columns: Vec::new(),
-        },
-        plot: None,
-        compare: None,
-        out: None,
-        force: false,
-    }
+    let mut r = FrequencyRequest::new(
+        PathBuf::from("synthetic"),
+        (0..columns).map(|c| format!("ch{c}")).collect(),
+        Sampling::RateHz(FS),
+        FrequencyMethod::Auto,
+    );
+    r.n_bootstrap = n_bootstrap;
+    r.seed = seed;
+    r
 }
 
 fn first(rows: &[ModalRow]) -> &ModalRow {

@@ -4,9 +4,13 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
+use crate::analysis::modal::estimate::MIN_PEAK_SHARE;
 use crate::analysis::modal::ssi::StabilityCriteria;
 use crate::error::{Error, Result};
-use crate::tasks::frequency::{FrequencyMethod, FrequencyRequest, SsiOptions};
+use crate::tasks::frequency::{
+    DEFAULT_BOOTSTRAP, DEFAULT_CONFIDENCE, DEFAULT_HARMONIC_DAMPING, DEFAULT_PROMINENCE_DB,
+    FrequencyMethod, FrequencyRequest, SsiOptions,
+};
 
 /// `--method` of `maglev frequency`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -36,7 +40,8 @@ pub struct FrequencyArgs {
     #[command(flatten)]
     time: super::excitation::TimeSampling,
     /// Search band LO,HI in Hz (default: peak/fdd max(5·fs/nperseg, 0.05 Hz) to 0.8·fs/2;
-    /// ssi/auto from the FDD first peak f: max(0.05 Hz, 20/T, f/4) to min(0.8·fs/2, 8f)).
+    /// ssi/auto the union of [f/4, 8f] over the FDD's credible peaks f, within
+    /// max(0.05 Hz, 20/T) to 0.8·fs/(2Q); the whole of that without credible peaks).
     #[arg(long, value_parser = parse_band)]
     band: Option<(f64, f64)>,
     /// Method: SSI-cov cross-checked with FDD, SSI-cov, lowest prominent ANPSD peak, frequency
@@ -77,7 +82,7 @@ pub struct FrequencyArgs {
     #[arg(long, default_value_t = 0.3)]
     min_cluster_fraction: f64,
     /// SSI: damping ratio below which a mode is a harmonic.
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, default_value_t = DEFAULT_HARMONIC_DAMPING)]
     harmonic_damping: f64,
     /// Stabilisation diagram (ssi/auto), PNG or SVG.
     #[arg(long)]
@@ -91,20 +96,20 @@ pub struct FrequencyArgs {
     /// Modes fitted together by --method decay (1–3).
     #[arg(long, default_value_t = 2)]
     modes: usize,
-    /// Welch segment length (default: largest power of 2 ≤ min(2N/9, 256 s · fs)).
+    /// Welch segment length (default: largest power of 2 ≤ min(2N/9, 256 s · fs), K ≥ 8).
     #[arg(long)]
     nperseg: Option<usize>,
     /// Prominence floor, dB (the χ² band width is used when larger).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = DEFAULT_PROMINENCE_DB)]
     prominence_db: f64,
     /// Smallest peak height, as a fraction of the band's largest value, of a peak/fdd candidate.
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, default_value_t = MIN_PEAK_SHARE)]
     min_peak_share: f64,
     /// Confidence level of the interval.
-    #[arg(long, default_value_t = 0.95)]
+    #[arg(long, default_value_t = DEFAULT_CONFIDENCE)]
     confidence: f64,
     /// Bootstrap resamples (ssi/auto: 0 leaves the record bootstrap out).
-    #[arg(long, default_value_t = 999)]
+    #[arg(long, default_value_t = DEFAULT_BOOTSTRAP)]
     bootstrap: usize,
     /// Seed of the bootstrap stream.
     #[arg(long, default_value_t = 0)]

@@ -58,7 +58,7 @@ pub struct FrequencyRequest {
     pub t_end_s: Option<f64>,
     /// Modes fitted together by `decay` (1–3).
     pub decay_modes: usize,
-    /// Welch segment length (default: largest power of 2 ≤ 2N/9, so K ≥ 8).
+    /// Welch segment length (default: largest power of 2 ≤ min(2N/9, 256 s·fs), so K ≥ 8).
     pub nperseg: Option<usize>,
     /// Prominence floor p_user, dB.
     pub prominence_db: f64,
@@ -201,13 +201,71 @@ fn read_channels(input: &Path, columns: &[String], sampling: &Sampling) -> Resul
     })
 }
 
+/// Fewest Welch segments of the default segment length (K = 8, ν ≈ 15 for Hann at 50 %
+/// overlap): the peak test's margin grows as ν falls, so fine resolution costs sensitivity, not
+/// false modes. The benchmark suite (`benches/frequency_suite.rs`) scored K = 8, 16, 32 at
+/// 80, 85, 80 % of its records within 1 % for FDD, but K = 16 blurs the steel frame's first two
+/// modes (1.229 and 1.436 Hz, 3.3 bins apart at Δf = 0.0625 Hz) into one interval.
+pub const DEFAULT_MIN_SEGMENTS: usize = 8;
+
 /// Smallest accepted `--nperseg`.
 const MIN_NPERSEG: usize = 16;
 
 /// Largest accepted `--bootstrap`.
 const MAX_BOOTSTRAP: usize = 1_000_000;
 
+/// Default prominence floor p_user, dB (analysis.md §13.2 step 3).
+pub const DEFAULT_PROMINENCE_DB: f64 = 3.0;
+
+/// Default confidence level of the intervals.
+pub const DEFAULT_CONFIDENCE: f64 = 0.95;
+
+/// Default bootstrap resamples.
+pub const DEFAULT_BOOTSTRAP: usize = 999;
+
+/// Default damping ratio below which an SSI mode is a harmonic.
+pub const DEFAULT_HARMONIC_DAMPING: f64 = 0.001;
+
 impl FrequencyRequest {
+    /// The request `maglev frequency FILE --columns … --method …` makes with every other flag at
+    /// its default.
+    pub fn new(
+        input: PathBuf,
+        columns: Vec<String>,
+        sampling: Sampling,
+        method: FrequencyMethod,
+    ) -> Self {
+        Self {
+            input,
+            columns,
+            sampling,
+            band_hz: None,
+            method,
+            t_start_s: None,
+            t_end_s: None,
+            decay_modes: 2,
+            nperseg: None,
+            prominence_db: DEFAULT_PROMINENCE_DB,
+            min_peak_share: crate::analysis::modal::estimate::MIN_PEAK_SHARE,
+            confidence_level: DEFAULT_CONFIDENCE,
+            n_bootstrap: DEFAULT_BOOTSTRAP,
+            seed: 0,
+            reference_hz: None,
+            ssi: SsiOptions {
+                decimate: None,
+                block_rows: None,
+                max_order: None,
+                criteria: StabilityCriteria::default(),
+                harmonic_damping: DEFAULT_HARMONIC_DAMPING,
+                vertical_columns: Vec::new(),
+            },
+            plot: None,
+            compare: None,
+            out: None,
+            force: false,
+        }
+    }
+
     /// Reads the record, identifies the first mode and writes `modal.parquet` if `out` is given.
     /// With `compare`, appends the scenario's model rows (bare, loaded, free vibration) and
     /// their relative differences (f − f_measured)/f_measured.
@@ -351,7 +409,10 @@ impl FrequencyRequest {
                 self.ssi_rows(&rec, &columns, &mut warnings)?
             }
         };
-        if let Some(first) = rows.iter_mut().find(|r| r.is_first_mode == Some(true)) {
+        if let Some(first) = rows
+            .iter_mut()
+            .find(|r| r.is_first_mode == Some(true) || !r.identified)
+        {
             for w in &warnings {
                 if !first.notes.is_empty() {
                     first.notes.push_str("; ");
@@ -401,9 +462,9 @@ impl FrequencyRequest {
     }
 
     /// The Welch parameters of the peak methods: `--nperseg`, or the largest power of 2 ≤
-    /// min(2N/9, 256 s·fs) (K ≥ 8 segments; segments of at most 256 s, Δf ≥ 0.004 Hz, so that a
-    /// long record averages many segments instead of resolving noise); a warning when the
-    /// record holds fewer than 8 segments.
+    /// min(2N/9, 256 s·fs) (K ≥ [`DEFAULT_MIN_SEGMENTS`] segments; segments of at most 256 s,
+    /// Δf ≥ 0.004 Hz, so that a long record averages many segments instead of resolving noise);
+    /// a warning when the record holds fewer than 8 segments.
     pub(crate) fn welch_config(
         &self,
         rec: &Channels,
@@ -413,7 +474,7 @@ impl FrequencyRequest {
         let cfg = match self.nperseg {
             None => {
                 let cap = (256.0 * rec.fs) as usize;
-                let target = (2 * n / 9).min(cap.max(2));
+                let target = (2 * n / (DEFAULT_MIN_SEGMENTS + 1)).min(cap.max(2));
                 if target < 2 {
                     return Err(Error::invalid(
                         "record length",
@@ -680,7 +741,10 @@ fn modal_table() -> RowTable<'static, ModalRow> {
         .text("record_id", |r| r.record_id.clone())
         .text("method", |r| r.method.as_str().into())
         .i64("mode_index", |r| r.mode_index)
-        .f64("frequency_hz", unit::HZ, |r| r.frequency_hz)
+        .f64_opt("frequency_hz", unit::HZ, |r| {
+            r.identified.then_some(r.frequency_hz)
+        })
+        .bool("identified", |r| r.identified)
         .f64_opt("f_bin_hz", unit::HZ, |r| r.f_bin_hz)
         .f64_opt("resolution_hz", unit::HZ, |r| r.resolution_hz)
         .f64_opt("ci_lower_hz", unit::HZ, |r| r.ci_lower_hz)

@@ -2,9 +2,10 @@
 //! its defaults from an FDD pre-scan, the first (vertical) physical mode, the cross-check with
 //! FDD and the stabilisation diagram.
 //!
-//! - FDD (ANPSD for one channel) on the record gives f_c, the first-peak estimate the SSI
-//!   defaults start from ([`crate::analysis::modal::ssi::defaults`]), and the shapes u1(f) the
-//!   SSI modes are compared with (`mac_to_fdd`).
+//! - FDD (ANPSD for one channel) on the record gives its credible peaks, whose bands the SSI
+//!   defaults are built from ([`crate::analysis::modal::ssi::defaults`]), tried lowest first
+//!   until SSI finds a mode with an interval (at most [`MAX_SSI_BANDS`]), and the shapes u1(f)
+//!   the SSI modes are compared with (`mac_to_fdd`).
 //! - Every non-harmonic mode in the band is a row (`mode_index` 1 … M by frequency); harmonics
 //!   are named in the notes. The first mode is the lowest one, or with `--vertical-columns` the
 //!   lowest with ≥ [`VERTICAL_SHARE`] of its shape's energy (channel units) on those channels.
@@ -20,6 +21,12 @@ use crate::error::{Error, Result};
 use crate::output::Metadata;
 use crate::plot::stabilisation::{self, Diagram};
 use crate::tasks::frequency::{Channels, FrequencyMethod, FrequencyRequest, few_cycles};
+
+/// Most credible FDD peaks whose SSI bands are tried before the answer is "not identified".
+pub const MAX_SSI_BANDS: usize = 3;
+
+/// Orders with a line pole near an FDD peak that make it a line (see [`unresolved_below`]).
+pub const MIN_LINE_ORDERS: usize = 3;
 
 /// Share of a mode shape's energy on the vertical channels that makes it vertical.
 pub const VERTICAL_SHARE: f64 = 0.5;
@@ -58,18 +65,57 @@ impl FrequencyRequest {
             block_rows: self.ssi.block_rows,
             max_order: self.ssi.max_order,
         };
-        let settings = plan(
-            rec.fs,
-            n,
-            channels.len(),
-            pre_est.as_ref().map(|e| e.frequency_hz),
-            user,
-            self.ssi.criteria,
-            self.ssi.harmonic_damping,
-            (self.n_bootstrap, self.confidence_level, self.seed),
-            warnings,
-        );
-        let result = identify_ssi(&channels, rec.fs, &settings)?;
+        // the credible peaks' bands in turn, lowest first: the first band in which SSI finds a
+        // mode with an interval is the answer's (a spurious low peak costs one more SSI run)
+        let tries: Vec<Option<f64>> = match &pre_est {
+            Some(e) if user.band.is_none() => e
+                .candidates_hz
+                .iter()
+                .take(MAX_SSI_BANDS)
+                .map(|&f| Some(f))
+                .collect(),
+            _ => vec![None],
+        };
+        let mut passed_over = Vec::new();
+        let (settings, result) = loop {
+            let f_c = tries[passed_over.len()];
+            let mut notes = Vec::new();
+            let settings = plan(
+                rec.fs,
+                n,
+                channels.len(),
+                f_c,
+                user,
+                self.ssi.criteria,
+                self.ssi.harmonic_damping,
+                (self.n_bootstrap, self.confidence_level, self.seed),
+                &mut notes,
+            );
+            let result = identify_ssi(&channels, rec.fs, &settings)?;
+            let found = result.modes.iter().any(|m| {
+                !m.harmonic
+                    && m.ci_hz.is_some()
+                    && vertical
+                        .as_ref()
+                        .is_none_or(|v| share(&m.shape, v) >= VERTICAL_SHARE)
+            });
+            if found || passed_over.len() + 1 == tries.len() {
+                if !passed_over.is_empty() {
+                    warnings.push(format!(
+                        "SSI found no mode with an interval in the band of the FDD peak(s) {} \
+                         Hz; the band of the next credible peak was used",
+                        passed_over
+                            .iter()
+                            .map(|f: &f64| format!("{f:.4}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ));
+                }
+                warnings.extend(notes);
+                break (settings, result);
+            }
+            passed_over.push(f_c.expect("several tries come from credible peaks"));
+        };
         let physical: Vec<&SsiMode> = result.modes.iter().filter(|m| !m.harmonic).collect();
         for h in result.modes.iter().filter(|m| m.harmonic) {
             warnings.push(format!(
@@ -97,17 +143,24 @@ impl FrequencyRequest {
                 row
             })
             .collect();
-        let first = rows
-            .iter()
-            .position(|r| r.vertical_share.is_none_or(|s| s >= VERTICAL_SHARE));
+        // a mode without an interval (the resamples lost it) is never the reported first mode
+        let first = rows.iter().position(|r| {
+            r.ci_lower_hz.is_some() && r.vertical_share.is_none_or(|s| s >= VERTICAL_SHARE)
+        });
         if let Some(i) = first {
             rows[i].is_first_mode = Some(true);
             few_cycles(rows[i].frequency_hz, rec, warnings);
-        } else if !rows.is_empty() {
+        } else if rows.iter().any(|r| r.ci_lower_hz.is_some()) {
             warnings.push(format!(
                 "no identified mode has ≥ {VERTICAL_SHARE} of its shape on --vertical-columns {}",
                 self.ssi.vertical_columns.join(",")
             ));
+        } else if !rows.is_empty() {
+            warnings.push(
+                "no SSI mode kept an interval: the record bootstrap lost every one in more than \
+                 half of its resamples"
+                    .into(),
+            );
         }
         let auto = self.method == FrequencyMethod::Auto;
         if let (Some(pre), true) = (&pre_est, auto) {
@@ -123,26 +176,64 @@ impl FrequencyRequest {
                 window,
             );
             fdd.reference_f_hz = self.reference_hz;
-            fdd.is_first_mode = Some(first.is_none());
-            if first.is_none() {
-                warnings.push(
-                    "SSI found no stable physical mode: the FDD (peak) estimate is reported".into(),
-                );
-            }
-            if let Some(i) = first {
-                disagreement(&rows[i], &fdd, warnings);
-            }
+            let fdd_first = match first {
+                None => {
+                    warnings.push(
+                        "SSI found no stable physical mode with an interval: the FDD estimate (a \
+                         peak that passed the background test) is reported"
+                            .into(),
+                    );
+                    true
+                }
+                Some(i) => {
+                    disagreement(&rows[i], &fdd, warnings);
+                    let unresolved = unresolved_below(pre, &rows[i], &result);
+                    if unresolved {
+                        rows[i].is_first_mode = Some(false);
+                        warnings.push(format!(
+                            "SSI did not resolve the FDD peak at {:.4} Hz, which stands {:.1} dB \
+                             above its background (twice the {:.1} dB noise margin): it is \
+                             reported as the first mode, below SSI's {:.4} Hz",
+                            pre.frequency_hz,
+                            10.0 * pre.background_ratio.log10(),
+                            10.0 * pre.background_ratio_threshold.log10(),
+                            rows[i].frequency_hz
+                        ));
+                    }
+                    unresolved
+                }
+            };
+            fdd.is_first_mode = Some(fdd_first);
             rows.push(fdd);
         }
         if rows.iter().all(|r| r.is_first_mode != Some(true)) {
-            return Err(Error::invalid(
-                "--method",
-                "ssi",
-                format!(
-                    "found no stable physical mode in {:.4}–{:.4} Hz (widen --band, raise \
-                     --max-order, relax the stability thresholds, or use --method auto|fdd)",
-                    settings.band.f_min_hz, settings.band.f_max_hz
-                ),
+            let reason = format!(
+                "found no stable physical mode with an interval in {:.4}–{:.4} Hz{}",
+                settings.band.f_min_hz,
+                settings.band.f_max_hz,
+                if auto {
+                    " and FDD no credible peak"
+                } else {
+                    ""
+                }
+            );
+            if !auto {
+                return Err(Error::invalid(
+                    "--method",
+                    "ssi",
+                    format!(
+                        "not identified: {reason} (widen --band, raise --max-order, relax the \
+                         stability thresholds, or use --method auto|fdd)"
+                    ),
+                ));
+            }
+            warnings.push(format!("not identified: {reason}"));
+            rows.push(ModalRow::not_identified(
+                ModalMethod::SsiCov,
+                &record_id,
+                columns,
+                window,
+                &reason,
             ));
         }
         let diagram = self.diagram(&result, &settings, spectrum.as_ref(), &rows);
@@ -253,6 +344,41 @@ fn share(shape: &[realfft::num_complex::Complex64], vertical: &[bool]) -> f64 {
         .map(|(z, _)| z.norm_sqr())
         .sum();
     v / total
+}
+
+/// The FDD peak `pre` lies below SSI's first mode `ssi` by more than their intervals, no SSI
+/// mode or harmonic of `result` lies within its own half-power band (2ζf), 2 % or two FDD
+/// resolutions of it (the top of a broad mode's Welch peak can lie anywhere in that band), SSI
+/// found no line there (poles of |ζ| < ζ_h at [`MIN_LINE_ORDERS`] orders or more: a sinusoid is
+/// no missed mode), and it stands above its local background
+/// by at least the square of the noise margin (twice the margin in dB: a level noise alone
+/// reaches with a probability far below the margin's α): a mode SSI missed (a low mode under
+/// strong drift, for instance), not a wiggle.
+fn unresolved_below(pre: &PeakEstimate, ssi: &ModalRow, result: &SsiResult) -> bool {
+    let half = |r: &ModalRow| match (r.ci_lower_hz, r.ci_upper_hz) {
+        (Some(lo), Some(hi)) => 0.5 * (hi - lo),
+        _ => 0.0,
+    };
+    let fdd_half = 0.5 * (pre.ci_hz.1 - pre.ci_hz.0);
+    let below = ssi.frequency_hz - pre.frequency_hz > half(ssi) + fdd_half + pre.resolution_hz;
+    let near = |f: f64, zeta: f64| {
+        let reach = (0.02 * pre.frequency_hz)
+            .max(2.0 * pre.resolution_hz)
+            .max(2.0 * zeta * f);
+        (f - pre.frequency_hz).abs() <= reach
+    };
+    let line = result
+        .line_poles_hz
+        .iter()
+        .filter(|&&f| near(f, 0.0))
+        .count()
+        >= MIN_LINE_ORDERS;
+    let matched = line
+        || result
+            .modes
+            .iter()
+            .any(|m| near(m.frequency_hz, m.damping_ratio));
+    below && !matched && pre.background_ratio >= pre.background_ratio_threshold.powi(2)
 }
 
 /// A warning when the SSI and FDD first modes differ by more than the sum of their interval

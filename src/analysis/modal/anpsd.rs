@@ -2,8 +2,9 @@
 //! A(f) = (1/C) Σ_c P_c(f) / ∫_band P_c df, which makes channels of different quantities and
 //! units comparable.
 
-use super::estimate::{PeakEstimate, PeakSettings, assemble, pick, window_bins};
-use super::peak::prominence_threshold_db;
+use super::estimate::{
+    PeakEstimate, PeakSettings, assemble, is_harmonic_line, peak_test, pick, window_bins,
+};
 use super::uncertainty::{SegmentSample, trapezoid};
 use crate::analysis::{Average, WelchConfig, WelchPlan};
 use crate::error::{Error, Result};
@@ -21,7 +22,8 @@ pub fn anpsd(psds: &[&[f64]], band: std::ops::Range<usize>, bin_hz: f64) -> Vec<
 }
 
 /// First-mode frequency of `channels` (equally long, sampled at `fs` Hz) by Method A: Welch PSDs
-/// with `cfg` (mean averaging), A(f), its lowest peak with prominence ≥ p_min (§13.2 step 3),
+/// with `cfg` (mean averaging), A(f), its lowest credible peak (§13.2 step 3 and
+/// [`super::peak::accepted_peaks`]),
 /// parabolic sub-bin interpolation, and the segment bootstrap interval of §13.4.
 pub fn identify_anpsd(
     channels: &[&[f64]],
@@ -45,27 +47,38 @@ pub fn identify_anpsd(
     let bin_hz = first.bin_spacing();
     let band = settings.band_bins(bin_hz, cfg.n_bins())?;
     let nu = first.edof.expect("mean averaging");
-    let p_min = prominence_threshold_db(settings.prominence_user_db, nu, settings.confidence_level);
+    let test = peak_test(settings, nu, band.len());
     let a = anpsd(
         &psds.iter().map(|p| p.psd.as_slice()).collect::<Vec<_>>(),
         band.clone(),
         bin_hz,
     );
-    let (k0, peak) = pick(&a, &band, settings, p_min, "averaged normalised PSD")?;
-    let window = window_bins(k0, a.len());
+    // the channel that holds most of the normalised spectrum at bin k is tested for a line
+    let dominant = |k: usize| {
+        (0..psds.len())
+            .max_by(|&c, &d| {
+                let share =
+                    |c: usize| psds[c].psd[k] / trapezoid(&psds[c].psd, band.clone(), bin_hz);
+                share(c).total_cmp(&share(d))
+            })
+            .expect("at least one channel")
+    };
+    let peaks = pick(&a, &band, settings, &test, "averaged normalised PSD", |k| {
+        is_harmonic_line(channels[dominant(k)], fs, k, bin_hz)
+    })?;
+    let window = window_bins(peaks.peaks[0].0, a.len());
     let sample = SegmentSample::collect(&mut plan, channels, fs, band.clone(), window.clone())?;
     let n_ch = channels.len();
     assemble(
         &a,
         &band,
-        k0,
-        &peak,
+        &peaks,
         &cfg,
         fs,
         first.n_segments,
         nu,
         settings,
-        p_min,
+        &test,
         window,
         |w, out| {
             out.fill(0.0);

@@ -3,7 +3,11 @@
 
 use std::ops::Range;
 
-use super::peak::{Peak, half_power_bandwidth, interpolated_max, lowest_accepted_peak};
+use super::harmonic::{band_kurtosis, sinusoidal};
+use super::peak::{
+    Peak, PeakTest, accepted_peaks, background_threshold, half_power_bandwidth, interpolated_max,
+    prominence_threshold_db,
+};
 use super::uncertainty::{block_length, bootstrap_interval};
 use crate::analysis::WelchConfig;
 use crate::error::{Error, Result};
@@ -91,6 +95,15 @@ pub struct PeakEstimate {
     pub prominence_db: f64,
     /// Threshold p_min it passed, dB.
     pub prominence_threshold_db: f64,
+    /// Smallest ratio to the local background it passed ([`background_threshold`]).
+    pub background_ratio_threshold: f64,
+    /// Frequencies of every credible peak of the band, ascending (the first is the estimate's),
+    /// Hz.
+    pub candidates_hz: Vec<f64>,
+    /// The estimate's peak over its local background (≥ `background_ratio_threshold`).
+    pub background_ratio: f64,
+    /// Credible peaks left out as harmonic lines (frequency of the peak bin), Hz.
+    pub harmonic_lines_hz: Vec<f64>,
     /// Resolution fs/nperseg, Hz.
     pub resolution_hz: f64,
     /// Bootstrap percentile interval of f̂1, Hz.
@@ -116,35 +129,85 @@ pub struct PeakEstimate {
 /// Half-width in bins of the bootstrap search around the full-record peak (analysis.md §13.4).
 const TRACK_BINS: usize = 3;
 
-/// The lowest prominent peak of `spectrum` (all bins) within `band`; its absolute bin and the
-/// peak. `what` names the spectrum in the error.
+/// The test a peak of a spectrum of ν degrees of freedom over the `n_bins` bins of the band
+/// must pass (analysis.md §13.2 step 3, with the background margin of
+/// [`super::peak::accepted_peaks`]).
+pub(super) fn peak_test(settings: &PeakSettings, nu: f64, n_bins: usize) -> PeakTest {
+    PeakTest {
+        min_prominence_db: prominence_threshold_db(
+            settings.prominence_user_db,
+            nu,
+            settings.confidence_level,
+        ),
+        min_share: settings.min_peak_share,
+        min_background_ratio: background_threshold(nu, n_bins, settings.confidence_level),
+    }
+}
+
+/// The credible peaks of a spectrum ([`pick`]).
+pub(super) struct Picked {
+    /// Absolute bin and peak, lowest first.
+    pub peaks: Vec<(usize, Peak)>,
+    /// Absolute bins of the credible peaks left out as harmonic lines.
+    pub lines: Vec<usize>,
+}
+
+/// The credible peaks of `spectrum` (all bins) within `band` (absolute bins), lowest first,
+/// without those `is_line` (given the absolute bin) takes for a harmonic, whose bins are
+/// returned apart; an error naming the spectrum (`what`) and the test when no peak is left.
 pub(super) fn pick(
     spectrum: &[f64],
     band: &Range<usize>,
     settings: &PeakSettings,
-    min_prominence_db: f64,
+    test: &PeakTest,
     what: &str,
-) -> Result<(usize, Peak)> {
-    lowest_accepted_peak(
-        &spectrum[band.clone()],
-        band.start,
-        min_prominence_db,
-        settings.min_peak_share,
-    )
-    .map(|p| (band.start + p.bin, p))
-    .ok_or_else(|| {
-        Error::invalid(
-            "--band",
-            format!("{},{} Hz", settings.band.f_min_hz, settings.band.f_max_hz),
+    is_line: impl Fn(usize) -> bool,
+) -> Result<Picked> {
+    let mut peaks = Vec::new();
+    let mut lines = Vec::new();
+    for p in accepted_peaks(&spectrum[band.clone()], band.start, test) {
+        let k = band.start + p.bin;
+        if is_line(k) {
+            lines.push(k);
+        } else {
+            peaks.push((k, p));
+        }
+    }
+    if peaks.is_empty() {
+        return Err(Error::invalid(
+            "--method",
             format!(
-                "the {what} has no peak with prominence ≥ {min_prominence_db:.2} dB, as far \
-                     above its local level and ≥ {} of the largest value in this band; widen the \
-                     band, lengthen the record or lower --prominence-db or --min-peak-share",
-                settings.min_peak_share
+                "{what} over {}–{} Hz",
+                settings.band.f_min_hz, settings.band.f_max_hz
             ),
-        )
-    })
+            format!(
+                "not identified: no peak in this band with prominence ≥ {:.2} dB, \
+                 ≥ {} of the largest value, and {:.2} dB above its local background (the level \
+                 noise alone reaches with probability {:.2} over the band); lengthen the record, \
+                 widen --band or lower --prominence-db or --min-peak-share",
+                test.min_prominence_db,
+                settings.min_peak_share,
+                10.0 * test.min_background_ratio.log10(),
+                1.0 - settings.confidence_level
+            ),
+        ));
+    }
+    Ok(Picked { peaks, lines })
 }
+
+/// The peak at bin `k` (of spacing `bin_hz`) of a record of `channel` at `fs` Hz is a harmonic
+/// line, not a mode (methods.md §1): the channel band-passed around it to
+/// ±max(2·bin_hz, [`LINE_TEST_BINS`]/T) has a [`sinusoidal`] kurtosis. The band is wide enough
+/// (N_eff ≥ 4·60 = 240 independent values) for the kurtosis to tell a line from a mode, and
+/// holds the whole Welch peak.
+pub(super) fn is_harmonic_line(channel: &[f64], fs: f64, k: usize, bin_hz: f64) -> bool {
+    let duration_s = channel.len() as f64 / fs;
+    let half = (2.0 * bin_hz).max(LINE_TEST_BINS / duration_s);
+    sinusoidal(&band_kurtosis(channel, fs, k as f64 * bin_hz, half))
+}
+
+/// Half-width of the band of the line test in record bins 1/T.
+pub const LINE_TEST_BINS: f64 = 60.0;
 
 /// Bins kept for the bootstrap: the peak bin ± (3 + 1), clipped to the spectrum.
 pub(super) fn window_bins(k0: usize, n_bins: usize) -> Range<usize> {
@@ -165,25 +228,26 @@ fn own_range(s: &[f64], k0: usize, reach: usize) -> (usize, usize) {
     (left, right)
 }
 
-/// Assembles the estimate: interpolated frequency, resolution check, and the moving-block
-/// bootstrap interval, where `resampled(counts, out)` writes the resampled spectrum on
+/// Assembles the estimate of the lowest of the credible `peaks` (absolute bins, ascending):
+/// interpolated frequency, resolution check, and the moving-block bootstrap interval, where `resampled(counts, out)` writes the resampled spectrum on
 /// `window` and the resample's peak is searched within ±3 bins of `k0` (analysis.md §13.4), short
 /// of any bin higher than the full-record peak.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn assemble(
     spectrum: &[f64],
     band: &Range<usize>,
-    k0: usize,
-    peak: &Peak,
+    Picked { peaks, lines }: &Picked,
     cfg: &WelchConfig,
     fs: f64,
     n_segments: usize,
     nu: f64,
     settings: &PeakSettings,
-    min_prominence_db: f64,
+    test: &PeakTest,
     window: Range<usize>,
     mut resampled: impl FnMut(&[f64], &mut [f64]),
 ) -> Result<PeakEstimate> {
+    let (k0, peak) = &peaks[0];
+    let k0 = *k0;
     let bin_hz = fs / cfg.nfft as f64;
     let resolution_hz = fs / cfg.nperseg as f64;
     let frequency_hz = (k0 as f64 + peak.delta) * bin_hz;
@@ -216,7 +280,14 @@ pub(super) fn assemble(
         frequency_hz,
         f_bin_hz: k0 as f64 * bin_hz,
         prominence_db: peak.prominence_db,
-        prominence_threshold_db: min_prominence_db,
+        prominence_threshold_db: test.min_prominence_db,
+        background_ratio_threshold: test.min_background_ratio,
+        background_ratio: peak.background_ratio,
+        candidates_hz: peaks
+            .iter()
+            .map(|(k, p)| (*k as f64 + p.delta) * bin_hz)
+            .collect(),
+        harmonic_lines_hz: lines.iter().map(|&k| k as f64 * bin_hz).collect(),
         resolution_hz,
         ci_hz,
         confidence_level: settings.confidence_level,

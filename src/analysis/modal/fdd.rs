@@ -6,8 +6,9 @@
 use nalgebra::DMatrix;
 use realfft::num_complex::Complex64;
 
-use super::estimate::{ModeCheck, PeakEstimate, PeakSettings, assemble, pick, window_bins};
-use super::peak::prominence_threshold_db;
+use super::estimate::{
+    ModeCheck, PeakEstimate, PeakSettings, assemble, is_harmonic_line, peak_test, pick, window_bins,
+};
 use super::uncertainty::{SegmentSample, trapezoid};
 use crate::analysis::{WelchConfig, WelchPlan};
 use crate::error::{Error, Result};
@@ -99,14 +100,23 @@ pub fn fdd_with_spectrum(
         .collect();
     let s1: Vec<f64> = decomposed.iter().map(|d| d.0).collect();
     let nu = g.edof;
-    let p_min = prominence_threshold_db(settings.prominence_user_db, nu, settings.confidence_level);
-    let (k0, peak) = pick(
+    let test = peak_test(settings, nu, band.len());
+    // the channel of the largest standardised u1 component at bin k is tested for a line
+    let dominant = |k: usize| {
+        let u = &decomposed[k].2;
+        (0..n_ch)
+            .max_by(|&c, &d| u[c].norm().total_cmp(&u[d].norm()))
+            .expect("at least two channels")
+    };
+    let peaks = pick(
         &s1,
         &band,
         settings,
-        p_min,
+        &test,
         "first singular value of the CSD",
+        |k| is_harmonic_line(channels[dominant(k)], fs, k, bin_hz),
     )?;
+    let k0 = peaks.peaks[0].0;
     let u0 = &decomposed[k0].2;
     let mode_check = ModeCheck {
         mac: mac(u0, &decomposed[k0 - 1].2).min(mac(u0, &decomposed[k0 + 1].2)),
@@ -119,14 +129,13 @@ pub fn fdd_with_spectrum(
     let mut est = assemble(
         &s1,
         &band,
-        k0,
-        &peak,
+        &peaks,
         &cfg,
         fs,
         g.n_segments,
         nu,
         settings,
-        p_min,
+        &test,
         window,
         |w, out| {
             for (c, s) in sig.iter_mut().enumerate() {

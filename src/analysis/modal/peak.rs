@@ -79,6 +79,18 @@ pub fn parabolic_offset(lm: f64, l0: f64, lp: f64) -> (f64, f64) {
     (delta, l0 - 0.25 * (lm - lp) * delta)
 }
 
+/// The peak at local maximum `p` of L = 10 log10 S, with its parabolic sub-bin offset and value.
+fn interpolated(l: &[f64], p: usize, prominence_db: f64, background_ratio: f64) -> Peak {
+    let (delta, l_peak) = parabolic_offset(l[p - 1], l[p], l[p + 1]);
+    Peak {
+        bin: p,
+        delta,
+        prominence_db,
+        peak_value: 10f64.powf(l_peak / 10.0),
+        background_ratio,
+    }
+}
+
 /// A peak of a spectrum S sampled at bins 0 … n−1 of spacing `bin_hz` (the index is into the
 /// slice that was searched).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +103,9 @@ pub struct Peak {
     pub prominence_db: f64,
     /// Interpolated peak value of S (from the parabola in L).
     pub peak_value: f64,
+    /// S at the peak bin over its local background ([`local_background`]); NaN where not
+    /// computed ([`lowest_prominent_peak`]).
+    pub background_ratio: f64,
 }
 
 /// The lowest-frequency local maximum of L = 10 log10 `s` whose prominence is at least
@@ -99,15 +114,7 @@ pub fn lowest_prominent_peak(s: &[f64], min_prominence_db: f64) -> Option<Peak> 
     let l: Vec<f64> = s.iter().map(|&v| level_db(v)).collect();
     local_maxima(&l).into_iter().find_map(|p| {
         let prom = prominence(&l, p);
-        (prom >= min_prominence_db).then(|| {
-            let (delta, l_peak) = parabolic_offset(l[p - 1], l[p], l[p + 1]);
-            Peak {
-                bin: p,
-                delta,
-                prominence_db: prom,
-                peak_value: 10f64.powf(l_peak / 10.0),
-            }
-        })
+        (prom >= min_prominence_db).then(|| interpolated(&l, p, prom, f64::NAN))
     })
 }
 
@@ -117,37 +124,84 @@ pub fn lowest_prominent_peak(s: &[f64], min_prominence_db: f64) -> Option<Peak> 
 /// SSI separates them.
 pub const LOCAL_SPAN: f64 = 0.1;
 
-/// The lowest-frequency local maximum of L = 10 log10 `s` that is a credible mode: its
-/// prominence is ≥ `min_prominence_db`; it is the largest value of `s` within ±[`LOCAL_SPAN`] of
-/// its frequency; and its height is at least `min_share` of the largest value of `s`. `offset`
-/// is the absolute bin of `s[0]` (bin k has frequency ∝ k). A wiggle on the flank of a mode can
-/// pass the prominence rule alone (a random dip beside it), but not the other two.
-pub fn lowest_accepted_peak(
-    s: &[f64],
-    offset: usize,
-    min_prominence_db: f64,
-    min_share: f64,
-) -> Option<Peak> {
+/// Relative half-width of the window whose median is a peak's local background (±30 %): wide
+/// enough that a mode of ζ ≤ 5 % (half-power half-width ≤ 5 %), or two close modes, fill less
+/// than half of it, narrow enough that the median follows a sloping spectrum (the median of a
+/// monotone stretch is its middle value).
+pub const BACKGROUND_SPAN: f64 = 0.3;
+
+/// Fewest bins of a background window (below that the window is widened to the slice).
+const MIN_BACKGROUND_BINS: usize = 9;
+
+/// The smallest ratio of a peak to its local background that a spectrum without modes exceeds
+/// with probability at most α = 1 − `confidence_level` anywhere among `n_bins` bins: with each
+/// bin ~ S·χ²_ν/ν and the background its median, c = q_{χ²_ν}(1 − α/n_bins)/median(χ²_ν)
+/// (Bonferroni over the bins searched). A noise wiggle has to beat every bin of the band to pass,
+/// so the margin grows with the band and shrinks with the averaging (ν).
+pub fn background_threshold(nu: f64, n_bins: usize, confidence_level: f64) -> f64 {
+    let chi = ChiSquared::new(nu).expect("ν > 0");
+    let alpha = (1.0 - confidence_level) / n_bins.max(1) as f64;
+    chi.inverse_cdf(1.0 - alpha) / chi.inverse_cdf(0.5)
+}
+
+/// Median of `s` over the bins within ±[`BACKGROUND_SPAN`] of bin `p` (absolute bin
+/// `offset + p`, frequency ∝ bin), clipped to the slice.
+pub fn local_background(s: &[f64], offset: usize, p: usize) -> f64 {
+    let k = (offset + p) as f64;
+    let mut lo = ((k / (1.0 + BACKGROUND_SPAN)).ceil() as usize).saturating_sub(offset);
+    let mut hi = ((k * (1.0 + BACKGROUND_SPAN)).floor() as usize)
+        .saturating_sub(offset)
+        .min(s.len() - 1);
+    while hi - lo + 1 < MIN_BACKGROUND_BINS.min(s.len()) {
+        lo = lo.saturating_sub(1);
+        hi = (hi + 1).min(s.len() - 1);
+    }
+    let mut w = s[lo..=hi].to_vec();
+    let mid = w.len() / 2;
+    *w.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// What makes a local maximum a credible mode (see [`accepted_peaks`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakTest {
+    /// Smallest prominence, dB.
+    pub min_prominence_db: f64,
+    /// Smallest height relative to the largest value of the spectrum.
+    pub min_share: f64,
+    /// Smallest ratio of the peak to its local background ([`background_threshold`]).
+    pub min_background_ratio: f64,
+}
+
+/// The local maxima of L = 10 log10 `s` that are credible modes, by ascending frequency: the
+/// prominence is ≥ `min_prominence_db`; the peak is the largest value of `s` within
+/// ±[`LOCAL_SPAN`] of its frequency; its height is at least `min_share` of the largest value of
+/// `s`; and it stands above its local background (the median within ±[`BACKGROUND_SPAN`]) by at
+/// least `min_background_ratio`, a margin that the largest noise wiggle of the band reaches only
+/// with probability α. `offset` is the absolute bin of `s[0]` (bin k has frequency ∝ k). A
+/// wiggle on the flank of a mode can pass the prominence rule alone (a random dip beside it), but
+/// not dominance; the tallest wiggle of a flat noise floor passes prominence and dominance (its
+/// bases are the floor's deepest dips), but not the background margin.
+pub fn accepted_peaks(s: &[f64], offset: usize, test: &PeakTest) -> Vec<Peak> {
     let l: Vec<f64> = s.iter().map(|&v| level_db(v)).collect();
     let largest = s.iter().copied().fold(0.0, f64::max);
-    local_maxima(&l).into_iter().find_map(|p| {
-        let k = (offset + p) as f64;
-        let lo = ((k * (1.0 - LOCAL_SPAN)).ceil() as usize).saturating_sub(offset);
-        let hi = ((k * (1.0 + LOCAL_SPAN)).floor() as usize)
-            .saturating_sub(offset)
-            .min(s.len() - 1);
-        let dominant = s[lo.min(p)..=hi.max(p)].iter().all(|&v| v <= s[p]);
-        let prom = prominence(&l, p);
-        (prom >= min_prominence_db && dominant && s[p] >= min_share * largest).then(|| {
-            let (delta, l_peak) = parabolic_offset(l[p - 1], l[p], l[p + 1]);
-            Peak {
-                bin: p,
-                delta,
-                prominence_db: prom,
-                peak_value: 10f64.powf(l_peak / 10.0),
+    local_maxima(&l)
+        .into_iter()
+        .filter_map(|p| {
+            let k = (offset + p) as f64;
+            let lo = ((k * (1.0 - LOCAL_SPAN)).ceil() as usize).saturating_sub(offset);
+            let hi = ((k * (1.0 + LOCAL_SPAN)).floor() as usize)
+                .saturating_sub(offset)
+                .min(s.len() - 1);
+            let dominant = s[lo.min(p)..=hi.max(p)].iter().all(|&v| v <= s[p]);
+            let prom = prominence(&l, p);
+            if !(prom >= test.min_prominence_db && dominant && s[p] >= test.min_share * largest) {
+                return None;
             }
+            let background_ratio = s[p] / local_background(s, offset, p);
+            (background_ratio >= test.min_background_ratio)
+                .then(|| interpolated(&l, p, prom, background_ratio))
         })
-    })
+        .collect()
 }
 
 /// The largest value of L = 10 log10 `s` among bins `lo..=hi` (1 ≤ lo, hi ≤ n−2), interpolated
@@ -246,12 +300,79 @@ mod tests {
         let clean = s.clone();
         s[10] = 8.0;
         assert_eq!(lowest_prominent_peak(&s, 3.0).unwrap().bin, 10);
-        assert_eq!(lowest_accepted_peak(&s, 0, 3.0, 0.01).unwrap().bin, 40);
+        let test = |min_share| PeakTest {
+            min_prominence_db: 3.0,
+            min_share,
+            min_background_ratio: 1.0,
+        };
+        let first = |s: &[f64], share| accepted_peaks(s, 0, &test(share))[0].bin;
+        assert_eq!(first(&s, 0.01), 40);
         // the small peak passes when the share floor is below it
-        assert_eq!(lowest_accepted_peak(&s, 0, 3.0, 1e-4).unwrap().bin, 10);
+        assert_eq!(first(&s, 1e-4), 10);
         // the wiggle passes the prominence rule, not the dominance rule
         assert_eq!(lowest_prominent_peak(&clean, 3.0).unwrap().bin, 34);
-        assert_eq!(lowest_accepted_peak(&clean, 0, 3.0, 1e-4).unwrap().bin, 40);
+        assert_eq!(first(&clean, 1e-4), 40);
+    }
+
+    /// A Welch-like spectrum: a flat floor of χ²_ν/ν bins and, optionally, a mode (a Lorentzian 10×
+    /// the floor, half-width 4 bins) at bin 3000 of 4000.
+    fn floor_and_mode(seed: u64, nu: usize, mode: bool) -> Vec<f64> {
+        use rand::RngExt;
+        use rand_distr::StandardNormal;
+        let mut rng = crate::rng::analysis_rng(seed, 0).unwrap();
+        (0..4000)
+            .map(|k| {
+                let chi: f64 = (0..nu)
+                    .map(|_| rng.sample::<f64, _>(StandardNormal).powi(2))
+                    .sum();
+                let level = if mode {
+                    1.0 + 10.0 / (1.0 + ((k as f64 - 3000.0) / 4.0).powi(2))
+                } else {
+                    1.0
+                };
+                level * chi / nu as f64
+            })
+            .collect()
+    }
+
+    /// The trap of issue 24: on a flat noise floor the tallest wiggle passes the prominence,
+    /// dominance and share rules (its bases are the floor's deepest dips), so the "lowest
+    /// prominent peak" is noise far below the mode. The background margin rejects every wiggle
+    /// of the floor in all but a few per cent of spectra (α = 5 % family-wise) and keeps the mode.
+    #[test]
+    fn the_tallest_wiggle_of_a_noise_floor_is_not_a_mode() {
+        let nu = 30;
+        let band_db = prominence_threshold_db(3.0, nu as f64, 0.95);
+        let no_margin = PeakTest {
+            min_prominence_db: band_db,
+            min_share: 1e-3,
+            min_background_ratio: 0.0,
+        };
+        let test = PeakTest {
+            min_background_ratio: background_threshold(nu as f64, 4000, 0.95),
+            ..no_margin
+        };
+        let (mut trapped, mut false_modes) = (0, 0);
+        for seed in 0..40 {
+            let s = floor_and_mode(seed, nu, true);
+            trapped += usize::from(accepted_peaks(&s, 100, &no_margin)[0].bin < 2900);
+            let found = accepted_peaks(&s, 100, &test);
+            assert!(
+                found.iter().any(|p| p.bin.abs_diff(3000) <= 2),
+                "seed {seed}: the mode is lost: {found:?}"
+            );
+            false_modes += usize::from(found[0].bin < 2900);
+            // and a floor without the mode yields nothing in most spectra
+            false_modes += usize::from(
+                !accepted_peaks(&floor_and_mode(seed + 100, nu, false), 100, &test).is_empty(),
+            );
+        }
+        assert!(trapped >= 30, "the trap did not occur: {trapped} of 40");
+        // 80 spectra at α = 5 %: at most 4 expected, P(more than 9) < 0.3 %
+        assert!(
+            false_modes <= 9,
+            "{false_modes} of 80 spectra gave a mode from noise"
+        );
     }
 
     #[test]

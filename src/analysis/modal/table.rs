@@ -74,8 +74,11 @@ pub struct ModalRow {
     pub method: ModalMethod,
     /// Mode number (1 = first vertical mode).
     pub mode_index: i64,
-    /// Frequency (interpolated for peak methods, undamped f_n for free decay), Hz.
+    /// Frequency (interpolated for peak methods, undamped f_n for free decay), Hz; NaN in
+    /// memory and null in the file when not `identified`.
     pub frequency_hz: f64,
+    /// False on the row that says no mode passed the method's tests (its frequency is null).
+    pub identified: bool,
     /// Peak-bin frequency, Hz.
     pub f_bin_hz: Option<f64>,
     /// Resolution fs/nperseg (1/T_fit for a free-decay fit), Hz.
@@ -147,6 +150,7 @@ impl ModalRow {
             method,
             mode_index: 1,
             frequency_hz,
+            identified: true,
             f_bin_hz: None,
             resolution_hz: None,
             ci_lower_hz: None,
@@ -177,6 +181,27 @@ impl ModalRow {
             cluster_damping_std: None,
             mac_to_fdd: None,
             vertical_share: None,
+        }
+    }
+
+    /// The measured row that says `method` identified no mode over `channels` of `record_id` in
+    /// the window [t_start_s, t_end_s], with the reason in the notes: no frequency, no interval,
+    /// `identified` false.
+    pub fn not_identified(
+        method: ModalMethod,
+        record_id: &str,
+        channels: &[String],
+        window_s: (f64, f64),
+        reason: &str,
+    ) -> Self {
+        Self {
+            identified: false,
+            channels: channels.join(","),
+            t_start_s: Some(window_s.0),
+            t_end_s: Some(window_s.1),
+            notes: format!("not identified: {reason}"),
+            is_first_mode: Some(false),
+            ..Self::bare(Source::Measured, record_id, method, f64::NAN)
         }
     }
 
@@ -297,21 +322,36 @@ impl ModalRow {
             mode.kurtosis
         );
         if mode.ci_hz.is_none() {
-            notes.push_str("; no bootstrap interval (record too short, or --bootstrap 0)");
+            notes.push_str(
+                "; no interval: the record bootstrap lost this mode in more than half of its \
+                 resamples, or the record is too short for 8 segments (not a first-mode candidate)",
+            );
+        } else if mode.ci_from_cluster_spread {
+            notes.push_str(
+                "; interval from the cluster's spread over the stable orders (--bootstrap 0): a \
+                 consistency measure, not the record's sampling error",
+            );
         }
         Self {
             resolution_hz: Some(1.0 / (window_s.1 - window_s.0)),
             ci_lower_hz: mode.ci_hz.map(|c| c.0),
             ci_upper_hz: mode.ci_hz.map(|c| c.1),
-            ci_method: mode
-                .ci_hz
-                .map(|_| "moving_block_bootstrap_record_segments".into()),
+            ci_method: mode.ci_hz.map(|_| {
+                if mode.ci_from_cluster_spread {
+                    "cluster_spread_over_orders".into()
+                } else {
+                    "moving_block_bootstrap_record_segments".into()
+                }
+            }),
             confidence_level: mode.ci_hz.map(|_| confidence_level),
             damping_ratio: Some(mode.damping_ratio),
             damping_ci_lower: mode.damping_ci.map(|c| c.0),
             damping_ci_upper: mode.damping_ci.map(|c| c.1),
             channels: channels.join(","),
-            n_segments: mode.ci_hz.map(|_| n_segments as i64),
+            n_segments: mode
+                .ci_hz
+                .filter(|_| !mode.ci_from_cluster_spread)
+                .map(|_| n_segments as i64),
             forcing_line_suspect: Some(false),
             t_start_s: Some(window_s.0),
             t_end_s: Some(window_s.1),
@@ -365,6 +405,14 @@ pub fn compare_to_measured(rows: &mut [ModalRow]) -> Result<()> {
         .iter()
         .find(|r| r.source == Source::Measured && r.is_first_mode == Some(true))
         .map(|r| (1, r.frequency_hz));
+    if first.is_none()
+        && rows
+            .iter()
+            .any(|r| r.source == Source::Measured && !r.identified)
+    {
+        // nothing measured to compare with: the model rows keep no relative difference
+        return Ok(());
+    }
     let measured: Vec<(i64, f64)> = first
         .into_iter()
         .chain(
@@ -407,7 +455,7 @@ pub fn render(rows: &[ModalRow]) -> String {
             .rel_diff_to_measured
             .map_or("-".to_string(), |d| format!("{:+.2} %", 100.0 * d));
         out.push_str(&format!(
-            "{:<22} {:<11} {:>4} {:>12.5} {:>25} {:>12} {:>9}  {}\n",
+            "{:<22} {:<11} {:>4} {:>12} {:>25} {:>12} {:>9}  {}\n",
             r.source.as_str(),
             r.method.as_str(),
             format!(
@@ -419,7 +467,11 @@ pub fn render(rows: &[ModalRow]) -> String {
                 },
                 r.mode_index
             ),
-            r.frequency_hz,
+            if r.identified {
+                format!("{:.5}", r.frequency_hz)
+            } else {
+                "not ident.".into()
+            },
             ci,
             opt(r.resolution_hz, 5),
             rel,

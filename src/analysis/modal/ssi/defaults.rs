@@ -1,9 +1,11 @@
 //! Default SSI settings of a record (methods.md §1 step 5 and the choices left open there), from
-//! the record and, when known, a first-mode estimate f_c of a peak method (FDD):
+//! the record and one credible peak f_c of a peak method (FDD), when it found any (the caller
+//! tries the credible peaks in turn, lowest first, so that no single pick decides the band):
 //!
-//! - band: LO = max(0.05 Hz, 20/T, f_c/4) (no drift; 20 cycles in the record; a first mode up
-//!   to four times below the peak method's answer is still inside), HI = min(0.8·fs/2, 8 f_c)
-//!   (the first few modes; 0.8·fs/2 without f_c);
+//! - band: [f_c/4, 8 f_c] (a first mode up to four times below the peak is still inside; the
+//!   first few modes), within the record's usable band [max(0.05 Hz, 20/T), 0.8·fs/(2Q)] (no
+//!   drift; 20 cycles in the record; below the Nyquist frequency after a decimation Q the user
+//!   fixed); the whole usable band without f_c;
 //! - decimation Q = ⌊fs/(2.5·HI)⌋ ≥ 1, so that HI lies at ≤ 0.8 of the new Nyquist frequency
 //!   (the anti-alias filter is flat there, see [`super::decimate`]);
 //! - block rows: the largest lag (2I − 1)Δt covers one period of LO (four of f_c), and
@@ -34,9 +36,8 @@ pub struct UserChoices {
     pub max_order: Option<usize>,
 }
 
-/// Settings for `n` samples of `l` channels at `fs` Hz, with the first-mode estimate `f_c` of a
-/// peak method when there is one; notes say what was capped. The remaining fields come from
-/// `base` (criteria, bootstrap, …).
+/// Settings for `n` samples of `l` channels at `fs` Hz, with a credible peak `f_c` of a peak
+/// method when there is one; notes say what was capped.
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
     fs: f64,
@@ -51,7 +52,8 @@ pub fn plan(
 ) -> SsiSettings {
     let duration = n as f64 / fs;
     let band = user.band.unwrap_or_else(|| {
-        let hi = f_c.map_or(0.4 * fs, |f| (8.0 * f).min(0.4 * fs));
+        let usable_hi = 0.4 * fs / user.decimate.unwrap_or(1).max(1) as f64;
+        let hi = f_c.map_or(usable_hi, |f| (8.0 * f).min(usable_hi));
         let lo = [
             DRIFT_LIMIT_HZ,
             20.0 / duration,

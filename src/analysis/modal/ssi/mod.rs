@@ -5,7 +5,7 @@
 //! scaled to unit variance (so channels of different quantities and units weigh alike; mode
 //! shapes are scaled back to channel units); correlations by FFT ([`correlation`]); one SVD of
 //! the block Toeplitz matrix gives every even order 2 … n_max ([`subspace`]); stable poles are
-//! clustered into modes ([`stabilisation`]); harmonics are flagged ([`harmonic`]); each mode gets
+//! clustered into modes ([`stabilisation`]); harmonics are flagged ([`super::harmonic`]); each mode gets
 //! the spread of its cluster and, separately, a moving-block bootstrap interval over segments of
 //! the record ([`bootstrap`]).
 
@@ -13,7 +13,6 @@ pub mod bootstrap;
 pub mod correlation;
 pub mod decimate;
 pub mod defaults;
-pub mod harmonic;
 pub mod stabilisation;
 pub mod subspace;
 
@@ -24,6 +23,7 @@ pub use stabilisation::{Cluster, DiagramPole, StabilityCriteria};
 pub use subspace::Pole;
 
 use super::estimate::Band;
+use super::harmonic;
 use crate::error::{Error, Result};
 
 /// Settings of an SSI-cov identification.
@@ -71,13 +71,16 @@ pub struct SsiMode {
     pub shape: Vec<Complex64>,
     /// Order of the representative pole.
     pub order: usize,
-    /// Bootstrap percentile interval of f, Hz (`None` without bootstrap).
+    /// Interval of f, Hz: the bootstrap percentile interval, or with `--bootstrap 0` the
+    /// cluster-spread interval ([`spread_interval`]); `None` when the resamples lost the mode.
     pub ci_hz: Option<(f64, f64)>,
+    /// `ci_hz` is the cluster-spread interval (no record bootstrap was run).
+    pub ci_from_cluster_spread: bool,
     /// Bootstrap percentile interval of ζ.
     pub damping_ci: Option<(f64, f64)>,
     /// Kurtosis of the band-passed dominant channel (3 Gaussian, 1.5 sinusoid).
     pub kurtosis: f64,
-    /// Flagged as a harmonic (see [`harmonic::is_harmonic`]); not a structural mode.
+    /// Flagged as a harmonic (see [`super::harmonic::is_harmonic`]); not a structural mode.
     pub harmonic: bool,
 }
 
@@ -94,6 +97,9 @@ pub struct SsiResult {
     pub diagram: Vec<DiagramPole>,
     /// Modes (clusters) by frequency, harmonics included (flagged).
     pub modes: Vec<SsiMode>,
+    /// Frequencies of every pole of every order with |ζ| < the harmonic damping (lines: a
+    /// sinusoid's poles, stable or not), Hz.
+    pub line_poles_hz: Vec<f64>,
     /// Resamples of the bootstrap actually used.
     pub n_bootstrap: usize,
     /// Segments of the bootstrap.
@@ -207,6 +213,17 @@ fn check(settings: &SsiSettings, n: usize, n_channels: usize, fs: f64) -> Result
     Ok(())
 }
 
+/// Without a record bootstrap, the interval of a mode from its cluster's spread over the stable
+/// orders: f ± z_{1−α/2}·s_f, s_f the standard deviation of the cluster's pole frequencies. It
+/// measures how consistently the orders place the mode, not the sampling error of the record
+/// (the bootstrap does), and is labelled as such.
+pub fn spread_interval(m: &SsiMode, confidence_level: f64) -> (f64, f64) {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let z = Normal::standard().inverse_cdf(0.5 + 0.5 * confidence_level);
+    let h = z * m.cluster_frequency_std_hz;
+    (m.frequency_hz - h, m.frequency_hz + h)
+}
+
 /// Identifies the modes of `channels` (equally long, at `fs` Hz) in the band by SSI-cov.
 pub fn identify_ssi(channels: &[&[f64]], fs: f64, settings: &SsiSettings) -> Result<SsiResult> {
     let l = channels.len();
@@ -221,23 +238,36 @@ pub fn identify_ssi(channels: &[&[f64]], fs: f64, settings: &SsiSettings) -> Res
     let t = subspace::block_toeplitz(&r, i_b);
     let sub = subspace::Subspace::new(t, l, i_b, settings.max_order, 1.0 / fs_d)?;
     let (band, crit) = (settings.band, settings.criteria);
+    let h = settings.harmonic_damping;
+    // physical poles (0 < ζ ≤ max) and lines (|ζ| < ζ_h: a sinusoid's pole sits on the unit
+    // circle, its ζ as often slightly negative as positive)
     let keep = |f: f64, z: f64| {
-        f >= band.f_min_hz && f <= band.f_max_hz && z > 0.0 && z <= crit.max_damping
+        f >= band.f_min_hz && f <= band.f_max_hz && z > -h && z <= crit.max_damping
     };
     let orders: Vec<usize> = (2..=settings.max_order).step_by(2).collect();
-    let by_order: Vec<Vec<Pole>> = orders
+    let (by_order, lines): (Vec<Vec<Pole>>, Vec<Vec<f64>>) = orders
         .par_iter()
         .map(|&ord| {
-            let mut poles = sub.poles(ord, keep);
+            let (mut poles, rest): (Vec<Pole>, Vec<Pole>) = sub
+                .poles(ord, keep)
+                .into_iter()
+                .partition(|p| p.damping_ratio > 0.0);
+            let lines = poles
+                .iter()
+                .chain(&rest)
+                .filter(|p| p.damping_ratio.abs() < h)
+                .map(|p| p.frequency_hz)
+                .collect();
             for p in &mut poles {
                 for (z, s) in p.shape.iter_mut().zip(&sigma) {
                     *z *= s;
                 }
                 subspace::normalise_shape(&mut p.shape);
             }
-            poles
+            (poles, lines)
         })
-        .collect();
+        .unzip();
+    let line_poles_hz: Vec<f64> = lines.into_iter().flatten().collect();
     let mut diagram = stabilisation::label(by_order, &crit);
     let clusters = stabilisation::cluster(&mut diagram, &crit, orders.len());
     let duration_s = y[0].len() as f64 / fs_d;
@@ -253,7 +283,7 @@ pub fn identify_ssi(channels: &[&[f64]], fs: f64, settings: &SsiSettings) -> Res
                 .enumerate()
                 .max_by(|a, b| a.1.total_cmp(&b.1))
                 .map_or(0, |(i, _)| i);
-            let kurtosis = harmonic::band_kurtosis(
+            let kurtosis = harmonic::mode_kurtosis(
                 &y[dominant],
                 fs_d,
                 c.frequency_hz,
@@ -270,11 +300,12 @@ pub fn identify_ssi(channels: &[&[f64]], fs: f64, settings: &SsiSettings) -> Res
                 shape: rep.shape.clone(),
                 order: rep.order,
                 ci_hz: None,
+                ci_from_cluster_spread: false,
                 damping_ci: None,
-                kurtosis,
+                kurtosis: kurtosis.kurtosis,
                 harmonic: harmonic::is_harmonic(
                     c.damping_ratio,
-                    kurtosis,
+                    &kurtosis,
                     settings.harmonic_damping,
                 ),
             }
@@ -283,9 +314,14 @@ pub fn identify_ssi(channels: &[&[f64]], fs: f64, settings: &SsiSettings) -> Res
     let (n_boot, n_seg) = if settings.n_bootstrap > 0 && !modes.is_empty() {
         bootstrap::intervals(&ys, &sub, &clusters, &diagram, &mut modes, settings)?
     } else {
+        for m in &mut modes {
+            m.ci_hz = Some(spread_interval(m, settings.confidence_level));
+            m.ci_from_cluster_spread = true;
+        }
         (0, 0)
     };
     Ok(SsiResult {
+        line_poles_hz,
         fs_hz: fs_d,
         n_samples: y[0].len(),
         orders,

@@ -13,6 +13,8 @@
 //!   the cut-off can merge, so the poles sorted by f split into independent groups first.
 //! - A cluster is a mode when it holds poles of at least `min_fraction` (30 %) of the orders:
 //!   noise poles wander and appear at few orders.
+//! - Neighbouring clusters that are one mode split in two (closer than their spreads, or of one
+//!   shape a few per cent apart) are merged ([`SPLIT_SPREADS`], [`SPLIT_DF`], [`SPLIT_MAC`]).
 
 use super::subspace::Pole;
 use crate::analysis::modal::fdd::mac;
@@ -160,49 +162,92 @@ pub fn cluster(
     let min_orders = (c.min_fraction * n_orders as f64).ceil().max(2.0) as usize;
     let mut kept: Vec<Cluster> = clusters
         .into_iter()
-        .filter_map(|members| {
-            let mut orders: Vec<usize> = members.iter().map(|&i| diagram[i].pole.order).collect();
-            orders.sort_unstable();
-            orders.dedup();
-            if orders.len() < min_orders {
-                return None;
-            }
-            let f: Vec<f64> = members
-                .iter()
-                .map(|&i| diagram[i].pole.frequency_hz)
-                .collect();
-            let z: Vec<f64> = members
-                .iter()
-                .map(|&i| diagram[i].pole.damping_ratio)
-                .collect();
-            let f_med = median(&mut f.clone());
-            let representative = *members
-                .iter()
-                .min_by(|&&a, &&b| {
-                    (diagram[a].pole.frequency_hz - f_med)
-                        .abs()
-                        .total_cmp(&(diagram[b].pole.frequency_hz - f_med).abs())
-                        .then(a.cmp(&b))
-                })
-                .expect("non-empty");
-            Some(Cluster {
-                n_orders: orders.len(),
-                frequency_hz: f_med,
-                damping_ratio: median(&mut z.clone()),
-                frequency_std_hz: std_dev(&f),
-                damping_std: std_dev(&z),
-                representative,
-                members,
-            })
-        })
+        .map(|members| summarise(diagram, members))
+        .filter(|cl| cl.n_orders >= min_orders)
         .collect();
     kept.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    let kept = merge_split(diagram, kept);
     for (k, cl) in kept.iter().enumerate() {
         for &i in &cl.members {
             diagram[i].cluster = Some(k);
         }
     }
     kept
+}
+
+/// Clusters closer than this many times the sum of their frequency spreads are one mode.
+pub const SPLIT_SPREADS: f64 = 2.0;
+
+/// Clusters within this relative frequency distance whose shapes have a MAC of at least
+/// [`SPLIT_MAC`] are one mode (with two or more channels).
+pub const SPLIT_DF: f64 = 0.05;
+
+/// See [`SPLIT_DF`].
+pub const SPLIT_MAC: f64 = 0.95;
+
+/// Merges neighbouring clusters (sorted by frequency) that are one mode split in two: closer than
+/// [`SPLIT_SPREADS`] times their spreads, or with the same shape (MAC ≥ [`SPLIT_MAC`], two or
+/// more channels) within [`SPLIT_DF`]. Two close modes stay apart only with the evidence of
+/// distinct shapes or of frequencies that their spreads separate; each kept cluster already
+/// holds poles of enough orders.
+fn merge_split(diagram: &[DiagramPole], kept: Vec<Cluster>) -> Vec<Cluster> {
+    let mut out: Vec<Cluster> = Vec::with_capacity(kept.len());
+    for cl in kept {
+        if let Some(prev) = out.last() {
+            let (a, b) = (
+                &diagram[prev.representative].pole,
+                &diagram[cl.representative].pole,
+            );
+            let df = cl.frequency_hz - prev.frequency_hz;
+            let several_channels = a.shape.len() >= 2;
+            let same_shape = several_channels
+                && mac(&a.shape, &b.shape) >= SPLIT_MAC
+                && df <= SPLIT_DF * prev.frequency_hz;
+            if df <= SPLIT_SPREADS * (prev.frequency_std_hz + cl.frequency_std_hz) || same_shape {
+                let prev = out.pop().expect("checked");
+                let mut members = prev.members;
+                members.extend(cl.members);
+                out.push(summarise(diagram, members));
+                continue;
+            }
+        }
+        out.push(cl);
+    }
+    out
+}
+
+/// The cluster of `members`: orders, median f and ζ, spreads, the member nearest the median.
+fn summarise(diagram: &[DiagramPole], members: Vec<usize>) -> Cluster {
+    let mut orders: Vec<usize> = members.iter().map(|&i| diagram[i].pole.order).collect();
+    orders.sort_unstable();
+    orders.dedup();
+    let f: Vec<f64> = members
+        .iter()
+        .map(|&i| diagram[i].pole.frequency_hz)
+        .collect();
+    let z: Vec<f64> = members
+        .iter()
+        .map(|&i| diagram[i].pole.damping_ratio)
+        .collect();
+    let f_med = median(&mut f.clone());
+    let representative = *members
+        .iter()
+        .min_by(|&&a, &&b| {
+            (diagram[a].pole.frequency_hz - f_med)
+                .abs()
+                .total_cmp(&(diagram[b].pole.frequency_hz - f_med).abs())
+                .then(a.cmp(&b))
+        })
+        .expect("non-empty");
+    Cluster {
+        n_orders: orders.len(),
+        frequency_hz: f_med,
+        damping_ratio: median(&mut z.clone()),
+        frequency_std_hz: std_dev(&f),
+        damping_std: std_dev(&z),
+        representative,
+        members,
+    }
 }
 
 /// Agglomerative average linkage (Lance–Williams update) of `items` under `dist`, merging while
@@ -293,5 +338,30 @@ mod tests {
         assert_eq!(d[3].cluster, Some(0));
         assert_eq!(d[4].cluster, Some(1));
         assert_eq!(d[5].cluster, None);
+    }
+
+    /// One mode split over the orders into two clusters 3.3 % apart (as 1.2525 and 1.2946 Hz on
+    /// a record of issue 24) with one shape is merged; two modes as close with distinct shapes,
+    /// each stable, stay two.
+    #[test]
+    fn a_split_mode_is_merged_and_a_close_pair_is_not() {
+        let c = StabilityCriteria::default();
+        let split = |shape_b: [f64; 2]| -> Vec<Vec<Pole>> {
+            (0..10)
+                .map(|k| {
+                    let e = 1e-4 * k as f64;
+                    vec![
+                        pole(2 * k + 2, 1.2525 + e, 0.02, [1.0, 0.5]),
+                        pole(2 * k + 2, 1.2946 - e, 0.02, shape_b),
+                    ]
+                })
+                .collect()
+        };
+        let mut d = label(split([1.0, 0.52]), &c);
+        let one = cluster(&mut d, &c, 10);
+        assert_eq!(one.len(), 1, "{one:?}");
+        assert_eq!(one[0].n_orders, 9);
+        let mut d = label(split([0.5, -1.0]), &c);
+        assert_eq!(cluster(&mut d, &c, 10).len(), 2);
     }
 }
