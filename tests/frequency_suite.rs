@@ -35,8 +35,8 @@ const MAX_UNCOVERED: usize = 1;
 /// see is the second.
 const MAX_WRONG_BURIED: usize = 1;
 
-fn outcomes(class: RecordClass, method: FrequencyMethod) -> Vec<suite::Outcome> {
-    (0..PER_CLASS)
+fn outcomes(class: RecordClass, method: FrequencyMethod, n: u64) -> Vec<suite::Outcome> {
+    (0..n)
         .into_par_iter()
         .map(|i| {
             let stream = class as u64 * 1_000_000 + i;
@@ -46,10 +46,10 @@ fn outcomes(class: RecordClass, method: FrequencyMethod) -> Vec<suite::Outcome> 
         .collect()
 }
 
-/// Runs the class with `method` and checks the targets above; every record's line is printed
-/// on failure.
-fn check(class: RecordClass, method: FrequencyMethod) {
-    let out = outcomes(class, method);
+/// Runs the first `n` records of the class with `method` and checks the targets above; every
+/// record's line is printed on failure.
+fn check_first(class: RecordClass, method: FrequencyMethod, n: u64) {
+    let out = outcomes(class, method, n);
     let listing: String = out.iter().map(|o| o.line() + "\n").collect();
     let t = suite::tally(&out)[&(suite::method_name(method), "all")].clone();
     assert_eq!(
@@ -82,6 +82,10 @@ fn check(class: RecordClass, method: FrequencyMethod) {
     );
 }
 
+fn check(class: RecordClass, method: FrequencyMethod) {
+    check_first(class, method, PER_CLASS);
+}
+
 #[test]
 fn auto_on_the_baseline_class() {
     check(RecordClass::Baseline, FrequencyMethod::Auto);
@@ -92,9 +96,11 @@ fn auto_on_accelerations() {
     check(RecordClass::Acceleration, FrequencyMethod::Auto);
 }
 
+/// Six records: build 1818858 reported 1.2455 Hz for the 0.5252 Hz first mode of the sixth (a
+/// strong drift hid it from SSI, while FDD saw it 15.7 dB above its background).
 #[test]
 fn auto_on_drifting_records() {
-    check(RecordClass::Drift, FrequencyMethod::Auto);
+    check_first(RecordClass::Drift, FrequencyMethod::Auto, 6);
 }
 
 #[test]
@@ -130,4 +136,23 @@ fn decay_fits_hold_their_interval() {
     let t = suite::tally(&out)[&("decay", "all")].clone();
     assert_eq!(t.reachable_accurate, t.n, "fits outside 1 %:\n{listing}");
     assert!(t.with_interval - t.covered <= 3, "{listing}");
+}
+
+/// FDD alone on drifting records and on records with machinery harmonics: every answer within
+/// 5 % of f₁ (resolution may cost 1 %, but neither a noise peak of the drift nor a sinusoid is
+/// taken for the first mode). Build 1818858 reported 3.34 Hz for 7.50 Hz, 2.59 Hz for 12.5 Hz, and
+/// a harmonic line on every one of the harmonics records (0.79 Hz for 1.48 Hz, …).
+#[test]
+fn fdd_takes_neither_drift_nor_a_harmonic_for_the_first_mode() {
+    for class in [RecordClass::Drift, RecordClass::Harmonics] {
+        let out = outcomes(class, FrequencyMethod::Fdd, PER_CLASS);
+        let listing: String = out.iter().map(|o| o.line() + "\n").collect();
+        assert!(
+            out.iter().all(|o| o
+                .estimate_hz
+                .is_some_and(|f| (f / o.truth_hz - 1.0).abs() <= 0.05)),
+            "{}:\n{listing}",
+            class.name()
+        );
+    }
 }

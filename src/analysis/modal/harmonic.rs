@@ -18,14 +18,19 @@ pub struct BandKurtosis {
     pub n_eff: f64,
 }
 
+thread_local! {
+    static PLANNER: std::cell::RefCell<RealFftPlanner<f64>> =
+        std::cell::RefCell::new(RealFftPlanner::new());
+}
+
 /// Kurtosis of `y` (at `fs` Hz) band-passed by FFT to f ± `half_width_hz`, away from the ends
 /// where the padding leaks in.
 pub fn band_kurtosis(y: &[f64], fs: f64, f: f64, half_width_hz: f64) -> BandKurtosis {
     let n = y.len();
     let m = next_5_smooth(n);
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(m);
-    let inv = planner.plan_fft_inverse(m);
+    // one planner per thread: a record's candidates and modes share its length, and planning
+    // (the twiddles) costs more than the transform
+    let (fwd, inv) = PLANNER.with_borrow_mut(|p| (p.plan_fft_forward(m), p.plan_fft_inverse(m)));
     let mut buf = vec![0.0; m];
     buf[..n].copy_from_slice(y);
     let mut spec = fwd.make_output_vec();
