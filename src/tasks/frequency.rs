@@ -569,6 +569,7 @@ impl FrequencyRequest {
             (rec.t_start_s, rec.t_end_s),
         );
         few_cycles(est.frequency_hz, rec, warnings);
+        harmonic_lines(&est, warnings);
         row.reference_f_hz = self.reference_hz;
         let mut md = self.metadata(rec, Some(self.seed));
         md.set_welch(&cfg, n, est.n_segments, est.resolution_hz, Some(est.edof))
@@ -693,6 +694,19 @@ impl FrequencyRequest {
         Ok(self
             .user_band(fs)?
             .unwrap_or_else(|| Band::measured_default(fs, nperseg)))
+    }
+}
+
+/// A warning for every credible peak of `est` left out as a harmonic line.
+pub(crate) fn harmonic_lines(
+    est: &crate::analysis::modal::PeakEstimate,
+    warnings: &mut Vec<String>,
+) {
+    for f in &est.harmonic_lines_hz {
+        warnings.push(format!(
+            "peak at {f:.4} Hz rejected as a harmonic line (its band-passed kurtosis is that of \
+             a sinusoid): not a structural mode"
+        ));
     }
 }
 

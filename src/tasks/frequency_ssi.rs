@@ -20,7 +20,9 @@ use crate::analysis::modal::{ModalMethod, PeakEstimate, identify_anpsd};
 use crate::error::{Error, Result};
 use crate::output::Metadata;
 use crate::plot::stabilisation::{self, Diagram};
-use crate::tasks::frequency::{Channels, FrequencyMethod, FrequencyRequest, few_cycles};
+use crate::tasks::frequency::{
+    Channels, FrequencyMethod, FrequencyRequest, few_cycles, harmonic_lines,
+};
 
 /// Most credible FDD peaks whose SSI bands are tried before the answer is "not identified".
 pub const MAX_SSI_BANDS: usize = 3;
@@ -53,7 +55,10 @@ impl FrequencyRequest {
             identify_anpsd(&channels, rec.fs, cfg, &peak_settings).map(|e| (e, None))
         };
         let (pre_est, spectrum) = match pre {
-            Ok((e, s)) => (Some(e), s),
+            Ok((e, s)) => {
+                harmonic_lines(&e, warnings);
+                (Some(e), s)
+            }
             Err(e) => {
                 warnings.push(format!("the FDD pre-scan found no credible peak ({e})"));
                 (None, None)

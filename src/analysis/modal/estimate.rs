@@ -183,12 +183,20 @@ pub(super) fn pick(
             format!(
                 "not identified: no peak in this band with prominence ≥ {:.2} dB, \
                  ≥ {} of the largest value, and {:.2} dB above its local background (the level \
-                 noise alone reaches with probability {:.2} over the band); lengthen the record, \
-                 widen --band or lower --prominence-db or --min-peak-share",
+                 noise alone reaches with probability {:.2} over the band){}; lengthen the \
+                 record, widen --band or lower --prominence-db or --min-peak-share",
                 test.min_prominence_db,
                 settings.min_peak_share,
                 10.0 * test.min_background_ratio.log10(),
-                1.0 - settings.confidence_level
+                1.0 - settings.confidence_level,
+                if lines.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " other than {} harmonic line(s) (sinusoidal kurtosis)",
+                        lines.len()
+                    )
+                }
             ),
         ));
     }
@@ -229,7 +237,8 @@ fn own_range(s: &[f64], k0: usize, reach: usize) -> (usize, usize) {
 }
 
 /// Assembles the estimate of the lowest of the credible `peaks` (absolute bins, ascending):
-/// interpolated frequency, resolution check, and the moving-block bootstrap interval, where `resampled(counts, out)` writes the resampled spectrum on
+/// interpolated frequency, resolution check, and the moving-block bootstrap interval, where
+/// `resampled(counts, out)` writes the resampled spectrum on
 /// `window` and the resample's peak is searched within ±3 bins of `k0` (analysis.md §13.4), short
 /// of any bin higher than the full-record peak.
 #[allow(clippy::too_many_arguments)]
