@@ -574,7 +574,7 @@ impl WelchPlan {
                 }
                 let bias = median_bias(k_seg);
                 for (k, p) in psd.iter_mut().enumerate() {
-                    *p = median(&mut all[k * k_seg..(k + 1) * k_seg]) / bias;
+                    *p = crate::numerics::median(&mut all[k * k_seg..(k + 1) * k_seg]) / bias;
                 }
                 self.per_segment = all;
                 k_seg
@@ -601,17 +601,6 @@ fn median_bias(k: usize) -> f64 {
     1.0 + (1..=(k.saturating_sub(1)) / 2)
         .map(|i| 1.0 / (2 * i + 1) as f64 - 1.0 / (2 * i) as f64)
         .sum::<f64>()
-}
-
-/// Median (mean of the two middle values for an even count); reorders `v`.
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_unstable_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 #[cfg(test)]

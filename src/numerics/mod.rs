@@ -8,6 +8,22 @@ pub mod optimize;
 pub mod quadrature;
 pub mod simd;
 
+/// Median of `v` (the mean of the two middle values for an even count); sorts `v`.
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_unstable_by(f64::total_cmp);
+    median_of_sorted(v)
+}
+
+/// Median of `v`, already sorted ascending.
+pub fn median_of_sorted(v: &[f64]) -> f64 {
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// The smallest 5-smooth integer (2^a·3^b·5^c) ≥ `n` (spectra.md §5.2, analysis.md §15).
 ///
 /// FFTs of such lengths are fast; an awkward length costs 6–13×.

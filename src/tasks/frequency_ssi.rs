@@ -154,7 +154,6 @@ impl FrequencyRequest {
         });
         if let Some(i) = first {
             rows[i].is_first_mode = Some(true);
-            few_cycles(rows[i].frequency_hz, rec, warnings);
         } else if rows.iter().any(|r| r.ci_lower_hz.is_some()) {
             warnings.push(format!(
                 "no identified mode has ≥ {VERTICAL_SHARE} of its shape on --vertical-columns {}",
@@ -210,6 +209,10 @@ impl FrequencyRequest {
             };
             fdd.is_first_mode = Some(fdd_first);
             rows.push(fdd);
+        }
+        // the record length is judged against the first mode reported, SSI's or FDD's
+        if let Some(r) = rows.iter().find(|r| r.is_first_mode == Some(true)) {
+            few_cycles(r.frequency_hz, rec, warnings);
         }
         if rows.iter().all(|r| r.is_first_mode != Some(true)) {
             let reason = format!(

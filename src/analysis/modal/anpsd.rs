@@ -54,13 +54,14 @@ pub fn identify_anpsd(
         bin_hz,
     );
     // the channel that holds most of the normalised spectrum at bin k is tested for a line
+    let band_power: Vec<f64> = psds
+        .iter()
+        .map(|p| trapezoid(&p.psd, band.clone(), bin_hz))
+        .collect();
     let dominant = |k: usize| {
+        let share = |c: usize| psds[c].psd[k] / band_power[c];
         (0..psds.len())
-            .max_by(|&c, &d| {
-                let share =
-                    |c: usize| psds[c].psd[k] / trapezoid(&psds[c].psd, band.clone(), bin_hz);
-                share(c).total_cmp(&share(d))
-            })
+            .max_by(|&c, &d| share(c).total_cmp(&share(d)))
             .expect("at least one channel")
     };
     let peaks = pick(&a, &band, settings, &test, "averaged normalised PSD", |k| {

@@ -15,14 +15,14 @@
 
 use nalgebra::DMatrix;
 use rayon::prelude::*;
-use statrs::distribution::{ContinuousCDF, Normal};
 
 use super::correlation::lagged_sums;
 use super::stabilisation::{Cluster, DiagramPole};
 use super::subspace::{Subspace, block_toeplitz, eigenvalues_of_basis, frequency_damping};
-use super::{SsiMode, SsiSettings};
+use super::{SsiMode, SsiSettings, two_sided_z};
 use crate::analysis::modal::uncertainty::{block_resample, percentile_interval};
 use crate::error::Result;
+use crate::numerics::median_of_sorted;
 
 /// Shortest segment, in units of the Toeplitz matrix's lag span 2I.
 const SEGMENT_LAGS: usize = 4;
@@ -131,7 +131,7 @@ pub fn intervals(
         }
         let mut f: Vec<f64> = found.iter().map(|p| p.0).collect();
         let mut z: Vec<f64> = found.iter().map(|p| p.1).collect();
-        let z_level = Normal::standard().inverse_cdf(0.5 + 0.5 * settings.confidence_level);
+        let z_level = two_sided_z(settings.confidence_level);
         mode.ci_hz = Some(centred(
             percentile_interval(&mut f, settings.confidence_level),
             &f,
@@ -157,12 +157,7 @@ pub fn intervals(
 /// benchmark suite's 210 records, `auto`'s coverage was 88 % for the plain percentile interval,
 /// 92 % centred, and 94 % with the spread.
 fn centred((lo, hi): (f64, f64), sorted: &[f64], estimate: f64, spread: f64) -> (f64, f64) {
-    let n = sorted.len();
-    let median = if n % 2 == 1 {
-        sorted[n / 2]
-    } else {
-        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
-    };
+    let median = median_of_sorted(sorted);
     let (below, above) = (median - lo, hi - median);
     let s2 = spread * spread;
     (

@@ -218,10 +218,14 @@ fn check(settings: &SsiSettings, n: usize, n_channels: usize, fs: f64) -> Result
 /// measures how consistently the orders place the mode, not the sampling error of the record
 /// (the bootstrap does), and is labelled as such.
 pub fn spread_interval(m: &SsiMode, confidence_level: f64) -> (f64, f64) {
-    use statrs::distribution::{ContinuousCDF, Normal};
-    let z = Normal::standard().inverse_cdf(0.5 + 0.5 * confidence_level);
-    let h = z * m.cluster_frequency_std_hz;
+    let h = two_sided_z(confidence_level) * m.cluster_frequency_std_hz;
     (m.frequency_hz - h, m.frequency_hz + h)
+}
+
+/// The standard normal quantile z_{1−α/2} of a two-sided interval at `confidence_level`.
+pub fn two_sided_z(confidence_level: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    Normal::standard().inverse_cdf(0.5 + 0.5 * confidence_level)
 }
 
 /// Identifies the modes of `channels` (equally long, at `fs` Hz) in the band by SSI-cov.

@@ -18,6 +18,7 @@
 
 use super::subspace::Pole;
 use crate::analysis::modal::fdd::mac;
+use crate::numerics::median;
 
 /// Thresholds of the stabilisation diagram and the clustering.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -100,16 +101,6 @@ pub struct Cluster {
     pub damping_std: f64,
     /// The member closest to the median frequency (its shape is the mode shape).
     pub representative: usize,
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_unstable_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 fn std_dev(v: &[f64]) -> f64 {
