@@ -180,6 +180,25 @@ if data.exists():
         check(abs(row["prominence_db"] - prom_ref) <= 1e-9, f"modal {method}: prominence vs scipy")
         check(row["ci_lower_hz"] <= 1.229 <= row["ci_upper_hz"], f"modal {method}: CI misses 1.229 Hz")
 
+        # the background margin of a credible peak (src/analysis/modal/peak.rs), by scipy: the
+        # reported peak stands above the median of the spectrum within ±30 % of its bin by
+        # q_chi2(1 − α/M)/median(chi2), M the bins of the band
+        spec = A_full if method == "peak" else np.linalg.eigvalsh(G)[:, -1]
+        k = int(round(row["f_bin_hz"] / (fs / nper)))
+        window = spec[int(np.ceil(k / 1.3)):int(np.floor(k * 1.3)) + 1]
+        margin = chi2.ppf(1 - 0.05 / band.sum(), nu) / chi2.median(nu)
+        check(spec[k] / np.median(window) >= margin, f"modal {method}: peak below the background margin")
+
+# --- "not identified" is an answer: FDD finds no mode in a record of white noise (exit 2) ---
+noise = rng.standard_normal((60_000, 3))
+np.save(work / "noise.npy", noise)
+fdd = subprocess.run([maglev, "frequency", "noise.npy", "--columns", "0,1,2", "--fs", "50",
+                      "--method", "fdd", "--out", "modal_noise_fdd.parquet"],
+                     cwd=work, capture_output=True, text=True)
+check(fdd.returncode == 2 and "not identified" in fdd.stderr
+      and not (work / "modal_noise_fdd.parquet").exists(),
+      f"noise record, fdd: exit {fdd.returncode}: {fdd.stderr}")
+
 # --- a small Monte Carlo run: every output read by pyarrow, consistent, plots valid ---
 repo = Path(__file__).resolve().parents[2]
 text = (repo / "scenarios" / "lowspeed-tongji-5span.toml").read_text()
